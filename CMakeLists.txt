@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(busride VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BUSRIDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BUSRIDE_BUILD_TESTS "Build the test suite" ON)
+option(BUSRIDE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+# Warnings apply to our own targets only (generated DDS/protobuf code is compiled separately).
+set(BUSRIDE_WARNINGS -Wall -Wextra)
+if(BUSRIDE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+# SUNDIALS 6.4 (Debian 12) ships CMake config files.
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+
+set(BUSRIDE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(BUSRIDE_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/configs)
+set(BUSRIDE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE PATH "Reference data (study, test vectors)")
+
+# busride_warnings(target): the project-wide warning set on one of our own targets.
+function(busride_warnings target)
+  target_compile_options(${target} PRIVATE ${BUSRIDE_WARNINGS})
+endfunction()
+
+add_subdirectory(configs)
+add_subdirectory(services)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
+  add_subdirectory(idl)
+endif()
+add_subdirectory(orchestrator)
+
+if(BUSRIDE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
