@@ -1,0 +1,115 @@
+#pragma once
+// Vendor-neutral samples of every busride topic. Each struct mirrors one @final struct of
+// idl/busride.idl field for field (same order, same types); the backends convert to and from the
+// generated vendor types, so nothing above the transport ever includes vendor headers.
+// Time is int64 nanoseconds (DESIGN §2); every data sample carries (run, k) and t_k = k·h.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace busride::dds {
+
+// Road → vehicle: elevation and elevation rate at every tyre contact, in the vehicle's fixed
+// contact order (front-left, front-right, rear-left, rear-right, ...).
+struct wheel_input {
+  std::string run;
+  std::int64_t k = 0;
+  std::int64_t time_ns = 0;
+  std::vector<double> elevation_m;
+  std::vector<double> elevation_rate_mps;
+  bool operator==(const wheel_input&) const = default;
+};
+
+// Vehicle (or a floor sensor) → occupant, one instance per seat (key: seat).
+struct floor_motion {
+  std::string seat;  // key
+  std::string run;
+  std::int64_t k = 0;
+  std::int64_t time_ns = 0;
+  double z_m = 0.0;
+  double z_dot_mps = 0.0;
+  double z_ddot_mps2 = 0.0;
+  // false for acceleration-only sources (accelerometers): z_m and z_dot_mps are then meaningless.
+  bool displacement_valid = true;
+  std::string source;  // "vehicle" or "sensor:<file>"
+  bool operator==(const floor_motion&) const = default;
+};
+
+// Occupant → vehicle in two-way coupling (key: seat). Positive force pushes the floor down.
+struct seat_force {
+  std::string seat;  // key
+  std::string run;
+  std::int64_t k = 0;
+  std::int64_t time_ns = 0;
+  double force_n = 0.0;
+  bool operator==(const seat_force&) const = default;
+};
+
+// Occupant (or body-worn sensors) → evaluator (key: seat). Vertical accelerations in m/s².
+struct body_response {
+  std::string seat;  // key
+  std::string run;
+  std::int64_t k = 0;
+  std::int64_t time_ns = 0;
+  double seat_acc_mps2 = 0.0;
+  double pelvis_acc_mps2 = 0.0;
+  double chest_acc_mps2 = 0.0;
+  double head_acc_mps2 = 0.0;
+  double seat_force_n = 0.0;
+  bool operator==(const body_response&) const = default;
+};
+
+// Evaluator → orchestrator: one figure of one scenario (e.g. a_w of the head at seat 3).
+struct metric {
+  std::string run;
+  std::string scenario;
+  std::string seat;
+  std::string point;   // "seat", "pelvis", "chest", "head", "floor", ...
+  std::string metric;  // "a_w", "vdv", "mtvv", "crest_factor", ...
+  double value = 0.0;
+  std::string unit;  // "m/s^2", "m/s^1.75", ...
+  bool operator==(const metric&) const = default;
+};
+
+// Orchestrator → every component: steps up to and including up_to_step may be published.
+struct step_grant {
+  std::string run;
+  std::int64_t up_to_step = 0;
+  bool operator==(const step_grant&) const = default;
+};
+
+// Component → orchestrator (key: component): step done, or a failure with a message.
+struct step_report {
+  std::string component;  // key
+  std::string run;
+  std::int64_t step = 0;
+  std::int32_t status = 0;  // see step_status
+  std::string message;
+  bool operator==(const step_report&) const = default;
+};
+
+enum class step_status : std::int32_t { ok = 0, failed = 1, finished = 2 };
+
+// Component → everyone (key: component): who is there and in which state (TRANSIENT_LOCAL, so
+// a late joiner still sees it).
+struct announcement {
+  std::string component;  // key
+  std::string run;
+  std::string kind;    // "road", "vehicle", "occupant", "evaluator", "sensor", "orchestrator"
+  std::string vendor;  // "fast" or "cyclone"
+  std::int64_t pid = 0;
+  std::string state;  // "starting", "ready", "running", "finished", "failed"
+  bool operator==(const announcement&) const = default;
+};
+
+// Orchestrator → components (TRANSIENT_LOCAL): the scenario to run, as configuration text.
+struct scenario_assignment {
+  std::string run;
+  std::string scenario;
+  std::string config_text;
+  std::int64_t step_ns = 0;
+  std::int64_t steps = 0;
+  bool operator==(const scenario_assignment&) const = default;
+};
+
+}  // namespace busride::dds

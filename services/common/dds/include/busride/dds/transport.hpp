@@ -1,0 +1,233 @@
+#pragma once
+// The DDS transport of busride: one small vendor-neutral interface, two backends (Fast DDS 2.9
+// and Cyclone DDS 0.10) chosen at run time per process. Nothing here knows any physics.
+//
+//   auto p = busride::dds::make_participant(vendor::cyclone, domain, "vehicle");
+//   auto grants = p->create_reader<step_grant>(topic::step_grant, qos_kind::control);
+//   auto motion = p->create_writer<floor_motion>(topic::floor_motion, qos_kind::data);
+//   p->wait_until([&] { return grants.matched() >= 1 && motion.matched() >= 2; }, 5s);
+//   while (...) {
+//     if (auto w = p->wait_for_data(2s)) { grants.take(batch); ... }
+//     for (auto& e : p->take_peer_events()) if (e.kind == peer_event_kind::lost) ...
+//   }
+//
+// Rules the backends enforce (DESIGN §3):
+// - Every participant applies a loopback-only profile: the shipped configs/dds/*.xml unless an
+//   explicit profile is given (participant_options::profile, or the environment variables
+//   BUSRIDE_FASTDDS_PROFILE / BUSRIDE_CYCLONEDDS_CONFIG). There is no silent vendor default: a
+//   missing or broken profile throws.
+// - QoS is set explicitly on both sides (vendor defaults differ), see qos_kind.
+// - Participant leases are short (1 s by default) so a dead peer is reported within ~2 s.
+// - Readers, writers and the participant are thread-compatible: use one participant from one
+//   thread (the listeners that wake wait_for_data run on vendor threads and are internal).
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "busride/dds/topics.hpp"
+
+namespace busride::dds {
+
+enum class vendor { fast, cyclone };
+
+// "fast" / "fastdds" / "fast-dds" and "cyclone" / "cyclonedds"; anything else throws
+// common::input_error naming the accepted values.
+vendor parse_vendor(const std::string& text);
+const char* to_string(vendor v);
+
+// QoS families, identical on both vendors:
+//   data    RELIABLE, KEEP_ALL, VOLATILE (wheel inputs, floor motion, seat forces, responses)
+//   control RELIABLE, KEEP_ALL, VOLATILE (step grants, step reports, metrics)
+//   state   RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per key (announcements, scenario assignments)
+// Liveliness is AUTOMATIC with the participant lease on every endpoint.
+enum class qos_kind { data, control, state };
+
+// Domain ids that keep every RTPS port below the Linux ephemeral range: 0–101 and 215–232.
+bool is_safe_domain_id(int domain_id);
+// Returns domain_id or throws common::input_error(where, ...) explaining the allowed ranges.
+int validate_domain_id(int domain_id, const std::string& where = "domain id");
+// Maps any number (e.g. a hash of the run id, or the pid) onto the safe set, deterministically.
+int pick_domain_id(std::uint64_t seed);
+
+struct participant_options {
+  // Vendor profile to use instead of the shipped loopback one (Fast DDS XML profiles file, whose
+  // participant profile "busride_participant" is used; or a Cyclone configuration file). Empty:
+  // environment override if set, else configs/dds/{fastdds,cyclonedds}-loopback.xml.
+  std::string profile;
+  // Participant lease: a peer silent for this long is reported lost.
+  std::chrono::milliseconds lease{1000};
+};
+
+enum class peer_event_kind { discovered, lost };
+struct peer_event {
+  peer_event_kind kind = peer_event_kind::discovered;
+  std::string name;  // the remote participant's name (from its USER_DATA), may be empty
+  std::string guid;  // the remote participant's GUID prefix in hex
+};
+
+// What woke wait_for_data. Converts to true unless the wait timed out.
+struct wait_result {
+  bool data = false;         // at least one reader of the participant received samples
+  bool peer_events = false;  // take_peer_events() has something new
+  explicit operator bool() const { return data || peer_events; }
+};
+
+namespace detail {
+enum class topic_type {
+  wheel_input,
+  floor_motion,
+  seat_force,
+  body_response,
+  metric,
+  step_grant,
+  step_report,
+  announcement,
+  scenario_assignment
+};
+template <class T>
+struct topic_type_of;
+#define BUSRIDE_DDS_TOPIC_TYPE(T)                      \
+  template <>                                          \
+  struct topic_type_of<T> {                            \
+    static constexpr topic_type value = topic_type::T; \
+  };
+BUSRIDE_DDS_TOPIC_TYPE(wheel_input)
+BUSRIDE_DDS_TOPIC_TYPE(floor_motion)
+BUSRIDE_DDS_TOPIC_TYPE(seat_force)
+BUSRIDE_DDS_TOPIC_TYPE(body_response)
+BUSRIDE_DDS_TOPIC_TYPE(metric)
+BUSRIDE_DDS_TOPIC_TYPE(step_grant)
+BUSRIDE_DDS_TOPIC_TYPE(step_report)
+BUSRIDE_DDS_TOPIC_TYPE(announcement)
+BUSRIDE_DDS_TOPIC_TYPE(scenario_assignment)
+#undef BUSRIDE_DDS_TOPIC_TYPE
+
+// Type-erased endpoints: `sample` points at the vendor-neutral struct of the endpoint's type.
+class writer_impl {
+ public:
+  virtual ~writer_impl() = default;
+  virtual void write(const void* sample) = 0;
+  virtual int matched() const = 0;
+  virtual bool wait_for_acks(std::chrono::nanoseconds timeout) = 0;
+};
+class reader_impl {
+ public:
+  virtual ~reader_impl() = default;
+  virtual bool take_one(void* sample) = 0;
+  virtual int matched() const = 0;
+};
+}  // namespace detail
+
+// Publishes samples of T on one topic. May outlive its participant object only as a handle that
+// still works (the backends keep the vendor participant alive while endpoints exist).
+template <class T>
+class writer {
+ public:
+  explicit writer(std::unique_ptr<detail::writer_impl> impl) : impl_(std::move(impl)) {}
+  // Throws std::runtime_error if the vendor rejects the sample.
+  void write(const T& sample) { impl_->write(&sample); }
+  // Number of matched remote (or local) readers.
+  int matched() const { return impl_->matched(); }
+  // Blocks until every matched reliable reader acknowledged all samples, or the timeout.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) { return impl_->wait_for_acks(timeout); }
+
+ private:
+  std::unique_ptr<detail::writer_impl> impl_;
+};
+
+// Takes samples of T from one topic; never blocks (wait with participant::wait_for_data).
+template <class T>
+class reader {
+ public:
+  explicit reader(std::unique_ptr<detail::reader_impl> impl) : impl_(std::move(impl)) {}
+  // Takes the oldest valid sample into `out`; false when nothing is there.
+  bool take_one(T& out) { return impl_->take_one(&out); }
+  // Appends every available sample to `out`; returns how many were appended.
+  std::size_t take(std::vector<T>& out) {
+    std::size_t n = 0;
+    T sample;
+    while (impl_->take_one(&sample)) {
+      out.push_back(std::move(sample));
+      sample = T{};
+      ++n;
+    }
+    return n;
+  }
+  int matched() const { return impl_->matched(); }
+
+ private:
+  std::unique_ptr<detail::reader_impl> impl_;
+};
+
+class participant {
+ public:
+  virtual ~participant() = default;
+  participant(const participant&) = delete;
+  participant& operator=(const participant&) = delete;
+
+  template <class T>
+  writer<T> create_writer(const std::string& topic_name, qos_kind qos) {
+    return writer<T>(make_writer(detail::topic_type_of<T>::value, topic_name, qos));
+  }
+  template <class T>
+  reader<T> create_reader(const std::string& topic_name, qos_kind qos) {
+    return reader<T>(make_reader(detail::topic_type_of<T>::value, topic_name, qos));
+  }
+
+  // Blocks (no polling) until a reader of this participant received data, a peer event was
+  // queued, or the timeout passed. Each arrival is reported once: after a wake with data the
+  // caller should drain its readers with take(); samples that arrive meanwhile wake the next call.
+  wait_result wait_for_data(std::chrono::nanoseconds timeout);
+  // Blocks until pred() is true or the timeout passed; pred is re-evaluated after every event
+  // (match, data, peer). Use it to start only once every expected endpoint is matched.
+  bool wait_until(const std::function<bool()>& pred, std::chrono::nanoseconds timeout);
+  // Remote participants discovered or lost (lease expired) since the last call.
+  std::vector<peer_event> take_peer_events();
+
+  vendor which() const { return vendor_; }
+  int domain_id() const { return domain_id_; }
+  const std::string& name() const { return name_; }
+
+  // Internal: the wake-up state shared with the vendor listeners.
+  struct notifier;
+
+ protected:
+  participant(vendor v, int domain_id, std::string name);
+  virtual std::unique_ptr<detail::writer_impl> make_writer(detail::topic_type type,
+                                                           const std::string& topic_name,
+                                                           qos_kind qos) = 0;
+  virtual std::unique_ptr<detail::reader_impl> make_reader(detail::topic_type type,
+                                                           const std::string& topic_name,
+                                                           qos_kind qos) = 0;
+  std::shared_ptr<notifier> notifier_;
+
+ private:
+  vendor vendor_;
+  int domain_id_;
+  std::string name_;
+};
+
+// Creates a participant of the chosen vendor on `domain_id` (validated) with the loopback profile
+// (see participant_options). Throws common::input_error for a bad domain id or profile path and
+// std::runtime_error if the vendor refuses.
+std::unique_ptr<participant> make_participant(vendor v, int domain_id, const std::string& name,
+                                              const participant_options& options = {});
+
+// Topic names used by the product (one place, so every component agrees).
+namespace topic {
+inline constexpr const char* wheel_input = "busride_wheel_input";
+inline constexpr const char* floor_motion = "busride_floor_motion";
+inline constexpr const char* seat_force = "busride_seat_force";
+inline constexpr const char* body_response = "busride_body_response";
+inline constexpr const char* metric = "busride_metric";
+inline constexpr const char* step_grant = "busride_step_grant";
+inline constexpr const char* step_report = "busride_step_report";
+inline constexpr const char* announcement = "busride_announcement";
+inline constexpr const char* scenario_assignment = "busride_scenario_assignment";
+}  // namespace topic
+
+}  // namespace busride::dds
