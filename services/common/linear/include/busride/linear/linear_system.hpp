@@ -13,10 +13,10 @@
 namespace busride::linear {
 
 struct second_order_system {
-  Eigen::MatrixXd mass;       // M (n×n), symmetric positive definite
-  Eigen::MatrixXd damping;    // C (n×n)
-  Eigen::MatrixXd stiffness;  // K (n×n)
-  Eigen::MatrixXd input;      // G (n×m): generalized force per unit input
+  Eigen::MatrixXd mass;                  // M (n×n), symmetric positive definite
+  Eigen::MatrixXd damping;               // C (n×n)
+  Eigen::MatrixXd stiffness;             // K (n×n)
+  Eigen::MatrixXd input;                 // G (n×m): generalized force per unit input
   std::vector<std::string> dof_names;    // n names
   std::vector<std::string> input_names;  // m names
 
@@ -44,10 +44,10 @@ output_map acceleration_outputs(const second_order_system& sys);
 Eigen::MatrixXcd frequency_response(const second_order_system& sys, double omega_rad_s);
 
 struct mode {
-  double frequency_hz;            // damped natural frequency |Im λ| / 2π
-  double undamped_frequency_hz;   // |λ| / 2π
-  double damping_ratio;           // −Re λ / |λ|
-  Eigen::VectorXcd shape;         // displacement part of the eigenvector, max |entry| = 1
+  double frequency_hz;           // damped natural frequency |Im λ| / 2π
+  double undamped_frequency_hz;  // |λ| / 2π
+  double damping_ratio;          // −Re λ / |λ|
+  Eigen::VectorXcd shape;        // displacement part of the eigenvector, max |entry| = 1
 };
 // Modes from the eigenvalues of A (one per conjugate pair, ascending by undamped frequency).
 // Overdamped (real) eigenvalue pairs are reported with frequency_hz = 0 and ζ ≥ 1.
