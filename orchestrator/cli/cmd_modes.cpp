@@ -1,0 +1,70 @@
+// busride modes: natural frequencies, damping ratios and dominant DOF of a vehicle preset.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <string>
+
+#include "busride/vehicle/vehicle_model.hpp"
+#include "cli/command.hpp"
+
+namespace {
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+busride::cli::runner setup_modes(CLI::App& sub) {
+  struct options {
+    std::string preset;
+    bool json = false;
+  };
+  auto opts = std::make_shared<options>();
+  sub.add_option("--preset", opts->preset,
+                 "vehicle preset (configs/vehicles/<name>.textproto) or a path")
+      ->required();
+  sub.add_flag("--json", opts->json, "print {\"modes\":[...]} instead of a table");
+  return [opts]() {
+    const auto model = busride::vehicle::vehicle_model::load(opts->preset);
+    // Warnings go to stderr so the table or JSON on stdout stays machine-readable.
+    for (const auto& w : model.warnings()) std::cerr << "warning: " << w << "\n";
+    const auto modes = model.modes();
+    const auto& names = model.system().dof_names;
+    if (opts->json) {
+      std::cout << "{\"vehicle\":\"" << json_escape(model.name()) << "\",\"modes\":[";
+      for (std::size_t i = 0; i < modes.size(); ++i) {
+        const auto& m = modes[i].mode;
+        std::cout << (i ? "," : "")
+                  << fmt::format(
+                         "{{\"frequency_hz\":{:.9g},\"undamped_frequency_hz\":{:.9g},"
+                         "\"damping_ratio\":{:.9g},\"dominant_dof\":\"{}\",\"shape\":{{",
+                         m.frequency_hz, m.undamped_frequency_hz, m.damping_ratio,
+                         json_escape(modes[i].dominant_dof));
+        for (int d = 0; d < m.shape.size(); ++d)
+          std::cout << (d ? "," : "")
+                    << fmt::format("\"{}\":{:.6g}", json_escape(names[d]), m.shape(d).real());
+        std::cout << "}}";
+      }
+      std::cout << "]}\n";
+      return busride::cli::exit_ok;
+    }
+    std::cout << fmt::format("vehicle {} ({} DOF)\n", model.name(), model.system().dofs());
+    std::cout << fmt::format("{:>4} {:>14} {:>16} {:>13}  {}\n", "mode", "frequency_hz",
+                             "undamped_hz", "damping_ratio", "dominant_dof");
+    for (std::size_t i = 0; i < modes.size(); ++i) {
+      const auto& m = modes[i].mode;
+      std::cout << fmt::format("{:>4} {:>14.4f} {:>16.4f} {:>13.4f}  {}\n", i + 1, m.frequency_hz,
+                               m.undamped_frequency_hz, m.damping_ratio, modes[i].dominant_dof);
+    }
+    return busride::cli::exit_ok;
+  };
+}
+
+const busride::cli::registration reg{"modes", "natural frequencies and damping of a vehicle",
+                                     setup_modes};
+
+}  // namespace

@@ -1,0 +1,14 @@
+# busride_vehicle: vehicle models as data (bodies, springs, dampers, anti-roll bars), their
+# assembly into M, C, K, G, modal analysis and the time-domain simulator. No DDS here.
+add_library(busride_vehicle STATIC
+  src/vehicle_model.cpp
+  src/seat_layout.cpp
+  src/vehicle_simulator.cpp)
+target_include_directories(busride_vehicle PUBLIC include)
+# protobuf_generate writes the headers under configs/schema/ of the build tree; make
+# "vehicle.pb.h" resolvable whether or not busride_config_proto exports that folder.
+target_include_directories(busride_vehicle PUBLIC ${CMAKE_BINARY_DIR}/configs/schema)
+target_link_libraries(busride_vehicle PUBLIC busride_linear busride_common busride_config_proto
+                                             Eigen3::Eigen)
+target_compile_definitions(busride_vehicle PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
+busride_warnings(busride_vehicle)

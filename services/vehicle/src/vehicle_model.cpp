@@ -1,0 +1,533 @@
+#include "busride/vehicle/vehicle_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <utility>
+
+#include "busride/common/error.hpp"
+#include "busride/common/text_config.hpp"
+
+#ifndef BUSRIDE_CONFIG_DIR
+#define BUSRIDE_CONFIG_DIR "configs"
+#endif
+
+namespace busride::vehicle {
+namespace {
+
+using common::input_error;
+
+// Thresholds of the plausibility warnings (why: see each use).
+constexpr double min_plausible_mode_hz = 0.2;     // below any suspension mode of a road vehicle
+constexpr double min_plausible_tyre_n_m = 0.2e6;  // half the softest truck tyre (0.4 MN/m)
+constexpr double max_plausible_tyre_n_m = 2.0e6;  // a dual pair modelled as one is ~1.6 MN/m
+constexpr double max_plausible_tyre_deflection_m = 0.1;
+constexpr double mass_tolerance = 0.02;
+
+std::string fmt_num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// Locates a nested field ("bodies"#2 then "mass_kg") in text-format source for messages.
+class locator {
+ public:
+  locator(std::string file, std::string text) : file_(std::move(file)), text_(std::move(text)) {}
+
+  // path: (field name, occurrence within the enclosing block found so far).
+  std::string where(const std::vector<std::pair<std::string, int>>& path) const {
+    if (text_.empty()) return file_;
+    std::size_t offset = 0;
+    int line = 0, column = 0;
+    for (const auto& [field, occurrence] : path) {
+      const auto [l, c] = common::find_field_location(text_.substr(offset), field, occurrence);
+      if (l == 0) break;
+      const int base_line = line == 0 ? 1 : line;
+      const int new_line = base_line + l - 1;
+      const int new_col = l == 1 ? (line == 0 ? c : column + c - 1) : c;
+      line = new_line;
+      column = new_col;
+      offset = offset_of(line, column);
+    }
+    return common::location(file_, line, column);
+  }
+
+ private:
+  std::size_t offset_of(int line, int column) const {
+    std::size_t pos = 0;
+    for (int l = 1; l < line && pos < text_.size(); ++pos)
+      if (text_[pos] == '\n') ++l;
+    return std::min(text_.size(), pos + static_cast<std::size_t>(column - 1));
+  }
+  std::string file_;
+  std::string text_;
+};
+
+struct dof_indices {
+  int heave = -1, pitch = -1, roll = -1;
+};
+
+std::string dof_suffix(config::Dof d) {
+  switch (d) {
+    case config::HEAVE:
+      return "heave";
+    case config::PITCH:
+      return "pitch";
+    case config::ROLL:
+      return "roll";
+    default:
+      return "unspecified";
+  }
+}
+
+}  // namespace
+
+std::string config_dir() {
+  if (const char* env = std::getenv("BUSRIDE_CONFIG_DIR"); env && *env) return env;
+  return BUSRIDE_CONFIG_DIR;
+}
+
+vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where) {
+  return from_config(cfg, where, "");
+}
+
+vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where,
+                                         const std::string& text) {
+  const locator loc(where, text);
+  vehicle_model model;
+  model.name_ = cfg.name().empty() ? where : cfg.name();
+
+  auto fail = [&](const std::vector<std::pair<std::string, int>>& path, const std::string& field,
+                  const std::string& what) -> void {
+    throw input_error(loc.where(path), field + ": " + what);
+  };
+  auto require_finite = [&](double v, const std::vector<std::pair<std::string, int>>& path,
+                            const std::string& field) {
+    if (!std::isfinite(v)) fail(path, field, "must be finite, got " + fmt_num(v));
+  };
+
+  // ---- bodies and DOFs ----
+  if (cfg.bodies_size() == 0) fail({{"bodies", 0}}, "bodies", "a vehicle needs at least one body");
+  std::map<std::string, int> body_index;
+  std::vector<dof_indices> body_dofs;
+  std::vector<double> diag_mass;
+  auto& sys = model.system_;
+  for (int b = 0; b < cfg.bodies_size(); ++b) {
+    const auto& body = cfg.bodies(b);
+    const std::string field = "bodies[" + std::to_string(b) + "]";
+    const std::vector<std::pair<std::string, int>> at{{"bodies", b}};
+    if (body.name().empty()) fail(at, field + ".name", "a body needs a name");
+    const std::string label = field + " '" + body.name() + "'";
+    if (body_index.count(body.name())) fail(at, label, "duplicate body name");
+    require_finite(body.mass_kg(), {{"bodies", b}, {"mass_kg", 0}}, label + ".mass_kg");
+    require_finite(body.pitch_inertia_kg_m2(), {{"bodies", b}, {"pitch_inertia_kg_m2", 0}},
+                   label + ".pitch_inertia_kg_m2");
+    require_finite(body.roll_inertia_kg_m2(), {{"bodies", b}, {"roll_inertia_kg_m2", 0}},
+                   label + ".roll_inertia_kg_m2");
+    require_finite(body.x_m(), {{"bodies", b}, {"x_m", 0}}, label + ".x_m");
+    require_finite(body.y_m(), {{"bodies", b}, {"y_m", 0}}, label + ".y_m");
+    if (!(body.mass_kg() > 0.0))
+      fail({{"bodies", b}, {"mass_kg", 0}}, label + ".mass_kg",
+           "must be > 0, got " + fmt_num(body.mass_kg()));
+    if (body.pitch_inertia_kg_m2() < 0.0 || body.roll_inertia_kg_m2() < 0.0)
+      fail(at, label, "inertias must not be negative");
+    if (body.dofs_size() == 0) fail(at, label + ".dofs", "a body needs at least one DOF");
+    body_index[body.name()] = b;
+    dof_indices idx;
+    for (int d = 0; d < body.dofs_size(); ++d) {
+      const auto dof = body.dofs(d);
+      int* slot = dof == config::HEAVE   ? &idx.heave
+                  : dof == config::PITCH ? &idx.pitch
+                  : dof == config::ROLL  ? &idx.roll
+                                         : nullptr;
+      if (!slot)
+        fail({{"bodies", b}, {"dofs", d}}, label + ".dofs", "DOF must be HEAVE, PITCH or ROLL");
+      if (*slot >= 0)
+        fail({{"bodies", b}, {"dofs", d}}, label + ".dofs", "duplicate DOF " + dof_suffix(dof));
+      const double inertia = dof == config::HEAVE   ? body.mass_kg()
+                             : dof == config::PITCH ? body.pitch_inertia_kg_m2()
+                                                    : body.roll_inertia_kg_m2();
+      const std::string inertia_field = dof == config::HEAVE   ? "mass_kg"
+                                        : dof == config::PITCH ? "pitch_inertia_kg_m2"
+                                                               : "roll_inertia_kg_m2";
+      if (!(inertia > 0.0))
+        fail({{"bodies", b}, {inertia_field, 0}}, label + "." + inertia_field,
+             "is " + fmt_num(inertia) + " but the body has a " + dof_suffix(dof) +
+                 " DOF: the mass matrix would be singular");
+      *slot = static_cast<int>(diag_mass.size());
+      diag_mass.push_back(inertia);
+      sys.dof_names.push_back(body.name() + "." + dof_suffix(dof));
+    }
+    body_dofs.push_back(idx);
+    model.total_mass_kg_ += body.mass_kg();
+  }
+  const int n = static_cast<int>(diag_mass.size());
+
+  // ---- floor body ----
+  model.floor_body_ = cfg.floor_body().empty() ? cfg.bodies(0).name() : cfg.floor_body();
+  if (!body_index.count(model.floor_body_))
+    fail({{"floor_body", 0}}, "floor_body", "unknown body '" + model.floor_body_ + "'");
+  model.floor_body_index_ = body_index.at(model.floor_body_);
+  {
+    const auto& fb = cfg.bodies(model.floor_body_index_);
+    const auto& idx = body_dofs[model.floor_body_index_];
+    model.floor_heave_ = idx.heave;
+    model.floor_pitch_ = idx.pitch;
+    model.floor_roll_ = idx.roll;
+    model.floor_ref_x_ = fb.x_m();
+    model.floor_ref_y_ = fb.y_m();
+  }
+  if (cfg.has_floor()) {
+    const auto& f = cfg.floor();
+    for (double v : {f.x_min_m(), f.x_max_m(), f.y_min_m(), f.y_max_m()})
+      require_finite(v, {{"floor", 0}}, "floor");
+    model.floor_ = {f.x_min_m(), f.x_max_m(), f.y_min_m(), f.y_max_m()};
+    if (!model.floor_.defined())
+      fail({{"floor", 0}}, "floor", "outline needs x_min_m < x_max_m and y_min_m < y_max_m");
+  }
+
+  // ---- contacts ----
+  std::map<std::string, int> contact_index;
+  for (int c = 0; c < cfg.contacts_size(); ++c) {
+    const auto& contact = cfg.contacts(c);
+    const std::string label = "contacts[" + std::to_string(c) + "] '" + contact.name() + "'";
+    if (contact.name().empty()) fail({{"contacts", c}}, label, "a road contact needs a name");
+    if (contact_index.count(contact.name()))
+      fail({{"contacts", c}}, label, "duplicate contact name");
+    require_finite(contact.x_m(), {{"contacts", c}, {"x_m", 0}}, label + ".x_m");
+    require_finite(contact.y_m(), {{"contacts", c}, {"y_m", 0}}, label + ".y_m");
+    contact_index[contact.name()] = c;
+    model.contacts_.push_back({contact.name(), contact.x_m(), contact.y_m()});
+  }
+  const int nc = cfg.contacts_size();
+
+  sys.mass = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) sys.mass(i, i) = diag_mass[i];
+  sys.stiffness = Eigen::MatrixXd::Zero(n, n);
+  sys.damping = Eigen::MatrixXd::Zero(n, n);
+  sys.input = Eigen::MatrixXd::Zero(n, 2 * nc);
+  for (const auto& c : model.contacts_) sys.input_names.push_back(c.name + ".z");
+  for (const auto& c : model.contacts_) sys.input_names.push_back(c.name + ".zdot");
+
+  // Gradient of a body point's vertical displacement z − x·θ + y·φ (x, y from the body centre).
+  auto point_gradient = [&](int b, double x, double y) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    const auto& idx = body_dofs[b];
+    const double rx = x - cfg.bodies(b).x_m();
+    const double ry = y - cfg.bodies(b).y_m();
+    if (idx.heave >= 0) g(idx.heave) += 1.0;
+    if (idx.pitch >= 0) g(idx.pitch) += -rx;
+    if (idx.roll >= 0) g(idx.roll) += ry;
+    return g;
+  };
+
+  // ---- elements ----
+  struct road_spring {
+    int contact;
+    double k;
+    Eigen::VectorXd g;
+    std::string name;
+  };
+  std::vector<road_spring> road_springs;
+  std::vector<int> contact_use(nc, 0);
+  for (int e = 0; e < cfg.elements_size(); ++e) {
+    const auto& el = cfg.elements(e);
+    const std::string label = "elements[" + std::to_string(e) + "] '" + el.name() + "'";
+    const std::vector<std::pair<std::string, int>> at{{"elements", e}};
+    require_finite(el.stiffness_n_per_m(), {{"elements", e}, {"stiffness_n_per_m", 0}},
+                   label + ".stiffness_n_per_m");
+    require_finite(el.damping_n_s_per_m(), {{"elements", e}, {"damping_n_s_per_m", 0}},
+                   label + ".damping_n_s_per_m");
+    if (el.stiffness_n_per_m() < 0.0)
+      fail({{"elements", e}, {"stiffness_n_per_m", 0}}, label + ".stiffness_n_per_m",
+           "must not be negative, got " + fmt_num(el.stiffness_n_per_m()));
+    if (el.damping_n_s_per_m() < 0.0)
+      fail({{"elements", e}, {"damping_n_s_per_m", 0}}, label + ".damping_n_s_per_m",
+           "must not be negative, got " + fmt_num(el.damping_n_s_per_m()));
+    if (el.stiffness_n_per_m() == 0.0 && el.damping_n_s_per_m() == 0.0)
+      fail(at, label, "has neither stiffness nor damping");
+    if (!el.has_upper()) fail(at, label + ".upper", "missing upper body point");
+    const auto& up = el.upper();
+    if (!body_index.count(up.body()))
+      fail({{"elements", e}, {"upper", 0}, {"body", 0}}, label + ".upper.body",
+           "unknown body '" + up.body() + "'");
+    require_finite(up.x_m(), {{"elements", e}, {"upper", 0}}, label + ".upper.x_m");
+    require_finite(up.y_m(), {{"elements", e}, {"upper", 0}}, label + ".upper.y_m");
+    const int ub = body_index.at(up.body());
+    Eigen::VectorXd g = point_gradient(ub, up.x_m(), up.y_m());
+    const double k = el.stiffness_n_per_m();
+    const double c = el.damping_n_s_per_m();
+    switch (el.lower_case()) {
+      case config::Element::kLowerPoint: {
+        const auto& lo = el.lower_point();
+        if (!body_index.count(lo.body()))
+          fail({{"elements", e}, {"lower_point", 0}, {"body", 0}}, label + ".lower_point.body",
+               "unknown body '" + lo.body() + "'");
+        if (lo.body() == up.body())
+          fail({{"elements", e}, {"lower_point", 0}}, label + ".lower_point.body",
+               "joins body '" + up.body() + "' to itself");
+        require_finite(lo.x_m(), {{"elements", e}, {"lower_point", 0}}, label + ".lower_point.x_m");
+        require_finite(lo.y_m(), {{"elements", e}, {"lower_point", 0}}, label + ".lower_point.y_m");
+        g -= point_gradient(body_index.at(lo.body()), lo.x_m(), lo.y_m());
+        break;
+      }
+      case config::Element::kRoadContact: {
+        if (!contact_index.count(el.road_contact()))
+          fail({{"elements", e}, {"road_contact", 0}}, label + ".road_contact",
+               "unknown road contact '" + el.road_contact() + "'");
+        const int j = contact_index.at(el.road_contact());
+        ++contact_use[j];
+        // Deflection w_upper − z_road: the road terms move to the right-hand side as inputs.
+        sys.input.col(j) += k * g;
+        sys.input.col(nc + j) += c * g;
+        if (k > 0.0) road_springs.push_back({j, k, g, el.name()});
+        if (k > 0.0 && (k < min_plausible_tyre_n_m || k > max_plausible_tyre_n_m))
+          model.warnings_.push_back(label + ": tyre stiffness " + fmt_num(k) +
+                                    " N/m is far from a real tyre (7.00R16: 0.4-0.8 MN/m)");
+        break;
+      }
+      default:
+        fail(at, label, "needs a lower end: lower_point or road_contact");
+    }
+    sys.stiffness += k * g * g.transpose();
+    sys.damping += c * g * g.transpose();
+  }
+  for (int j = 0; j < nc; ++j)
+    if (contact_use[j] == 0)
+      model.warnings_.push_back("contacts[" + std::to_string(j) + "] '" + model.contacts_[j].name +
+                                "': no element rests on it");
+
+  // ---- torsion springs on relative roll ----
+  for (int t = 0; t < cfg.torsion_springs_size(); ++t) {
+    const auto& ts = cfg.torsion_springs(t);
+    const std::string label = "torsion_springs[" + std::to_string(t) + "] '" + ts.name() + "'";
+    require_finite(ts.stiffness_n_m_per_rad(), {{"torsion_springs", t}},
+                   label + ".stiffness_n_m_per_rad");
+    require_finite(ts.damping_n_m_s_per_rad(), {{"torsion_springs", t}},
+                   label + ".damping_n_m_s_per_rad");
+    if (ts.stiffness_n_m_per_rad() < 0.0 || ts.damping_n_m_s_per_rad() < 0.0)
+      fail({{"torsion_springs", t}}, label, "stiffness and damping must not be negative");
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    for (const auto& [body, sign, field] :
+         {std::tuple{ts.body_a(), 1.0, "body_a"}, std::tuple{ts.body_b(), -1.0, "body_b"}}) {
+      if (!body_index.count(body))
+        fail({{"torsion_springs", t}, {field, 0}}, label + "." + field,
+             "unknown body '" + body + "'");
+      const int roll = body_dofs[body_index.at(body)].roll;
+      if (roll < 0)
+        fail({{"torsion_springs", t}, {field, 0}}, label + "." + field,
+             "body '" + body + "' has no ROLL DOF");
+      g(roll) += sign;
+    }
+    if (ts.body_a() == ts.body_b())
+      fail({{"torsion_springs", t}}, label, "joins body '" + ts.body_a() + "' to itself");
+    sys.stiffness += ts.stiffness_n_m_per_rad() * g * g.transpose();
+    sys.damping += ts.damping_n_m_s_per_rad() * g * g.transpose();
+  }
+
+  // ---- mirrored pairs that differ (a typo in one side is the usual cause) ----
+  for (int i = 0; i < cfg.elements_size(); ++i) {
+    for (int j = i + 1; j < cfg.elements_size(); ++j) {
+      const auto& a = cfg.elements(i);
+      const auto& b = cfg.elements(j);
+      if (a.upper().body() != b.upper().body() || a.lower_case() != b.lower_case()) continue;
+      if (std::abs(a.upper().x_m() - b.upper().x_m()) > 1e-6 || std::abs(a.upper().y_m()) < 1e-6 ||
+          std::abs(a.upper().y_m() + b.upper().y_m()) > 1e-6)
+        continue;
+      auto differs = [](double p, double q) {
+        return std::abs(p - q) > 0.01 * std::max(std::abs(p), std::abs(q));
+      };
+      if (differs(a.stiffness_n_per_m(), b.stiffness_n_per_m()) ||
+          differs(a.damping_n_s_per_m(), b.damping_n_s_per_m()))
+        model.warnings_.push_back(
+            "elements '" + a.name() + "' and '" + b.name() + "' are mirror images but differ: k " +
+            fmt_num(a.stiffness_n_per_m()) + " vs " + fmt_num(b.stiffness_n_per_m()) + " N/m, c " +
+            fmt_num(a.damping_n_s_per_m()) + " vs " + fmt_num(b.damping_n_s_per_m()) + " N·s/m");
+    }
+  }
+
+  // ---- static equilibrium under gravity, road fixed ----
+  require_finite(cfg.gravity_m_s2(), {{"gravity_m_s2", 0}}, "gravity_m_s2");
+  if (cfg.gravity_m_s2() < 0.0) fail({{"gravity_m_s2", 0}}, "gravity_m_s2", "must not be negative");
+  model.gravity_ = cfg.gravity_m_s2() > 0.0 ? cfg.gravity_m_s2() : 9.81;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+  for (int b = 0; b < cfg.bodies_size(); ++b)
+    if (body_dofs[b].heave >= 0) f(body_dofs[b].heave) = -cfg.bodies(b).mass_kg() * model.gravity_;
+  {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(sys.stiffness);
+    const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
+    if (!(eig.eigenvalues().minCoeff() > 1e-12 * largest)) {
+      // Name the DOF that moves most in the zero-stiffness direction.
+      Eigen::Index worst = 0;
+      eig.eigenvectors().col(0).cwiseAbs().maxCoeff(&worst);
+      throw input_error(where, "stiffness matrix is singular: DOF '" + sys.dof_names[worst] +
+                                   "' is not held by any spring (a free body floats away)");
+    }
+    model.static_q_ = sys.stiffness.ldlt().solve(f);
+  }
+  model.static_contact_n_ = Eigen::VectorXd::Zero(nc);
+  for (const auto& rs : road_springs) {
+    const double deflection = rs.g.dot(model.static_q_);  // negative when compressed
+    model.static_contact_n_(rs.contact) += -rs.k * deflection;
+    if (-deflection > max_plausible_tyre_deflection_m)
+      model.warnings_.push_back("element '" + rs.name + "': static deflection " +
+                                fmt_num(-deflection) + " m under gravity (tyre far too soft)");
+  }
+  const double tolerance = cfg.axle_load_tolerance() > 0.0 ? cfg.axle_load_tolerance() : 0.02;
+  for (int a = 0; a < cfg.axle_loads_size(); ++a) {
+    const auto& al = cfg.axle_loads(a);
+    axle_load load{al.name(), 0.0, al.load_kg()};
+    if (al.contacts_size() == 0)
+      fail({{"axle_loads", a}}, "axle_loads[" + std::to_string(a) + "]", "lists no contacts");
+    for (const auto& c : al.contacts()) {
+      if (!contact_index.count(c))
+        fail({{"axle_loads", a}}, "axle_loads[" + std::to_string(a) + "].contacts",
+             "unknown road contact '" + c + "'");
+      load.computed_kg += model.static_contact_n_(contact_index.at(c)) / model.gravity_;
+    }
+    if (load.declared_kg > 0.0 &&
+        std::abs(load.computed_kg - load.declared_kg) > tolerance * load.declared_kg)
+      model.warnings_.push_back("axle '" + al.name() + "': static load " +
+                                fmt_num(load.computed_kg) + " kg from the CG and masses, but " +
+                                fmt_num(load.declared_kg) + " kg declared (tolerance " +
+                                fmt_num(100 * tolerance) + " %)");
+    model.axle_loads_.push_back(load);
+  }
+
+  // ---- mass plausibility ----
+  if (cfg.gross_mass_kg() > 0.0) {
+    const double gross = cfg.gross_mass_kg();
+    const double sprung = cfg.bodies(model.floor_body_index_).mass_kg();
+    if (model.total_mass_kg_ > gross * (1.0 + mass_tolerance) ||
+        model.total_mass_kg_ < gross * (1.0 - mass_tolerance))
+      model.warnings_.push_back("total body mass " + fmt_num(model.total_mass_kg_) +
+                                " kg differs from the gross mass " + fmt_num(gross) + " kg");
+    if (sprung >= gross * (1.0 - mass_tolerance) && cfg.bodies_size() > 1)
+      model.warnings_.push_back("sprung mass of '" + model.floor_body_ + "' (" + fmt_num(sprung) +
+                                " kg) equals the gross mass " + fmt_num(gross) +
+                                " kg: the unsprung masses are counted twice");
+  }
+  if (cfg.overall_width_m() > 0.0)
+    for (const auto& c : model.contacts_)
+      if (std::abs(c.y_m) > 0.5 * cfg.overall_width_m())
+        model.warnings_.push_back("contact '" + c.name + "' at y = " + fmt_num(c.y_m) +
+                                  " m lies outside the vehicle width " +
+                                  fmt_num(cfg.overall_width_m()) + " m");
+
+  // ---- modes ----
+  for (const auto& m : model.modes()) {
+    if (m.mode.undamped_frequency_hz < min_plausible_mode_hz)
+      model.warnings_.push_back("mode at " + fmt_num(m.mode.undamped_frequency_hz) + " Hz (" +
+                                m.dominant_dof + ") is below " + fmt_num(min_plausible_mode_hz) +
+                                " Hz: no real suspension is that soft");
+  }
+  return model;
+}
+
+std::vector<named_mode> vehicle_model::modes() const {
+  std::vector<named_mode> out;
+  for (auto& m : linear::modal_analysis(system_)) {
+    Eigen::Index i = 0;
+    m.shape.cwiseAbs().maxCoeff(&i);
+    out.push_back({m, system_.dof_names.at(static_cast<std::size_t>(i))});
+  }
+  return out;
+}
+
+Eigen::MatrixXcd vehicle_model::frequency_response(double omega_rad_s) const {
+  return linear::frequency_response(system_, omega_rad_s);
+}
+
+vehicle_model vehicle_model::load(const std::string& preset_name_or_path) {
+  namespace fs = std::filesystem;
+  fs::path path(preset_name_or_path);
+  const bool is_path = preset_name_or_path.find('/') != std::string::npos ||
+                       path.extension() == ".textproto" || path.extension() == ".json" ||
+                       path.extension() == ".pbtxt" || path.extension() == ".txtpb";
+  if (!is_path) path = fs::path(config_dir()) / "vehicles" / (preset_name_or_path + ".textproto");
+  if (!fs::exists(path)) {
+    std::ostringstream message;
+    message << "no such vehicle preset or file (presets:";
+    const fs::path dir = fs::path(config_dir()) / "vehicles";
+    if (fs::is_directory(dir))
+      for (const auto& entry : fs::directory_iterator(dir))
+        if (entry.path().extension() == ".textproto")
+          message << ' ' << entry.path().stem().string();
+    message << ')';
+    throw input_error(path.string(), message.str());
+  }
+  config::Vehicle cfg;
+  common::load_config(path, cfg);
+  const std::string text = path.extension() == ".json" ? "" : common::read_text_file(path);
+  return from_config(cfg, path.string(), text);
+}
+
+void vehicle_model::check_mounts(const std::vector<seat_mount>& mounts) const {
+  for (std::size_t i = 0; i < mounts.size(); ++i) {
+    const auto& m = mounts[i];
+    const std::string where = m.where.empty() ? "seat mount" : m.where;
+    if (!std::isfinite(m.x_m) || !std::isfinite(m.y_m))
+      throw input_error(where, "seat '" + m.id + "': coordinates must be finite");
+    if (floor_.defined() && !floor_.contains(m.x_m, m.y_m))
+      throw input_error(where, "seat '" + m.id + "' at (" + fmt_num(m.x_m) + ", " + fmt_num(m.y_m) +
+                                   ") m is outside the floor of vehicle '" + name_ + "' (x " +
+                                   fmt_num(floor_.x_min_m) + ".." + fmt_num(floor_.x_max_m) +
+                                   ", y " + fmt_num(floor_.y_min_m) + ".." +
+                                   fmt_num(floor_.y_max_m) + ")");
+  }
+}
+
+Eigen::VectorXd vehicle_model::floor_point_gradient(double x_m, double y_m) const {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(system_.dofs());
+  if (floor_heave_ >= 0) g(floor_heave_) = 1.0;
+  if (floor_pitch_ >= 0) g(floor_pitch_) = -(x_m - floor_ref_x_);
+  if (floor_roll_ >= 0) g(floor_roll_) = y_m - floor_ref_y_;
+  return g;
+}
+
+linear::second_order_system vehicle_model::with_seat_forces(
+    const std::vector<seat_mount>& mounts) const {
+  check_mounts(mounts);
+  linear::second_order_system sys = system_;
+  const int m0 = system_.inputs();
+  sys.input.conservativeResize(Eigen::NoChange, m0 + static_cast<int>(mounts.size()));
+  for (std::size_t i = 0; i < mounts.size(); ++i) {
+    // Generalized force of a vertical point force F: Q = F ∂w/∂q.
+    sys.input.col(m0 + static_cast<int>(i)) = floor_point_gradient(mounts[i].x_m, mounts[i].y_m);
+    sys.input_names.push_back(mounts[i].id + ".seat_force");
+  }
+  return sys;
+}
+
+linear::output_map vehicle_model::floor_motion_outputs(
+    const std::vector<seat_mount>& mounts, const linear::second_order_system& sys) const {
+  check_mounts(mounts);
+  const int n = sys.dofs();
+  if (n != system_.dofs())
+    throw std::invalid_argument("floor_motion_outputs: system has " + std::to_string(n) +
+                                " DOFs, the vehicle " + std::to_string(system_.dofs()));
+  const linear::output_map acc = linear::acceleration_outputs(sys);
+  const int rows = 3 * static_cast<int>(mounts.size());
+  linear::output_map out;
+  out.c = Eigen::MatrixXd::Zero(rows, 2 * n);
+  out.d = Eigen::MatrixXd::Zero(rows, sys.inputs());
+  for (std::size_t i = 0; i < mounts.size(); ++i) {
+    const int r = 3 * static_cast<int>(i);
+    const Eigen::VectorXd g = floor_point_gradient(mounts[i].x_m, mounts[i].y_m);
+    out.c.block(r, 0, 1, n) = g.transpose();
+    out.c.block(r + 1, n, 1, n) = g.transpose();
+    out.c.row(r + 2) = g.transpose() * acc.c;
+    out.d.row(r + 2) = g.transpose() * acc.d;
+    out.names.push_back(mounts[i].id + ".z");
+    out.names.push_back(mounts[i].id + ".zdot");
+    out.names.push_back(mounts[i].id + ".zddot");
+  }
+  return out;
+}
+
+}  // namespace busride::vehicle
