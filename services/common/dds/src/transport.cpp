@@ -1,0 +1,128 @@
+// Vendor-neutral parts of the transport: vendor names, domain ids, profile choice, waiting.
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+
+#include "backend.hpp"
+#include "busride/common/error.hpp"
+
+namespace busride::dds {
+
+vendor parse_vendor(const std::string& text) {
+  std::string t = text;
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (t == "fast" || t == "fastdds" || t == "fast-dds" || t == "fastrtps") return vendor::fast;
+  if (t == "cyclone" || t == "cyclonedds" || t == "cyclone-dds") return vendor::cyclone;
+  throw common::input_error("dds vendor",
+                            "unknown DDS vendor '" + text + "' (expected 'fast' or 'cyclone')");
+}
+
+const char* to_string(vendor v) {
+  return v == vendor::fast ? "fast" : "cyclone";
+}
+
+bool is_safe_domain_id(int d) {
+  return (d >= 0 && d <= 101) || (d >= 215 && d <= 232);
+}
+
+int validate_domain_id(int d, const std::string& where) {
+  if (!is_safe_domain_id(d))
+    throw common::input_error(where, "DDS domain id " + std::to_string(d) +
+                                         " is outside 0-101 and 215-232 (other ids put RTPS "
+                                         "ports in the Linux ephemeral range or above 65535)");
+  return d;
+}
+
+int pick_domain_id(std::uint64_t seed) {
+  constexpr std::uint64_t low = 102, high = 18;  // 0..101 and 215..232
+  const auto i = static_cast<int>(seed % (low + high));
+  return i < static_cast<int>(low) ? i : 215 + (i - static_cast<int>(low));
+}
+
+participant::participant(vendor v, int domain_id, std::string name)
+    : notifier_(std::make_shared<notifier>()),
+      vendor_(v),
+      domain_id_(domain_id),
+      name_(std::move(name)) {}
+
+wait_result participant::wait_for_data(std::chrono::nanoseconds timeout) {
+  std::unique_lock lock(notifier_->mutex);
+  notifier_->cv.wait_for(lock, timeout, [&] { return notifier_->data || notifier_->peers; });
+  wait_result r{notifier_->data, notifier_->peers};
+  notifier_->data = false;
+  notifier_->peers = false;
+  return r;
+}
+
+bool participant::wait_until(const std::function<bool()>& pred, std::chrono::nanoseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    std::uint64_t seen;
+    {
+      std::lock_guard lock(notifier_->mutex);
+      seen = notifier_->generation;
+    }
+    // pred may call into DDS (matched counts), so it runs without our lock held.
+    if (pred()) return true;
+    std::unique_lock lock(notifier_->mutex);
+    if (!notifier_->cv.wait_until(lock, deadline, [&] { return notifier_->generation != seen; }))
+      return pred();
+  }
+}
+
+std::vector<peer_event> participant::take_peer_events() {
+  std::lock_guard lock(notifier_->mutex);
+  std::vector<peer_event> out;
+  out.swap(notifier_->events);
+  notifier_->peers = false;
+  return out;
+}
+
+std::unique_ptr<participant> make_participant(vendor v, int domain_id, const std::string& name,
+                                              const participant_options& options) {
+  validate_domain_id(domain_id);
+  if (options.lease < std::chrono::milliseconds(100))
+    throw common::input_error("participant_options.lease",
+                              "participant lease must be at least 100 ms");
+  return v == vendor::fast ? detail::make_fast_participant(domain_id, name, options)
+                           : detail::make_cyclone_participant(domain_id, name, options);
+}
+
+namespace detail {
+
+std::string resolve_profile(vendor v, const std::string& explicit_profile) {
+  std::string path = explicit_profile;
+  const char* env_name =
+      v == vendor::fast ? "BUSRIDE_FASTDDS_PROFILE" : "BUSRIDE_CYCLONEDDS_CONFIG";
+  std::string where = "participant_options.profile";
+  if (path.empty()) {
+    if (const char* env = std::getenv(env_name); env && *env) {
+      path = env;
+      where = std::string("environment variable ") + env_name;
+    }
+  }
+  if (path.empty()) {
+    path = v == vendor::fast ? BUSRIDE_FASTDDS_PROFILE_DEFAULT : BUSRIDE_CYCLONEDDS_CONFIG_DEFAULT;
+    where = "shipped loopback profile";
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw common::input_error(path, std::string(to_string(v)) + " DDS profile (" + where +
+                                        ") does not exist or is not a file; refusing to fall "
+                                        "back to the vendor default");
+  return path;
+}
+
+std::string guid_hex(const unsigned char* bytes, std::size_t n) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += digits[bytes[i] >> 4];
+    s += digits[bytes[i] & 15];
+  }
+  return s;
+}
+
+}  // namespace detail
+}  // namespace busride::dds
