@@ -1,5 +1,11 @@
 # The `busride` command-line tool. Each subcommand lives in cli/cmd_<name>.cpp and registers
 # itself (see cli/command.hpp), so adding a subcommand needs no edit of main.cpp.
+foreach(dir lib)  # the library first so the executable below can link it
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
 file(GLOB BUSRIDE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(busride ${BUSRIDE_CLI_SOURCES})
 busride_warnings(busride)
@@ -15,8 +21,3 @@ foreach(lib busride_common busride_linear busride_road busride_vehicle busride_o
 endforeach()
 target_link_libraries(busride PRIVATE CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
 
-foreach(dir lib)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()

@@ -1,0 +1,60 @@
+#include "cli/scenario_options.hpp"
+
+#include <sstream>
+
+#include "busride/common/error.hpp"
+#include "busride/orchestration/scenario_text.hpp"
+
+namespace busride::cli {
+
+void add_scenario_options(CLI::App& app, scenario_cli_options& o) {
+  app.add_option("--scenario", o.scenario_file,
+                 "scenario file (text-format config::Scenario, configs/schema/scenario.proto); "
+                 "replaces the scenario options");
+  app.add_option("--preset", o.preset, "vehicle preset name (configs/vehicles/) or file path")
+      ->capture_default_str();
+  app.add_option("--seat-layout", o.seat_layout,
+                 "seat layout name (configs/seats/) or file path; default: the preset's name");
+  app.add_option("--occupant", o.occupant, "occupant model name (configs/occupants/) or file path")
+      ->capture_default_str();
+  add_road_options(app, o.road);
+  app.add_option("--speed-kmh", o.speed_kmh, "vehicle speed, km/h")->capture_default_str();
+  app.add_option("--seats", o.seats, "comma-separated seat ids of the layout")
+      ->capture_default_str();
+  app.add_option("--duration-s", o.duration_s, "simulated time, s")->capture_default_str();
+  app.add_option("--rate-hz", o.rate_hz, "communication/sample rate, Hz (step h = 1/rate)")
+      ->capture_default_str();
+  app.add_option("--integrator", o.integrator, "cvode | exact")
+      ->check(CLI::IsMember({"cvode", "exact"}))
+      ->capture_default_str();
+  app.add_option("--coupling", o.coupling, "one-way | two-way (seat force back into the vehicle)")
+      ->check(CLI::IsMember({"one-way", "two-way"}))
+      ->capture_default_str();
+}
+
+orchestration::scenario scenario_from_cli(const scenario_cli_options& o) {
+  if (!o.scenario_file.empty()) return orchestration::load_scenario(o.scenario_file);
+  orchestration::scenario s;
+  s.vehicle = o.preset;
+  s.seat_layout = o.seat_layout.empty() ? o.preset : o.seat_layout;
+  s.occupant = o.occupant;
+  s.road = road_config_from_cli(o.road);
+  s.speed_kmh = o.speed_kmh;
+  s.seats.clear();
+  std::stringstream list(o.seats);
+  for (std::string id; std::getline(list, id, ',');)
+    if (!id.empty()) s.seats.push_back(id);
+  if (s.seats.empty()) throw common::input_error("--seats", "no seat given");
+  try {
+    s.duration_ns = common::seconds_to_ns(o.duration_s);
+    s.step_ns = common::step_from_rate_hz(o.rate_hz);
+  } catch (const std::invalid_argument& e) {
+    throw common::input_error("--duration-s/--rate-hz", e.what());
+  }
+  s.method = linear::parse_integrator(o.integrator);
+  s.coupling_mode = orchestration::parse_coupling(o.coupling);
+  orchestration::validate(s);
+  return s;
+}
+
+}  // namespace busride::cli
