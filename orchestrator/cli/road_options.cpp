@@ -10,28 +10,30 @@
 namespace busride::cli {
 
 void add_road_options(CLI::App& app, road_cli_options& o) {
-  app.add_option("--road", o.kind, "road kind: sine | sine-bump | pulse-bump | random | iso8608 | file")
+  app.add_option("--road", o.kind,
+                 "road kind: sine | sine-bump | pulse-bump | random | iso8608 | file")
       ->check(CLI::IsMember({"sine", "sine-bump", "pulse-bump", "random", "iso8608", "file"}))
       ->capture_default_str();
-  app.add_option("--road-file", o.file, "road file (text-format busride.config.Road) for --road file");
+  app.add_option("--road-file", o.file,
+                 "road file (text-format busride.config.Road) for --road file");
   app.add_option("--amplitude-m", o.amplitude_m, "sine waviness amplitude A (m)")
       ->capture_default_str();
   app.add_option("--wavelength-m", o.wavelength_m, "sine waviness wavelength λ (m)")
       ->capture_default_str();
   app.add_option_function<double>(
-         "--bump-height-m",
-         [&o](double v) {
-           o.bump_height_m = v;
-           o.bump_height_given = true;
-         },
-         "bump height H (m); default 0.06 (pulse) / 0.075 (sine hump)");
+      "--bump-height-m",
+      [&o](double v) {
+        o.bump_height_m = v;
+        o.bump_height_given = true;
+      },
+      "bump height H (m); default 0.06 (pulse) / 0.075 (sine hump)");
   app.add_option_function<double>(
-         "--bump-length-m",
-         [&o](double v) {
-           o.bump_length_m = v;
-           o.bump_length_given = true;
-         },
-         "bump length L (m); default 0.2 (pulse) / 3.7 (sine hump)");
+      "--bump-length-m",
+      [&o](double v) {
+        o.bump_length_m = v;
+        o.bump_length_given = true;
+      },
+      "bump length L (m); default 0.2 (pulse) / 3.7 (sine hump)");
   app.add_option("--bump-lead-in-m", o.bump_lead_in_m,
                  "distance the front wheel rolls before it meets the bump (m)")
       ->capture_default_str();
@@ -90,7 +92,8 @@ config::TrackMode random_tracks(const road_cli_options& o) {
 config::Road road_config_from_cli(const road_cli_options& o) {
   config::Road road;
   if (o.kind == "file") {
-    if (o.file.empty()) throw common::input_error("--road-file", "--road file needs --road-file PATH");
+    if (o.file.empty())
+      throw common::input_error("--road-file", "--road file needs --road-file PATH");
     common::load_config(o.file, road);
     road::road_model::from_config(road, o.file);  // validates with the file named
     return road;

@@ -22,8 +22,8 @@ struct road_cli_options {
   double bump_length_m = 0.2;
   bool bump_height_given = false;
   bool bump_length_given = false;
-  double bump_lead_in_m = 5.0;    // front wheel meets the bump after this distance
-  double bump_position_m = 0.0;   // absolute road coordinate, overrides the lead-in when given
+  double bump_lead_in_m = 5.0;   // front wheel meets the bump after this distance
+  double bump_position_m = 0.0;  // absolute road coordinate, overrides the lead-in when given
   bool bump_position_given = false;
   std::string bump_tracks = "both";  // both | left | right
   // Random sum of sines (seeded random set).

@@ -57,7 +57,8 @@ cosine_sum_profile::cosine_sum_profile(std::vector<cosine_term> terms) : terms_(
 
 double cosine_sum_profile::elevation(double s_m) const {
   double z = 0.0;
-  for (const auto& t : terms_) z += t.amplitude_m * std::cos(two_pi * t.frequency_cpm * s_m + t.phase_rad);
+  for (const auto& t : terms_)
+    z += t.amplitude_m * std::cos(two_pi * t.frequency_cpm * s_m + t.phase_rad);
   return z;
 }
 
@@ -102,8 +103,7 @@ struct tabulated_profile::cache {
   std::unordered_map<std::int64_t, std::shared_ptr<const chunk>> chunks;
 };
 
-tabulated_profile::tabulated_profile(std::shared_ptr<const cosine_sum_profile> exact,
-                                     double step_m)
+tabulated_profile::tabulated_profile(std::shared_ptr<const cosine_sum_profile> exact, double step_m)
     : exact_(std::move(exact)), step_m_(step_m), cache_(std::make_unique<cache>()) {
   if (!exact_) throw std::invalid_argument("tabulated_profile needs a profile");
   if (!(step_m > 0.0) || !std::isfinite(step_m))

@@ -44,7 +44,9 @@ struct checker {
 bool is_random_kind(const config::Road& c) {
   return c.has_iso8608() || (c.has_random() && c.random().components_size() == 0);
 }
-bool is_sum_kind(const config::Road& c) { return c.has_iso8608() || c.has_random() || c.has_sine(); }
+bool is_sum_kind(const config::Road& c) {
+  return c.has_iso8608() || c.has_random() || c.has_sine();
+}
 
 char iso_class(const config::Road& c) {
   return static_cast<char>(std::toupper(static_cast<unsigned char>(c.iso8608().road_class()[0])));
@@ -68,8 +70,8 @@ void validate_bump(const checker& check, const config::Bump& b, const std::strin
 double shortest_wavelength(const config::Road& c) {
   if (c.has_sine()) return c.sine().wavelength_m();
   if (c.has_iso8608())
-    return 1.0 / (c.iso8608().has_max_frequency_cpm() ? c.iso8608().max_frequency_cpm()
-                                                       : default_n2_cpm);
+    return 1.0 /
+           (c.iso8608().has_max_frequency_cpm() ? c.iso8608().max_frequency_cpm() : default_n2_cpm);
   const auto& r = c.random();
   if (r.components_size() == 0) return r.min_wavelength_m();
   double shortest = HUGE_VAL;
@@ -120,8 +122,9 @@ void validate_road(const config::Road& c, const field_locator& locate) {
       if (r.components_size() > 0) {
         if (r.count() != 0 || r.min_wavelength_m() != 0 || r.max_wavelength_m() != 0 ||
             r.rms_m() != 0)
-          check.fail("random", "random",
-                     "give either components or a random set (count, wavelengths, rms_m), not both");
+          check.fail(
+              "random", "random",
+              "give either components or a random set (count, wavelengths, rms_m), not both");
         if (r.components_size() > max_terms)
           check.fail("random.components", "components", "more than 100000 components");
         for (int k = 0; k < r.components_size(); ++k) {
@@ -132,13 +135,13 @@ void validate_road(const config::Road& c, const field_locator& locate) {
         }
       } else {
         if (r.count() < 1 || r.count() > static_cast<unsigned>(max_terms))
-          check.fail("random.count", "count",
-                     "must be in [1, 100000] (or give components), got " + std::to_string(r.count()));
+          check.fail(
+              "random.count", "count",
+              "must be in [1, 100000] (or give components), got " + std::to_string(r.count()));
         check.positive(r.min_wavelength_m(), "random.min_wavelength_m", "min_wavelength_m");
         check.positive(r.max_wavelength_m(), "random.max_wavelength_m", "max_wavelength_m");
         if (!(r.max_wavelength_m() > r.min_wavelength_m()))
-          check.fail("random.max_wavelength_m", "max_wavelength_m",
-                     "must exceed min_wavelength_m");
+          check.fail("random.max_wavelength_m", "max_wavelength_m", "must exceed min_wavelength_m");
         check.non_negative(r.rms_m(), "random.rms_m", "rms_m");
       }
       break;
@@ -155,11 +158,11 @@ void validate_road(const config::Road& c, const field_locator& locate) {
       check.positive(n1, "iso8608.min_frequency_cpm", "min_frequency_cpm");
       check.positive(n2, "iso8608.max_frequency_cpm", "max_frequency_cpm");
       if (!(n1 < n2))
-        check.fail(iso.has_max_frequency_cpm() ? "iso8608.max_frequency_cpm"
-                                               : "iso8608.min_frequency_cpm",
-                   iso.has_max_frequency_cpm() ? "max_frequency_cpm" : "min_frequency_cpm",
-                   "band needs min_frequency_cpm < max_frequency_cpm, got " + std::to_string(n1) +
-                       " >= " + std::to_string(n2));
+        check.fail(
+            iso.has_max_frequency_cpm() ? "iso8608.max_frequency_cpm" : "iso8608.min_frequency_cpm",
+            iso.has_max_frequency_cpm() ? "max_frequency_cpm" : "min_frequency_cpm",
+            "band needs min_frequency_cpm < max_frequency_cpm, got " + std::to_string(n1) +
+                " >= " + std::to_string(n2));
       if (iso.has_terms() && (iso.terms() < 1 || iso.terms() > static_cast<unsigned>(max_terms)))
         check.fail("iso8608.terms", "terms",
                    "must be in [1, 100000], got " + std::to_string(iso.terms()));
@@ -232,8 +235,12 @@ const profile& road_model::track(int track) const {
   return *tracks_[static_cast<std::size_t>(track)];
 }
 
-double road_model::elevation(int t, double s_m) const { return track(t).elevation(s_m); }
-double road_model::slope(int t, double s_m) const { return track(t).slope(s_m); }
+double road_model::elevation(int t, double s_m) const {
+  return track(t).elevation(s_m);
+}
+double road_model::slope(int t, double s_m) const {
+  return track(t).slope(s_m);
+}
 void road_model::evaluate(int t, double s_m, double& z_m, double& slope) const {
   track(t).evaluate(s_m, z_m, slope);
 }
@@ -241,8 +248,8 @@ void road_model::evaluate(int t, double s_m, double& z_m, double& slope) const {
 road_model road_model::anchored(double front_contact_s_m) const {
   if (!lead_in_m_ || !config_) return *this;
   config::Road placed = *config_;
-  config::Bump* bump = placed.has_sine_bump() ? placed.mutable_sine_bump()
-                                              : placed.mutable_pulse_bump();
+  config::Bump* bump =
+      placed.has_sine_bump() ? placed.mutable_sine_bump() : placed.mutable_pulse_bump();
   bump->set_position_m(front_contact_s_m + *lead_in_m_);
   return from_config(placed, name_);
 }

@@ -11,8 +11,8 @@ wheel_input_sampler::wheel_input_sampler(const road_model& road, std::vector<con
                                          double speed_mps, double start_s_m)
     : road_(road), contacts_(std::move(contacts)), speed_mps_(speed_mps), start_s_m_(start_s_m) {
   if (!std::isfinite(speed_mps) || speed_mps < 0.0)
-    throw common::input_error("speed", "must be finite and >= 0 m/s, got " +
-                                           std::to_string(speed_mps));
+    throw common::input_error("speed",
+                              "must be finite and >= 0 m/s, got " + std::to_string(speed_mps));
   if (!std::isfinite(start_s_m))
     throw common::input_error("start_s", "must be finite, got " + std::to_string(start_s_m));
   if (contacts_.empty()) throw common::input_error("contacts", "no tyre contact given");
@@ -38,10 +38,9 @@ void wheel_input_sampler::sample(common::time_ns t, Eigen::Ref<Eigen::VectorXd> 
                                  Eigen::Ref<Eigen::VectorXd> rate_mps) const {
   const auto n = static_cast<Eigen::Index>(contacts_.size());
   if (elevation_m.size() != n || rate_mps.size() != n)
-    throw std::invalid_argument("wheel_input_sampler::sample: output size " +
-                                std::to_string(elevation_m.size()) + "/" +
-                                std::to_string(rate_mps.size()) + " != " + std::to_string(n) +
-                                " contacts");
+    throw std::invalid_argument(
+        "wheel_input_sampler::sample: output size " + std::to_string(elevation_m.size()) + "/" +
+        std::to_string(rate_mps.size()) + " != " + std::to_string(n) + " contacts");
   const double travelled = start_s_m_ + speed_mps_ * common::to_seconds(t);
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);

@@ -115,8 +115,8 @@ class tabulated_profile final : public profile {
 
 // ISO 8608 (classes 'A'..'H'): Gd(n0) = 16·4^i × 1e−6 m³, n0 = 0.1 cycle/m.
 inline constexpr double iso8608_n0_cpm = 0.1;
-double iso8608_gd0(char road_class);                    // throws std::invalid_argument
-double iso8608_psd(char road_class, double n_cpm);     // Gd(n) = Gd(n0)·(n/n0)^−2, m³
+double iso8608_gd0(char road_class);                // throws std::invalid_argument
+double iso8608_psd(char road_class, double n_cpm);  // Gd(n) = Gd(n0)·(n/n0)^−2, m³
 double iso8608_variance(char road_class, double n1_cpm, double n2_cpm);  // Gd(n0)·n0²(1/n1 − 1/n2)
 // `terms` equal bins over [n1, n2], n_i the geometric bin centre, a_i = √(2·Gd(n_i)·Δn_i),
 // phases uniform in [0, 2π) from `seed` (reproducible on every platform).
