@@ -1,11 +1,2 @@
-# Protobuf schemas of every configuration file (models and scenarios are data).
-# Generated headers are included as "<name>.pb.h".
-file(GLOB BUSRIDE_PROTOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/schema/*.proto)
-if(BUSRIDE_PROTOS)
-  add_library(busride_config_proto STATIC ${BUSRIDE_PROTOS})
-  target_link_libraries(busride_config_proto PUBLIC protobuf::libprotobuf)
-  target_include_directories(busride_config_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-  protobuf_generate(TARGET busride_config_proto LANGUAGE cpp
-    IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/schema
-    PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-endif()
+# Protobuf schemas of every configuration file (models and scenarios are data): configs/schema.
+add_subdirectory(schema)
