@@ -1,0 +1,171 @@
+#pragma once
+// The lockstep runtime (DESIGN §2) on the DDS transport: the orchestrator side (coordinator)
+// grants steps and collects step reports; the component side (component_runtime) waits for its
+// grant and its step-indexed inputs, reports steps, announces itself. Generic: the samples it
+// moves for the caller are opaque apart from (run, k) and an instance key.
+//
+//   component:  rt.wait_assignment(); rt.start(matched);
+//               for k: rt.wait([&]{ return rt.granted() >= k && inputs.has(k); }, "...");
+//                      ...compute, publish step k...; rt.completed(k);
+//               rt.finish();
+//   orchestrator: co.assign(a); co.wait_ready(matched); co.run(); ...collect...; co.shutdown();
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "busride/common/time.hpp"
+#include "busride/dds/transport.hpp"
+#include "busride/runtime/grant_policy.hpp"
+#include "busride/runtime/step_inbox.hpp"
+
+namespace busride::runtime {
+
+// Reserved values of step_grant::up_to_step.
+inline constexpr common::step_index grant_shutdown = -1;  // run complete: exit cleanly
+inline constexpr common::step_index grant_abort = -2;     // run failed elsewhere: exit now
+
+// A run cannot go on: a component failed or vanished, the orchestrator aborted, a wait timed out.
+class run_failure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct timeouts {
+  std::chrono::milliseconds start{30000};  // assignment, matching, readiness
+  std::chrono::milliseconds idle{30000};   // no progress at all while waiting for a step
+};
+
+// A typed subscription of one run: every sample taken is filed into a step_inbox by
+// (key(sample), sample.k); samples of other runs are dropped.
+template <class T>
+class subscription {
+ public:
+  using key_fn = std::function<std::string(const T&)>;
+  subscription(dds::participant& p, const std::string& topic, std::string run, key_fn key)
+      : reader_(p.create_reader<T>(topic, dds::qos_kind::data)),
+        run_(std::move(run)),
+        key_(std::move(key)) {}
+  void drain() {
+    batch_.clear();
+    reader_.take(batch_);
+    for (auto& s : batch_)
+      if (s.run == run_) inbox_.put(key_(s), s.k, std::move(s));
+  }
+  step_inbox<T>& inbox() { return inbox_; }
+  const step_inbox<T>& inbox() const { return inbox_; }
+  int matched() const { return reader_.matched(); }
+
+ private:
+  dds::reader<T> reader_;
+  std::string run_;
+  key_fn key_;
+  step_inbox<T> inbox_;
+  std::vector<T> batch_;
+};
+
+class component_runtime {
+ public:
+  component_runtime(dds::participant& p, std::string id, std::string kind, std::string run,
+                    timeouts t = {});
+  const std::string& id() const { return id_; }
+  const std::string& run() const { return run_; }
+
+  // The scenario assignment of this run (TRANSIENT_LOCAL: it may have been published earlier).
+  dds::scenario_assignment wait_assignment();
+  // Called on every wake-up before predicates are evaluated (drain the subscriptions here).
+  void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
+  // Waits until matched() holds and the orchestrator's grant writer and report reader are
+  // matched, then announces "ready". The policy decides which steps are reported.
+  void start(const std::function<bool()>& matched, const grant_policy& policy);
+
+  // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
+  // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
+  void wait(const std::function<bool()>& pred, const std::string& what);
+  common::step_index granted() const { return granted_; }
+  // Step k is published: report it when the policy says so.
+  void completed(common::step_index k);
+  // Reports `finished` (message: free text for the orchestrator) and waits for the shutdown grant.
+  void finish(const std::string& message = {});
+  // Best effort: reports the failure and announces "failed".
+  void fail(const std::string& message);
+
+ private:
+  void announce(const std::string& state);
+  void report(common::step_index k, dds::step_status status, const std::string& message);
+  void pump(std::chrono::nanoseconds timeout);
+
+  dds::participant& p_;
+  std::string id_, kind_, run_;
+  timeouts timeouts_;
+  dds::reader<dds::step_grant> grants_;
+  dds::writer<dds::step_report> reports_;
+  dds::writer<dds::announcement> announcements_;
+  dds::reader<dds::scenario_assignment> assignments_;
+  std::vector<std::function<void()>> drains_;
+  std::optional<grant_policy> policy_;
+  common::step_index granted_ = -1;
+  common::step_index last_reported_ = -1;
+  bool shutdown_ = false;
+  bool orchestrator_seen_ = false;
+};
+
+class coordinator {
+ public:
+  coordinator(dds::participant& p, std::string run, std::vector<std::string> components,
+              grant_policy policy, timeouts t = {});
+
+  void assign(const dds::scenario_assignment& a);
+  void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
+  // Called on every wake-up; may throw run_failure (e.g. a child process exited).
+  void set_watchdog(std::function<void()> watchdog) { watchdog_ = std::move(watchdog); }
+  // Waits until every component announced "ready" for this run and own_matched() holds.
+  void wait_ready(const std::function<bool()>& own_matched);
+  // Grants steps until every component reported `finished`. Throws run_failure naming the
+  // component and its last reported step when one fails or its participant is lost.
+  void run();
+  // Blocks until pred() holds (failures are watched as in run()).
+  void wait(const std::function<bool()>& pred, const std::string& what);
+  void shutdown();  // grant_shutdown, waits for acknowledgement (bounded)
+  void abort();     // grant_abort, best effort
+
+  common::step_index last_reported(const std::string& component) const;
+  const std::string& finish_message(const std::string& component) const;
+  // "vehicle at step 12" for a component, as used in failure messages.
+  std::string where(const std::string& component) const;
+  const std::vector<std::string>& components() const { return components_; }
+  common::step_index granted() const { return granted_; }
+
+ private:
+  struct member {
+    common::step_index done = -1;
+    bool ready = false;
+    bool finished = false;
+    std::string message;
+    std::int64_t pid = 0;
+  };
+  void pump(std::chrono::nanoseconds timeout);
+  void grant_if_due();
+
+  dds::participant& p_;
+  std::string run_;
+  std::vector<std::string> components_;
+  grant_policy policy_;
+  timeouts timeouts_;
+  dds::writer<dds::step_grant> grants_;
+  dds::reader<dds::step_report> reports_;
+  dds::reader<dds::announcement> announcements_;
+  dds::writer<dds::scenario_assignment> assignments_;
+  dds::writer<dds::announcement> announce_;
+  std::map<std::string, member> members_;
+  std::vector<std::function<void()>> drains_;
+  std::function<void()> watchdog_;
+  common::step_index granted_ = -1;
+  bool running_ = false;
+};
+
+}  // namespace busride::runtime

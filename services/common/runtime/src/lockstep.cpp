@@ -1,0 +1,327 @@
+#include "busride/runtime/lockstep.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+
+namespace busride::runtime {
+namespace {
+
+using clock = std::chrono::steady_clock;
+// Upper bound of one blocking wait: bounds how late a watchdog (child exit) is looked at.
+constexpr auto max_block = std::chrono::milliseconds(50);
+constexpr const char* orchestrator_name = "orchestrator";
+
+std::string seconds_text(std::chrono::milliseconds d) {
+  return std::to_string(d.count() / 1000.0).substr(0, 4) + " s";
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- component side
+
+component_runtime::component_runtime(dds::participant& p, std::string id, std::string kind,
+                                     std::string run, timeouts t)
+    : p_(p),
+      id_(std::move(id)),
+      kind_(std::move(kind)),
+      run_(std::move(run)),
+      timeouts_(t),
+      grants_(p.create_reader<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control)),
+      reports_(p.create_writer<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
+      announcements_(
+          p.create_writer<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)),
+      assignments_(p.create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
+                                                             dds::qos_kind::state)) {
+  announce("starting");
+}
+
+void component_runtime::announce(const std::string& state) {
+  dds::announcement a;
+  a.component = id_;
+  a.run = run_;
+  a.kind = kind_;
+  a.vendor = dds::to_string(p_.which());
+  a.pid = static_cast<std::int64_t>(::getpid());
+  a.state = state;
+  announcements_.write(a);
+}
+
+void component_runtime::report(common::step_index k, dds::step_status status,
+                               const std::string& message) {
+  dds::step_report r;
+  r.component = id_;
+  r.run = run_;
+  r.step = k;
+  r.status = static_cast<std::int32_t>(status);
+  r.message = message;
+  reports_.write(r);
+  last_reported_ = k;
+}
+
+dds::scenario_assignment component_runtime::wait_assignment() {
+  std::optional<dds::scenario_assignment> found;
+  std::vector<dds::scenario_assignment> batch;
+  const auto deadline = clock::now() + timeouts_.start;
+  for (;;) {
+    batch.clear();
+    assignments_.take(batch);
+    for (auto& a : batch)
+      if (a.run == run_) found = std::move(a);
+    if (found) return *found;
+    if (clock::now() > deadline)
+      throw run_failure(id_ + ": no scenario assignment for run '" + run_ + "' within " +
+                        seconds_text(timeouts_.start) + " (is the orchestrator on domain " +
+                        std::to_string(p_.domain_id()) + "?)");
+    p_.wait_for_data(max_block * 4);
+    p_.take_peer_events();  // nothing to judge before the run is assigned
+  }
+}
+
+void component_runtime::start(const std::function<bool()>& matched, const grant_policy& policy) {
+  policy_ = policy;
+  const auto deadline = clock::now() + timeouts_.start;
+  for (;;) {
+    for (auto& d : drains_) d();
+    if (matched() && grants_.matched() >= 1 && reports_.matched() >= 1) break;
+    if (clock::now() > deadline)
+      throw run_failure(id_ + ": its peers did not all match within " +
+                        seconds_text(timeouts_.start));
+    p_.wait_until([&] { return matched() && grants_.matched() >= 1 && reports_.matched() >= 1; },
+                  max_block * 4);
+  }
+  announce("ready");
+}
+
+void component_runtime::pump(std::chrono::nanoseconds timeout) {
+  (void)timeout;
+  std::vector<dds::step_grant> batch;
+  grants_.take(batch);
+  for (const auto& g : batch) {
+    if (g.run != run_) continue;
+    if (g.up_to_step == grant_abort) throw run_failure(id_ + ": run aborted by the orchestrator");
+    if (g.up_to_step == grant_shutdown)
+      shutdown_ = true;
+    else
+      granted_ = std::max(granted_, g.up_to_step);
+  }
+  for (const auto& e : p_.take_peer_events()) {
+    if (e.name != orchestrator_name) continue;
+    if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;
+    if (e.kind == dds::peer_event_kind::lost)
+      throw run_failure(id_ + ": lost the orchestrator (its lease expired) after step " +
+                        std::to_string(last_reported_));
+  }
+}
+
+void component_runtime::wait(const std::function<bool()>& pred, const std::string& what) {
+  auto idle_deadline = clock::now() + timeouts_.idle;
+  for (;;) {
+    pump(max_block);
+    for (auto& d : drains_) d();
+    if (pred()) return;
+    if (shutdown_)
+      throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what);
+    if (p_.wait_for_data(max_block * 4)) {
+      idle_deadline = clock::now() + timeouts_.idle;
+    } else if (clock::now() > idle_deadline) {
+      throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
+                        " while waiting for " + what);
+    }
+  }
+}
+
+void component_runtime::completed(common::step_index k) {
+  if (policy_ && policy_->should_report(k, granted_)) report(k, dds::step_status::ok, {});
+}
+
+void component_runtime::finish(const std::string& message) {
+  report(policy_ ? policy_->last_step() : last_reported_, dds::step_status::finished, message);
+  announce("finished");
+  wait([&] { return shutdown_; }, "the shutdown grant");
+}
+
+void component_runtime::fail(const std::string& message) {
+  try {
+    report(last_reported_, dds::step_status::failed, message);
+    announce("failed");
+    reports_.wait_for_acks(std::chrono::milliseconds(500));
+  } catch (const std::exception&) {
+    // Best effort: the orchestrator also notices the process exit or the lost lease.
+  }
+}
+
+// ---------------------------------------------------------------- orchestrator side
+
+coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::string> components,
+                         grant_policy policy, timeouts t)
+    : p_(p),
+      run_(std::move(run)),
+      components_(std::move(components)),
+      policy_(policy),
+      timeouts_(t),
+      grants_(p.create_writer<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control)),
+      reports_(p.create_reader<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
+      announcements_(
+          p.create_reader<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)),
+      assignments_(p.create_writer<dds::scenario_assignment>(dds::topic::scenario_assignment,
+                                                             dds::qos_kind::state)),
+      announce_(
+          p.create_writer<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)) {
+  for (const auto& c : components_) members_[c];
+}
+
+void coordinator::assign(const dds::scenario_assignment& a) {
+  assignments_.write(a);
+  dds::announcement me;
+  me.component = orchestrator_name;
+  me.run = run_;
+  me.kind = orchestrator_name;
+  me.vendor = dds::to_string(p_.which());
+  me.pid = static_cast<std::int64_t>(::getpid());
+  me.state = "running";
+  announce_.write(me);
+}
+
+std::string coordinator::where(const std::string& component) const {
+  const auto it = members_.find(component);
+  const auto done = it == members_.end() ? -1 : it->second.done;
+  return "'" + component + "' " +
+         (done < 0 ? std::string("before its first step") : "after step " + std::to_string(done));
+}
+
+common::step_index coordinator::last_reported(const std::string& component) const {
+  return members_.at(component).done;
+}
+
+const std::string& coordinator::finish_message(const std::string& component) const {
+  return members_.at(component).message;
+}
+
+void coordinator::pump(std::chrono::nanoseconds) {
+  std::vector<dds::step_report> reports;
+  reports_.take(reports);
+  for (const auto& r : reports) {
+    if (r.run != run_) continue;
+    const auto it = members_.find(r.component);
+    if (it == members_.end()) continue;
+    auto& m = it->second;
+    switch (static_cast<dds::step_status>(r.status)) {
+      case dds::step_status::failed:
+        throw run_failure("component " + where(r.component) + " failed: " + r.message);
+      case dds::step_status::finished:
+        m.finished = true;
+        m.message = r.message;
+        [[fallthrough]];
+      default:
+        m.done = std::max(m.done, r.step);
+    }
+  }
+  std::vector<dds::announcement> announcements;
+  announcements_.take(announcements);
+  for (const auto& a : announcements) {
+    if (a.run != run_) continue;
+    const auto it = members_.find(a.component);
+    if (it == members_.end()) continue;
+    it->second.pid = a.pid;
+    if (a.state == "ready" || a.state == "running" || a.state == "finished")
+      it->second.ready = true;
+  }
+  for (const auto& e : p_.take_peer_events()) {
+    if (e.kind != dds::peer_event_kind::lost) continue;
+    const auto it = members_.find(e.name);
+    if (it != members_.end() && !it->second.finished)
+      throw run_failure("component " + where(e.name) +
+                        " was lost: its DDS participant stopped renewing its lease");
+  }
+}
+
+void coordinator::grant_if_due() {
+  common::step_index min_done = policy_.last_step();
+  for (const auto& [name, m] : members_)
+    min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done);
+  if (const auto next = policy_.next_grant(min_done, granted_)) {
+    dds::step_grant g;
+    g.run = run_;
+    g.up_to_step = *next;
+    grants_.write(g);
+    granted_ = *next;
+  }
+}
+
+void coordinator::wait(const std::function<bool()>& pred, const std::string& what) {
+  auto idle_deadline = clock::now() + timeouts_.idle;
+  for (;;) {
+    pump(max_block);
+    for (auto& d : drains_) d();
+    if (watchdog_) watchdog_();
+    if (running_) grant_if_due();
+    if (pred()) return;
+    if (p_.wait_for_data(max_block)) {
+      idle_deadline = clock::now() + timeouts_.idle;
+    } else if (clock::now() > idle_deadline) {
+      std::string status;
+      for (const auto& [name, m] : members_)
+        status += (status.empty() ? "" : ", ") + where(name) + (m.finished ? " (finished)" : "");
+      throw run_failure("no progress for " + seconds_text(timeouts_.idle) + " while waiting for " +
+                        what + " (" + status + ")");
+    }
+  }
+}
+
+void coordinator::wait_ready(const std::function<bool()>& own_matched) {
+  const auto n = static_cast<int>(members_.size());
+  const auto deadline = clock::now() + timeouts_.start;
+  auto all_ready = [&] {
+    return std::all_of(members_.begin(), members_.end(),
+                       [](const auto& m) { return m.second.ready; });
+  };
+  for (;;) {
+    pump(max_block);
+    for (auto& d : drains_) d();
+    if (watchdog_) watchdog_();
+    if (all_ready() && grants_.matched() >= n && reports_.matched() >= n && own_matched()) return;
+    if (clock::now() > deadline) {
+      std::string missing;
+      for (const auto& [name, m] : members_)
+        if (!m.ready) missing += (missing.empty() ? "" : ", ") + name;
+      throw run_failure("components not ready within " + seconds_text(timeouts_.start) +
+                        (missing.empty() ? std::string(" (endpoints not matched)")
+                                         : " (missing: " + missing + ")"));
+    }
+    p_.wait_for_data(max_block);
+  }
+}
+
+void coordinator::run() {
+  running_ = true;
+  wait(
+      [&] {
+        return std::all_of(members_.begin(), members_.end(),
+                           [](const auto& m) { return m.second.finished; });
+      },
+      "every component to finish");
+  running_ = false;
+}
+
+void coordinator::shutdown() {
+  dds::step_grant g;
+  g.run = run_;
+  g.up_to_step = grant_shutdown;
+  grants_.write(g);
+  grants_.wait_for_acks(std::chrono::seconds(2));
+}
+
+void coordinator::abort() {
+  try {
+    dds::step_grant g;
+    g.run = run_;
+    g.up_to_step = grant_abort;
+    grants_.write(g);
+    grants_.wait_for_acks(std::chrono::milliseconds(300));
+  } catch (const std::exception&) {
+    // Best effort: spawned components are also killed through their process group.
+  }
+}
+
+}  // namespace busride::runtime
