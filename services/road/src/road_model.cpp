@@ -41,9 +41,6 @@ struct checker {
   }
 };
 
-bool is_random_kind(const config::Road& c) {
-  return c.has_iso8608() || (c.has_random() && c.random().components_size() == 0);
-}
 bool is_sum_kind(const config::Road& c) {
   return c.has_iso8608() || c.has_random() || c.has_sine();
 }
@@ -104,7 +101,6 @@ std::vector<cosine_term> mixed_terms(const std::vector<cosine_term>& left, doubl
 
 void validate_road(const config::Road& c, const field_locator& locate) {
   const checker check{locate};
-  const bool random_kind = c.kind_case() != config::Road::KIND_NOT_SET && is_random_kind(c);
   switch (c.kind_case()) {
     case config::Road::kSine:
       check.non_negative(c.sine().amplitude_m(), "sine.amplitude_m", "amplitude_m");
@@ -196,7 +192,6 @@ void validate_road(const config::Road& c, const field_locator& locate) {
   } else if (c.correlation() != 0.0) {
     check.fail("correlation", "correlation", "is used only with tracks: CORRELATED");
   }
-  (void)random_kind;
 
   if (c.has_table_step_m()) {
     check.non_negative(c.table_step_m(), "table_step_m", "table_step_m");
