@@ -1,0 +1,8 @@
+busride_test(test_vehicle
+  SOURCES
+    test_vehicle_assembly.cpp
+    test_vehicle_presets.cpp
+    test_vehicle_dynamics.cpp
+    test_vehicle_validation.cpp
+  LIBS busride_vehicle busride_linear busride_common
+  LABELS vehicle)
