@@ -1,0 +1,305 @@
+// `busride evaluate FILE.csv`: ISO 2631-1 rating of recorded or simulated accelerations.
+// Works on measured data alone (no simulation): see busride/evaluator/acceleration_csv.hpp for
+// the accepted layouts and which columns count as accelerations (others are skipped and listed).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "busride/common/error.hpp"
+#include "busride/evaluator/acceleration_csv.hpp"
+#include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/weighting.hpp"
+#include "cli/command.hpp"
+
+namespace busride::cli {
+namespace {
+
+namespace ev = busride::evaluator;
+using common::input_error;
+using common::location;
+
+struct evaluate_args {
+  std::string file;
+  std::vector<std::string> weightings;
+  std::optional<double> exposure_h;
+  bool json = false;
+};
+
+struct evaluated_channel {
+  const ev::channel_column* column;
+  ev::channel_metrics metrics;
+};
+
+struct vector_group {
+  std::string key;
+  const evaluated_channel* axis[3] = {nullptr, nullptr, nullptr};
+};
+
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null";
+}
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20)
+          out += fmt::format("\\u{:04x}", c);
+        else
+          out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_list(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? "," : "") + json_string(items[i]);
+  return out + "]";
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? std::string(sep) : "") + items[i];
+  return out;
+}
+
+// "row3.floor.acc_z" -> "row3.floor.acc_*": channels that differ only in the axis form a vector.
+std::string vector_key(const std::string& name, char axis) {
+  const auto pos = name.find_last_of(std::string{axis, static_cast<char>(std::toupper(axis))});
+  if (pos == std::string::npos) return {};
+  std::string key = name;
+  key[pos] = '*';
+  return key;
+}
+
+std::map<std::string, ev::weighting> parse_overrides(const evaluate_args& a,
+                                                     const ev::acceleration_table& table) {
+  std::map<std::string, ev::weighting> out;
+  for (const auto& spec : a.weightings) {
+    const auto eq = spec.rfind('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw input_error("--weighting " + spec, "expected CHANNEL=WEIGHTING, e.g. seat_z=wk");
+    const std::string name = spec.substr(0, eq);
+    const auto w = ev::parse_weighting(spec.substr(eq + 1));
+    if (!w)
+      throw input_error("--weighting " + spec, "unknown weighting '" + spec.substr(eq + 1) +
+                                                   "' (use wk, wd, wc, we, band or none)");
+    if (!table.find(name)) {
+      for (const auto& s : table.skipped)
+        if (s.name == name)
+          throw input_error(location(table.path, table.header_line, s.column),
+                            "--weighting " + spec + ": column '" + name +
+                                "' is not an acceleration: it is " + s.reason);
+      std::vector<std::string> names;
+      for (const auto& c : table.channels) names.push_back(c.name);
+      throw input_error(location(table.path, table.header_line, 0),
+                        "--weighting " + spec + ": no channel '" + name +
+                            "' in the header (channels: " + join(names, ", ") + ")");
+    }
+    out[name] = *w;
+  }
+  return out;
+}
+
+int run_evaluate(const evaluate_args& a) {
+  const ev::acceleration_table table = ev::read_acceleration_csv(a.file);
+  for (const auto& n : table.notes) spdlog::info("{}: {}", a.file, n);
+  for (const auto& s : table.skipped)
+    spdlog::debug("{}: skipped column '{}': {}", location(a.file, table.header_line, s.column),
+                  s.name, s.reason);
+  if (a.exposure_h && !(*a.exposure_h > 0.0 && *a.exposure_h <= 24.0))
+    throw input_error("--exposure-h",
+                      "daily exposure must be in (0, 24] hours, got " + num(*a.exposure_h));
+  const auto overrides = parse_overrides(a, table);
+
+  std::vector<evaluated_channel> results;
+  for (const auto& ch : table.channels) {
+    ev::weighting w;
+    if (auto it = overrides.find(ch.name); it != overrides.end()) {
+      w = it->second;
+    } else if (ch.axis == 'z') {
+      w = ev::weighting::wk;
+    } else if (ch.axis == 'x' || ch.axis == 'y') {
+      w = ev::weighting::wd;
+    } else {
+      throw input_error(location(a.file, table.header_line, ch.column),
+                        "cannot tell the axis of channel '" + ch.name +
+                            "' from its name; name it ..._x/_y/_z or pass --weighting " + ch.name +
+                            "=wk|wd|wc|we|band|none");
+    }
+    if (w != ev::weighting::none &&
+        (table.fs_hz < ev::min_sample_rate_hz || table.fs_hz > ev::max_sample_rate_hz))
+      throw input_error(location(a.file, table.first_data_line + 1, 1),
+                        fmt::format("sample rate {:.6g} Hz (time step {:.6g} s) is {} the {} Hz "
+                                    "the {} weighting of channel '{}' supports",
+                                    table.fs_hz, 1.0 / table.fs_hz,
+                                    table.fs_hz < ev::min_sample_rate_hz ? "below" : "above",
+                                    table.fs_hz < ev::min_sample_rate_hz ? 250 : 10000,
+                                    ev::to_string(w), ch.name));
+    ev::evaluation_options opt;
+    opt.exposure_h = a.exposure_h;
+    opt.health_k = (ch.axis == 'x' || ch.axis == 'y') ? 1.4 : 1.0;  // ISO 2631-1 7.2.3, seated
+    results.push_back({&ch, ev::evaluate_channel(ch.samples, table.fs_hz, w, opt)});
+  }
+
+  // Vector sums for channel triples x/y/z weighted Wd/Wd/Wk (seat surface, ISO 2631-1 6.5).
+  std::map<std::string, vector_group> groups;
+  for (const auto& r : results) {
+    const char axis = r.column->axis;
+    if (axis != 'x' && axis != 'y' && axis != 'z') continue;
+    const std::string key = vector_key(r.column->name, axis);
+    if (key.empty()) continue;
+    groups[key].key = key;
+    groups[key].axis[axis - 'x'] = &r;
+  }
+  struct vector_total {
+    std::string key;
+    double comfort, health;
+    std::vector<std::string> bands;
+    std::vector<std::string> members;
+  };
+  std::vector<vector_total> totals;
+  for (const auto& [key, g] : groups) {
+    if (!g.axis[0] || !g.axis[1] || !g.axis[2]) continue;
+    if (g.axis[0]->metrics.w != ev::weighting::wd || g.axis[1]->metrics.w != ev::weighting::wd ||
+        g.axis[2]->metrics.w != ev::weighting::wk)
+      continue;
+    const double x = g.axis[0]->metrics.a_w, y = g.axis[1]->metrics.a_w, z = g.axis[2]->metrics.a_w;
+    vector_total t{key,
+                   ev::vector_sum(x, y, z, ev::comfort_seat_factors),
+                   ev::vector_sum(x, y, z, ev::health_seat_factors),
+                   {},
+                   {}};
+    t.bands = ev::comfort_bands(t.comfort);
+    for (const auto* m : g.axis) t.members.push_back(m->column->name);
+    totals.push_back(std::move(t));
+  }
+  // Daily exposure: the highest axis value decides (Directive 2002/44/EC, ISO 2631-1 7.2.3).
+  const evaluated_channel* worst_a8 = nullptr;
+  const evaluated_channel* worst_vdv = nullptr;
+  for (const auto& r : results) {
+    if (!r.metrics.exposure) continue;
+    if (!worst_a8 || r.metrics.exposure->a8 > worst_a8->metrics.exposure->a8) worst_a8 = &r;
+    if (!worst_vdv || r.metrics.exposure->vdv_exposure > worst_vdv->metrics.exposure->vdv_exposure)
+      worst_vdv = &r;
+  }
+
+  std::ostringstream out;
+  if (a.json) {
+    out << "{\"file\":" << json_string(a.file) << ",\"layout\":" << json_string(table.layout)
+        << ",\"sample_rate_hz\":" << num(table.fs_hz) << ",\"samples\":" << table.samples
+        << ",\"duration_s\":" << num(static_cast<double>(table.samples) / table.fs_hz)
+        << ",\"channels\":{";
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const auto& m = results[i].metrics;
+      out << (i ? "," : "") << json_string(results[i].column->name) << ":{"
+          << "\"column\":" << results[i].column->column
+          << ",\"axis\":" << json_string(std::string(1, results[i].column->axis))
+          << ",\"weighting\":" << json_string(ev::to_string(m.w)) << ",\"a_w\":" << num(m.a_w)
+          << ",\"vdv\":" << num(m.vdv) << ",\"mtvv\":" << num(m.mtvv)
+          << ",\"mtvv_exponential\":" << num(m.mtvv_exponential) << ",\"peak\":" << num(m.peak)
+          << ",\"crest_factor\":" << num(m.crest_factor) << ",\"mtvv_ratio\":" << num(m.mtvv_ratio)
+          << ",\"vdv_ratio\":" << num(m.vdv_ratio)
+          << ",\"comfort_bands\":" << json_list(m.comfort_bands);
+      if (m.exposure) {
+        const auto& e = *m.exposure;
+        out << ",\"exposure\":{\"hours\":" << num(e.hours) << ",\"a8\":" << num(e.a8)
+            << ",\"vdv_exposure\":" << num(e.vdv_exposure)
+            << ",\"eu_a8\":" << json_string(ev::to_string(e.eu_a8))
+            << ",\"eu_vdv\":" << json_string(ev::to_string(e.eu_vdv))
+            << ",\"health_caution_zone\":" << json_string(ev::to_string(e.health_caution))
+            << ",\"caution_zone_m_s2\":[" << num(e.caution_lower) << "," << num(e.caution_upper)
+            << "]}";
+      }
+      out << "}";
+    }
+    out << "},\"skipped\":[";
+    for (std::size_t i = 0; i < table.skipped.size(); ++i)
+      out << (i ? "," : "") << "{\"name\":" << json_string(table.skipped[i].name)
+          << ",\"column\":" << table.skipped[i].column
+          << ",\"reason\":" << json_string(table.skipped[i].reason) << "}";
+    out << "],\"totals\":{\"vector_sums\":{";
+    for (std::size_t i = 0; i < totals.size(); ++i)
+      out << (i ? "," : "") << json_string(totals[i].key)
+          << ":{\"channels\":" << json_list(totals[i].members)
+          << ",\"a_v_comfort\":" << num(totals[i].comfort)
+          << ",\"a_v_health\":" << num(totals[i].health)
+          << ",\"comfort_bands\":" << json_list(totals[i].bands) << "}";
+    out << "}";
+    if (worst_a8) {
+      const auto& e8 = *worst_a8->metrics.exposure;
+      const auto& ev4 = *worst_vdv->metrics.exposure;
+      out << ",\"exposure\":{\"hours\":" << num(e8.hours) << ",\"a8\":" << num(e8.a8)
+          << ",\"a8_channel\":" << json_string(worst_a8->column->name)
+          << ",\"eu_a8\":" << json_string(ev::to_string(e8.eu_a8))
+          << ",\"vdv_exposure\":" << num(ev4.vdv_exposure)
+          << ",\"vdv_channel\":" << json_string(worst_vdv->column->name)
+          << ",\"eu_vdv\":" << json_string(ev::to_string(ev4.eu_vdv)) << "}";
+    }
+    out << "}}\n";
+  } else {
+    out << fmt::format("{}: {} samples at {:.6g} Hz ({:.6g} s), layout {}\n", a.file, table.samples,
+                       table.fs_hz, static_cast<double>(table.samples) / table.fs_hz, table.layout);
+    out << fmt::format("{:<28} {:>4} {:>10} {:>10} {:>10} {:>7}  {}\n", "channel", "W", "a_w m/s2",
+                       "VDV", "MTVV", "crest", "comfort (ISO 2631-1 Annex C)");
+    for (const auto& r : results) {
+      const auto& m = r.metrics;
+      out << fmt::format("{:<28} {:>4} {:>10.4g} {:>10.4g} {:>10.4g} {:>7.3g}  {}\n",
+                         r.column->name, ev::to_string(m.w), m.a_w, m.vdv, m.mtvv, m.crest_factor,
+                         join(m.comfort_bands, " / "));
+    }
+    for (const auto& t : totals)
+      out << fmt::format("vector sum {:<17} comfort a_v {:.4g} m/s2 ({}), health a_v {:.4g} m/s2\n",
+                         t.key, t.comfort, join(t.bands, " / "), t.health);
+    if (worst_a8) {
+      const auto& e8 = *worst_a8->metrics.exposure;
+      const auto& e4 = *worst_vdv->metrics.exposure;
+      out << fmt::format(
+          "daily exposure {:.3g} h: A(8) {:.3g} m/s2 ({}, EU action 0.5 / limit 1.15: {}); "
+          "VDV {:.3g} m/s1.75 ({}, EU 9.1 / 21: {}); ISO 2631-1 caution zone "
+          "{:.3g}-{:.3g} m/s2: {}\n",
+          e8.hours, e8.a8, worst_a8->column->name, ev::to_string(e8.eu_a8), e4.vdv_exposure,
+          worst_vdv->column->name, ev::to_string(e4.eu_vdv), e8.caution_lower, e8.caution_upper,
+          ev::to_string(e8.health_caution));
+    }
+    for (const auto& s : table.skipped)
+      out << fmt::format("skipped column {} '{}': {}\n", s.column, s.name, s.reason);
+  }
+  std::cout << out.str();
+  return exit_ok;
+}
+
+const registration reg{
+    "evaluate", "rate accelerations in a CSV per ISO 2631-1 (a_w, VDV, MTVV, comfort, exposure)",
+    [](CLI::App& sub) -> runner {
+      auto args = std::make_shared<evaluate_args>();
+      sub.add_option("file", args->file, "CSV: time in s, then accelerations in m/s^2")->required();
+      sub.add_option("--weighting", args->weightings,
+                     "CHANNEL=wk|wd|wc|we|band|none (repeatable); default wk for z, wd for x/y");
+      sub.add_option("--exposure-h", args->exposure_h,
+                     "daily exposure in hours: A(8), VDV exposure, health caution zone");
+      sub.add_flag("--json", args->json, "print one JSON object instead of a table");
+      return [args] { return run_evaluate(*args); };
+    }};
+
+}  // namespace
+}  // namespace busride::cli

@@ -1,0 +1,11 @@
+# ISO 2631-1 evaluation maths: frequency weightings, r.m.s./VDV/MTVV metrics, spectra, statistics
+# and the acceleration CSV reader. No DDS inside: the evaluator process and the CLI call it.
+add_library(busride_evaluator STATIC
+  src/weighting.cpp
+  src/metrics.cpp
+  src/spectral.cpp
+  src/statistics.cpp
+  src/acceleration_csv.cpp)
+target_include_directories(busride_evaluator PUBLIC include)
+target_link_libraries(busride_evaluator PUBLIC busride_common PRIVATE Eigen3::Eigen)
+busride_warnings(busride_evaluator)

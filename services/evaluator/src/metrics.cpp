@@ -1,0 +1,157 @@
+#include "busride/evaluator/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace busride::evaluator {
+
+std::string_view to_string(zone z) {
+  switch (z) {
+    case zone::below:
+      return "below";
+    case zone::within:
+      return "within";
+    case zone::above:
+      return "above";
+  }
+  return "?";
+}
+
+double rms(std::span<const double> x) {
+  if (x.empty()) return 0.0;
+  long double s = 0;  // long double: records of 10^7 samples keep their last digits
+  for (double v : x) s += static_cast<long double>(v) * v;
+  return std::sqrt(static_cast<double>(s / x.size()));
+}
+
+double vdv(std::span<const double> a_w, double fs_hz) {
+  long double s = 0;
+  for (double v : a_w) {
+    const long double v2 = static_cast<long double>(v) * v;
+    s += v2 * v2;
+  }
+  return std::pow(static_cast<double>(s / fs_hz), 0.25);
+}
+
+std::vector<double> running_rms_linear(std::span<const double> a_w, double fs_hz, double tau_s) {
+  // ISO 2631-1 Formula 2 as a rectangular window of round(tau·fs) samples; prefix sums in long
+  // double so the sliding difference does not lose precision over long records.
+  const auto window = static_cast<std::size_t>(std::llround(tau_s * fs_hz));
+  if (window == 0) throw std::invalid_argument("running r.m.s.: tau shorter than one sample");
+  std::vector<double> out(a_w.size());
+  std::vector<long double> prefix(a_w.size() + 1, 0.0L);
+  for (std::size_t i = 0; i < a_w.size(); ++i)
+    prefix[i + 1] = prefix[i] + static_cast<long double>(a_w[i]) * a_w[i];
+  for (std::size_t i = 0; i < a_w.size(); ++i) {
+    const std::size_t lo = i + 1 >= window ? i + 1 - window : 0;
+    const long double sum = prefix[i + 1] - prefix[lo];
+    out[i] = std::sqrt(std::max(0.0, static_cast<double>(sum / window)));
+  }
+  return out;
+}
+
+std::vector<double> running_rms_exponential(std::span<const double> a_w, double fs_hz,
+                                            double tau_s) {
+  // ISO 2631-1 Formula 3 (ISO 8041 exponential averaging): (1/tau) ∫ a^2(t) e^{(t-t0)/tau} dt,
+  // exact for a signal held constant over each sample interval.
+  const double alpha = std::exp(-1.0 / (tau_s * fs_hz));
+  std::vector<double> out(a_w.size());
+  double y = 0;
+  for (std::size_t i = 0; i < a_w.size(); ++i) {
+    y = alpha * y + (1.0 - alpha) * a_w[i] * a_w[i];
+    out[i] = std::sqrt(y);
+  }
+  return out;
+}
+
+std::vector<std::string> comfort_bands(double a_v) {
+  struct band {
+    double lo, hi;
+    const char* name;
+  };
+  static const band bands[] = {
+      {-1.0, 0.315, "not uncomfortable"}, {0.315, 0.63, "a little uncomfortable"},
+      {0.5, 1.0, "fairly uncomfortable"}, {0.8, 1.6, "uncomfortable"},
+      {1.25, 2.5, "very uncomfortable"},  {2.0, INFINITY, "extremely uncomfortable"}};
+  std::vector<std::string> out;
+  for (const auto& b : bands)
+    if (a_v >= b.lo && a_v < b.hi) out.emplace_back(b.name);
+  return out;
+}
+
+double vector_sum(double awx, double awy, double awz, axis_factors k) {
+  return std::sqrt(k.kx * k.kx * awx * awx + k.ky * k.ky * awy * awy + k.kz * k.kz * awz * awz);
+}
+
+std::pair<double, double> health_caution_zone(double hours) {
+  if (!(hours > 0.0) || !std::isfinite(hours))
+    throw std::invalid_argument("daily exposure duration must be a positive number of hours");
+  const double scale = std::sqrt(8.0 / hours);
+  return {0.45 * scale, 0.9 * scale};
+}
+
+exposure_assessment assess_exposure(double k_a_w, double k_vdv, double measured_s, double hours) {
+  exposure_assessment e;
+  const auto [lo, hi] = health_caution_zone(hours);
+  e.hours = hours;
+  e.a8 = k_a_w * std::sqrt(hours / 8.0);
+  e.vdv_exposure = measured_s > 0 ? k_vdv * std::pow(hours * 3600.0 / measured_s, 0.25) : 0.0;
+  auto classify = [](double v, double lower, double upper) {
+    return v < lower ? zone::below : (v <= upper ? zone::within : zone::above);
+  };
+  e.eu_a8 = classify(e.a8, eu_a8_action, eu_a8_limit);
+  e.eu_vdv = classify(e.vdv_exposure, eu_vdv_action, eu_vdv_limit);
+  e.caution_lower = lo;
+  e.caution_upper = hi;
+  e.health_caution = classify(k_a_w, lo, hi);
+  return e;
+}
+
+channel_metrics evaluate_weighted(std::span<const double> a_w, double fs_hz,
+                                  const evaluation_options& options) {
+  if (a_w.empty()) throw std::invalid_argument("cannot evaluate an empty signal");
+  if (!(fs_hz > 0.0) || !std::isfinite(fs_hz))
+    throw std::invalid_argument("sample rate must be positive");
+  if (!(options.tau_s > 0.0)) throw std::invalid_argument("tau must be positive");
+  channel_metrics m;
+  m.fs_hz = fs_hz;
+  m.duration_s = static_cast<double>(a_w.size()) / fs_hz;
+  m.a_w = rms(a_w);
+  m.vdv = vdv(a_w, fs_hz);
+  for (double v : a_w) m.peak = std::max(m.peak, std::abs(v));
+  const auto lin = running_rms_linear(a_w, fs_hz, options.tau_s);
+  const auto ex = running_rms_exponential(a_w, fs_hz, options.tau_s);
+  m.mtvv = *std::max_element(lin.begin(), lin.end());
+  m.mtvv_exponential = *std::max_element(ex.begin(), ex.end());
+  if (m.a_w > 0) {
+    m.crest_factor = m.peak / m.a_w;
+    m.mtvv_ratio = m.mtvv / m.a_w;
+    m.vdv_ratio = m.vdv / (m.a_w * std::pow(m.duration_s, 0.25));
+  }
+  m.comfort_bands = comfort_bands(m.a_w);
+  if (options.exposure_h)
+    m.exposure = assess_exposure(options.health_k * m.a_w, options.health_k * m.vdv, m.duration_s,
+                                 *options.exposure_h);
+  return m;
+}
+
+channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weighting w,
+                                 const evaluation_options& options) {
+  if (acc.empty()) throw std::invalid_argument("cannot evaluate an empty signal");
+  for (std::size_t i = 0; i < acc.size(); ++i)
+    if (!std::isfinite(acc[i]))
+      throw std::invalid_argument("sample " + std::to_string(i) + " is not a finite number");
+  std::vector<double> weighted;
+  if (w == weighting::none) {
+    if (!(fs_hz > 0.0)) throw std::invalid_argument("sample rate must be positive");
+    weighted.assign(acc.begin(), acc.end());
+  } else {
+    weighted = apply_weighting(acc, fs_hz, w);
+  }
+  channel_metrics m = evaluate_weighted(weighted, fs_hz, options);
+  m.w = w;
+  return m;
+}
+
+}  // namespace busride::evaluator

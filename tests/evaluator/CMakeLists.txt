@@ -1,0 +1,10 @@
+busride_test(evaluator_tests
+  SOURCES test_weighting.cpp test_metrics.cpp test_spectral_statistics.cpp test_acceleration_csv.cpp
+  LIBS busride_evaluator
+  LABELS evaluator)
+# Runs the built `busride` binary: make sure it is built first.
+busride_test(evaluator_cli_tests
+  SOURCES test_cli_evaluate.cpp
+  LIBS busride_evaluator
+  LABELS evaluator cli)
+add_dependencies(evaluator_cli_tests busride)

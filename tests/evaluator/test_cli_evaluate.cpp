@@ -1,0 +1,151 @@
+// `busride evaluate` end to end: runs the built binary on CSV files written here.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "busride/evaluator/weighting.hpp"
+
+namespace fs = std::filesystem;
+namespace ev = busride::evaluator;
+
+namespace {
+
+const std::string binary = BUSRIDE_BINARY_DIR "/orchestrator/busride";
+
+struct run_result {
+  int code;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  const fs::path dir = fs::path(BUSRIDE_BINARY_DIR) / "tests" / "evaluator_cli_scratch";
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p = scratch() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+run_result run(const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = binary + " evaluate " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+// A steady record at fs: floor_x/y/z sines of 1 m/s^2 at 5 Hz (z), 1 Hz (x), 2 Hz (y).
+std::string steady_record(double fs, double seconds) {
+  std::ostringstream s;
+  s << "time,floor_x,floor_y,floor_z\n";
+  const int n = static_cast<int>(seconds * fs);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / fs;
+    s << t << "," << std::sin(2 * M_PI * 1 * t) << "," << std::sin(2 * M_PI * 2 * t) << ","
+      << std::sin(2 * M_PI * 5 * t) << "\n";
+  }
+  return s.str();
+}
+
+double json_number(const std::string& json, const std::string& channel, const std::string& key) {
+  const std::regex re("\"" + channel + "\":\\{[^}]*\"" + key + "\":([-0-9.eE+]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return std::nan("");
+  return std::stod(m[1]);
+}
+
+}  // namespace
+
+TEST(CliEvaluate, JsonHasMetricsAndDefaultWeightings) {
+  const auto file = write("steady.csv", steady_record(1000, 30));
+  const auto r = run(file.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // a_w of a steady sine is |W(f)|/√2 (the start-up transient costs < 0.5 % over 30 s).
+  const double z = json_number(r.out, "floor_z", "a_w");
+  EXPECT_NEAR(z, std::abs(ev::analytic_response(ev::weighting::wk, 5)) / std::sqrt(2.0), 0.005 * z);
+  const double x = json_number(r.out, "floor_x", "a_w");
+  EXPECT_NEAR(x, std::abs(ev::analytic_response(ev::weighting::wd, 1)) / std::sqrt(2.0), 0.01 * x);
+  EXPECT_NE(r.out.find("\"floor_z\":{\"column\":4,\"axis\":\"z\",\"weighting\":\"wk\""),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("\"floor_x\":{\"column\":2,\"axis\":\"x\",\"weighting\":\"wd\""),
+            std::string::npos);
+  EXPECT_NE(r.out.find("\"comfort_bands\":[\"a little uncomfortable\",\"fairly uncomfortable\"]"),
+            std::string::npos)
+      << r.out;  // a_w(z) = 0.735 lies in both overlapping bands
+  EXPECT_NE(r.out.find("\"vector_sums\":{\"floor_*\""), std::string::npos) << r.out;
+  EXPECT_FALSE(std::isnan(json_number(r.out, "floor_y", "vdv")));
+  EXPECT_FALSE(std::isnan(json_number(r.out, "floor_y", "mtvv")));
+  EXPECT_FALSE(std::isnan(json_number(r.out, "floor_y", "crest_factor")));
+}
+
+TEST(CliEvaluate, WeightingOverrideAndExposure) {
+  const auto file = write("steady2.csv", steady_record(1000, 10));
+  const auto r = run(file.string() + " --weighting floor_z=none --exposure-h 4 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"floor_z\":{\"column\":4,\"axis\":\"z\",\"weighting\":\"none\""),
+            std::string::npos);
+  EXPECT_NEAR(json_number(r.out, "floor_z", "a_w"), 1 / std::sqrt(2.0), 1e-4);
+  // A(8) of the unweighted z (k = 1): 0.7071·sqrt(4/8) = 0.5.
+  EXPECT_NEAR(json_number(r.out, "floor_z", "a8"), 0.5, 1e-4);
+  EXPECT_NE(r.out.find("\"exposure\":{\"hours\":4"), std::string::npos);
+}
+
+TEST(CliEvaluate, TableOutputAndSkippedColumns) {
+  std::ostringstream s;
+  s << "time,row3.head.acc_z,row3.head.z,row3.floor.vel_z\n";
+  for (int i = 0; i < 2000; ++i) s << i / 1000.0 << "," << std::sin(i * 0.03) << ",0,0\n";
+  const auto r = run(write("sim.csv", s.str()).string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("row3.head.acc_z"), std::string::npos);
+  EXPECT_NE(r.out.find("skipped column 3 'row3.head.z'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skipped column 4 'row3.floor.vel_z'"), std::string::npos);
+}
+
+TEST(CliEvaluate, BadInputsExitTwoWithFileLineColumn) {
+  struct bad_case {
+    std::string name, text, args, expect;
+  };
+  std::string low_rate = "time,acc_z\n";
+  for (int i = 0; i < 300; ++i) low_rate += std::to_string(i * 0.01) + ",1\n";
+  const bad_case cases[] = {
+      {"empty.csv", "", "", "empty.csv: the file is empty"},
+      {"header_only.csv", "time,acc_z\n", "", "header_only.csv:2: no data rows"},
+      {"backwards.csv", "time,acc_z\n0,1\n0.002,1\n0.001,1\n", "", "backwards.csv:4:1:"},
+      {"uneven.csv", "time,acc_z\n0,1\n0.001,1\n0.0025,1\n0.003,1\n", "", "uneven.csv:4:1:"},
+      {"nan.csv", "time,acc_x,acc_z\n0,1,1\n0.001,1,NaN\n", "", "nan.csv:3:3:"},
+      {"text.csv", "time,acc_x,acc_z\n0,1,1\n0.001,x1,1\n", "", "text.csv:3:2:"},
+      {"low_rate.csv", low_rate, "", "low_rate.csv:3:1: sample rate 100 Hz"},
+      {"axis.csv", "time,sensor1\n0,1\n0.001,1\n", "", "axis.csv:1:2: cannot tell the axis"},
+      {"unknown.csv", "time,acc_z\n0,1\n0.001,1\n", "--weighting seat_z=wk",
+       "unknown.csv:1: --weighting seat_z=wk: no channel 'seat_z'"},
+      {"skipped.csv", "time,acc_z,row.z\n0,1,1\n0.001,1,1\n", "--weighting row.z=wk",
+       "skipped.csv:1:3: --weighting row.z=wk: column 'row.z' is not an acceleration"},
+      {"badw.csv", "time,acc_z\n0,1\n0.001,1\n", "--weighting acc_z=wq", "unknown weighting 'wq'"},
+  };
+  for (const auto& c : cases) {
+    const auto file = write(c.name, c.text);
+    const auto r = run(file.string() + " " + c.args);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.name;
+  }
+  const auto missing = run((scratch() / "does_not_exist.csv").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("does_not_exist.csv: cannot open"), std::string::npos);
+}
