@@ -1,0 +1,44 @@
+#pragma once
+// Lumped vertical seat-occupant model built from data (configs/schema/occupant.proto): masses
+// and spring-damper links; M, C and K are assembled link by link (K += k·g·gᵀ), so they are
+// symmetric by construction and a new model is a new file.
+#include <string>
+#include <vector>
+
+#include "busride/occupant/occupant_model.hpp"
+
+namespace busride::config {
+class lumped_occupant_model;
+}
+
+namespace busride::occupant {
+
+class lumped_model final : public occupant_model {
+ public:
+  // Validates `spec`; errors throw common::input_error at `source_name`:line:column naming the
+  // field (e.g. "masses[2].mass_kg"). `text` is the file content used to find line numbers
+  // (may be empty when the spec did not come from text).
+  lumped_model(const config::lumped_occupant_model& spec, const std::string& source_name,
+               const std::string& text = {});
+
+  static lumped_model from_file(const std::filesystem::path& path);
+
+  const std::string& name() const override { return name_; }
+  const std::vector<std::string>& point_names() const override { return point_names_; }
+  const linear::second_order_system& absolute_system() const override { return absolute_; }
+  const linear::second_order_system& relative_system() const override { return relative_; }
+  const linear::output_map& absolute_outputs() const override { return absolute_outputs_; }
+  const linear::output_map& relative_outputs() const override { return relative_outputs_; }
+
+  // Mass (DOF) index each point reads.
+  const std::vector<int>& point_dofs() const { return point_dofs_; }
+
+ private:
+  std::string name_;
+  std::vector<std::string> point_names_;
+  std::vector<int> point_dofs_;
+  linear::second_order_system absolute_, relative_;
+  linear::output_map absolute_outputs_, relative_outputs_;
+};
+
+}  // namespace busride::occupant

@@ -1,0 +1,50 @@
+#pragma once
+// A seat-occupant model seen from outside: named points and linear dynamics driven by the floor
+// at the seat mount. Lumped mass-spring models are one implementation; any model that can give
+// these linear systems (modal, FE-reduced, identified) fits the same interface.
+//
+// Conventions: vertical displacements about static equilibrium, positive up; the static weight
+// is not part of any force. The seat-mount force is the force the seat suspension exerts ON THE
+// FLOOR, positive upward: F = Σ_floor links k·(q_i − z_floor) + c·(q̇_i − ż_floor). With the
+// occupant moving as a whole this equals −Σ m_i·(absolute acceleration of mass i).
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "busride/linear/linear_system.hpp"
+
+namespace busride::occupant {
+
+class occupant_model {
+ public:
+  virtual ~occupant_model() = default;
+
+  virtual const std::string& name() const = 0;
+  // Output points in model order; always contains "seat" and the body points.
+  virtual const std::vector<std::string>& point_names() const = 0;
+
+  // Absolute coordinates q, inputs u = [z_floor, ż_floor]:  M q̈ + C q̇ + K q = G u.
+  virtual const linear::second_order_system& absolute_system() const = 0;
+  // Relative coordinates q_r = q − z_floor·1, input u = [a_floor]:
+  // M q̈_r + C q̇_r + K q_r = −M·1·a_floor  (acceleration-only input, no integration drift).
+  virtual const linear::second_order_system& relative_system() const = 0;
+
+  // Read-outs y = C x + D u on the state x = [q; q̇] of each system: one row per point (its
+  // absolute acceleration, m/s²) in point_names() order, then the seat-mount force (N).
+  virtual const linear::output_map& absolute_outputs() const = 0;
+  virtual const linear::output_map& relative_outputs() const = 0;
+};
+
+// Index of `point` in model.point_names(); throws std::out_of_range naming the model if absent.
+int point_index(const occupant_model& model, const std::string& point);
+
+// Loads configs/occupants/<name>.textproto (from BUSRIDE_CONFIG_DIR in the environment, or the
+// build's configs directory) when given a bare name, or the file at a path (.textproto or
+// .json). Bad files throw common::input_error naming file, line and field.
+std::unique_ptr<occupant_model> load_occupant_model(const std::string& name_or_path);
+
+// Names of the models shipped in the configs directory (file stems), sorted.
+std::vector<std::string> available_occupant_models();
+
+}  // namespace busride::occupant

@@ -1,0 +1,82 @@
+#include "busride/occupant/occupant_simulator.hpp"
+
+#include <cmath>
+
+#include "busride/common/error.hpp"
+
+namespace busride::occupant {
+
+input_mode parse_input_mode(const std::string& name) {
+  if (name == "acceleration") return input_mode::floor_acceleration;
+  if (name == "displacement") return input_mode::floor_displacement;
+  throw common::input_error("input mode", "unknown occupant input mode '" + name +
+                                              "' (expected acceleration or displacement)");
+}
+
+std::string to_string(input_mode mode) {
+  return mode == input_mode::floor_acceleration ? "acceleration" : "displacement";
+}
+
+occupant_simulator::occupant_simulator(const occupant_model& model, linear::integrator method,
+                                       common::time_ns step, input_mode mode)
+    : mode_(mode), point_names_(model.point_names()) {
+  const bool relative = mode == input_mode::floor_acceleration;
+  const auto& sys = relative ? model.relative_system() : model.absolute_system();
+  outputs_ = relative ? model.relative_outputs() : model.absolute_outputs();
+  stepper_ = linear::make_stepper(method, linear::to_state_space(sys), step);
+}
+
+Eigen::VectorXd occupant_simulator::input_of(const floor_motion& floor) const {
+  auto require_finite = [](double v, const char* field) {
+    if (!std::isfinite(v))
+      throw common::input_error("floor_motion." + std::string(field), "non-finite floor input");
+  };
+  if (mode_ == input_mode::floor_acceleration) {
+    require_finite(floor.z_ddot_mps2, "z_ddot_mps2");
+    return Eigen::VectorXd::Constant(1, floor.z_ddot_mps2);
+  }
+  require_finite(floor.z_m, "z_m");
+  require_finite(floor.z_dot_mps, "z_dot_mps");
+  return Eigen::Vector2d(floor.z_m, floor.z_dot_mps);
+}
+
+body_response occupant_simulator::respond(const Eigen::VectorXd& u) const {
+  const Eigen::VectorXd y = outputs_.c * stepper_->state() + outputs_.d * u;
+  body_response r;
+  r.acc_mps2.assign(y.data(), y.data() + y.size() - 1);
+  r.seat_force_n = y(y.size() - 1);
+  return r;
+}
+
+body_response occupant_simulator::initial(const floor_motion& floor) {
+  const Eigen::VectorXd u = input_of(floor);
+  const auto n = stepper_->state().size() / 2;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
+  if (mode_ == input_mode::floor_displacement) {
+    // At rest relative to the floor: every mass at the floor's position and velocity.
+    x.head(n).setConstant(floor.z_m);
+    x.tail(n).setConstant(floor.z_dot_mps);
+  }
+  stepper_->reset(x);
+  last_floor_ = floor;
+  return respond(u);
+}
+
+body_response occupant_simulator::advance(const floor_motion& begin, const floor_motion& end) {
+  const Eigen::VectorXd u_end = input_of(end);
+  stepper_->advance(input_of(begin), u_end);
+  last_floor_ = end;
+  return respond(u_end);
+}
+
+Eigen::VectorXd occupant_simulator::relative_state() const {
+  Eigen::VectorXd x = stepper_->state();
+  if (mode_ == input_mode::floor_displacement) {
+    const auto n = x.size() / 2;
+    x.head(n).array() -= last_floor_.z_m;
+    x.tail(n).array() -= last_floor_.z_dot_mps;
+  }
+  return x;
+}
+
+}  // namespace busride::occupant
