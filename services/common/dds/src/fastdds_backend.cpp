@@ -108,9 +108,10 @@ void apply_qos(qos_kind q, fdds::ReliabilityQosPolicy& rel, fdds::HistoryQosPoli
   live.lease_duration = eprosima::fastrtps::c_TimeInfinite;
   // Vendor default limits (10 instances, 400 samples per instance) are far too small for a
   // coach with 29 seats and KEEP_ALL histories.
-  res.max_samples = fdds::LENGTH_UNLIMITED;
-  res.max_instances = fdds::LENGTH_UNLIMITED;
-  res.max_samples_per_instance = fdds::LENGTH_UNLIMITED;
+  // (LENGTH_UNLIMITED makes Fast DDS 2.9 refuse every write on keyed topics.)
+  res.max_samples = 1'000'000;
+  res.max_instances = 4096;
+  res.max_samples_per_instance = 1'000'000;
 }
 
 template <class N>
@@ -169,6 +170,9 @@ class fast_writer final : public writer_impl {
     apply_qos(q, wq.reliability(), wq.history(), wq.durability(), wq.liveliness(),
               wq.resource_limits());
     wq.data_sharing().off();  // same wire path for every peer, whatever its vendor
+    // A Cyclone volatile reader drops a foreign writer's DATA until that writer's first
+    // HEARTBEAT (and then starts after it): heartbeat often, so it syncs within 50 ms of matching.
+    wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
     wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;  // lowest latency on loopback
     wq.endpoint().history_memory_policy =
         eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;  // unbounded strings

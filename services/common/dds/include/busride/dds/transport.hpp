@@ -211,6 +211,12 @@ class participant {
   std::string name_;
 };
 
+// Matching is seen separately on each side, and a reader may not yet accept a writer it has just
+// matched (a Cyclone reader syncs with a Fast DDS writer only at its first heartbeat, sent every
+// 50 ms). A component whose readers are matched should therefore wait this long before it tells
+// the writers (e.g. with an announcement "ready") that volatile data may flow.
+inline constexpr std::chrono::milliseconds reader_sync_delay{150};
+
 // Creates a participant of the chosen vendor on `domain_id` (validated) with the loopback profile
 // (see participant_options). Throws common::input_error for a bad domain id or profile path and
 // std::runtime_error if the vendor refuses.
