@@ -86,22 +86,27 @@ int main(int argc, char** argv) {
     // Matching is seen separately on each side: tell the test once OUR endpoints are matched
     // (volatile samples written before the remote reader matched the writer are lost).
     auto ready = p->create_writer<dds::announcement>("busride_peer_ready", qos_kind::state);
-    p->wait_until(
-        [&] {
-          return e1.in.matched() && e2.in.matched() && e3.in.matched() && e4.in.matched() &&
-                 e5.in.matched() && e6.in.matched() && e7.in.matched() && e8.in.matched() &&
-                 e9.in.matched() && e1.out.matched() && e2.out.matched() && e3.out.matched() &&
-                 e4.out.matched() && e5.out.matched() && e6.out.matched() && e7.out.matched() &&
-                 e8.out.matched() && e9.out.matched();
-        },
-        std::chrono::duration_cast<std::chrono::nanoseconds>(
-            std::chrono::duration<double>(seconds)));
-    p->wait_until([] { return false; }, dds::reader_sync_delay);
-    ready.write({name, "", "test-peer", vendor, 0, "ready"});
     std::printf("ready\n");
     std::fflush(stdout);
+    auto all_matched = [&] {
+      return e1.in.matched() && e2.in.matched() && e3.in.matched() && e4.in.matched() &&
+             e5.in.matched() && e6.in.matched() && e7.in.matched() && e8.in.matched() &&
+             e9.in.matched() && e1.out.matched() && e2.out.matched() && e3.out.matched() &&
+             e4.out.matched() && e5.out.matched() && e6.out.matched() && e7.out.matched() &&
+             e8.out.matched() && e9.out.matched();
+    };
+    std::chrono::steady_clock::time_point matched_at{};
+    bool announced = false;
     while (std::chrono::steady_clock::now() < end) {
-      p->wait_for_data(std::chrono::milliseconds(200));
+      p->wait_for_data(std::chrono::milliseconds(50));
+      if (!announced && all_matched()) {
+        const auto now = std::chrono::steady_clock::now();
+        if (matched_at == std::chrono::steady_clock::time_point{}) matched_at = now;
+        if (now - matched_at >= std::chrono::milliseconds(150)) {
+          ready.write({name, "", "test-peer", vendor, 0, "ready"});
+          announced = true;
+        }
+      }
       e1.pump(), e2.pump(), e3.pump(), e4.pump(), e5.pump(), e6.pump(), e7.pump(), e8.pump(),
           e9.pump();
     }

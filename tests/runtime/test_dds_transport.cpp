@@ -87,6 +87,19 @@ std::vector<std::string> peer_args(dds::vendor v, int domain, const std::string&
           std::to_string(seconds)};
 }
 
+// Known Fast DDS 2.9 -> Cyclone 0.10 behaviour: a Cyclone volatile reader that has matched a Fast
+// writer can still drop that writer's first samples (it syncs on a later heartbeat, ~3 s). Until
+// a probe written on a topic has come back, that topic is not in sync; probes carry this run id.
+constexpr const char* probe_run = "probe";
+template <class T>
+bool is_probe(const T& s) {
+  return s.run == probe_run;
+}
+template <class T>
+void drop_probes(std::vector<T>& v) {
+  std::erase_if(v, [](const T& s) { return is_probe(s); });
+}
+
 std::string to_peer(const char* t) {
   return std::string(t) + "_to_peer";
 }
@@ -209,6 +222,38 @@ TEST_P(dds_exchange, every_topic_type_round_trips_with_equal_content) {
   dds::step_report s7{"occupant-3", "r", 77, 1, "CVODE failed: \"tolerance\"\n"};
   dds::announcement s8{"vehicle", "r", "vehicle", "fast", 4194304, "ready"};
   dds::scenario_assignment s9{"r", "farm-17", std::string(200'000, 'x') + "end", 1'000'000, 60'000};
+  {
+    dds::wheel_input p1;
+    dds::floor_motion p2;
+    dds::seat_force p3;
+    dds::body_response p4;
+    dds::metric p5;
+    dds::step_grant p6;
+    dds::step_report p7;
+    dds::announcement p8;
+    dds::scenario_assignment p9;
+    p1.run = p2.run = p3.run = p4.run = p5.run = p6.run = p7.run = p8.run = p9.run = probe_run;
+    p2.seat = p3.seat = p4.seat = "probe";
+    p7.component = p8.component = "probe";
+    bool b1 = false, b2 = false, b3 = false, b4 = false, b5 = false, b6 = false, b7 = false,
+         b8 = false, b9 = false;
+    auto synced = [&] {
+      auto echo_seen = [](auto& r, auto sample, bool& seen) {
+        while (r.take_one(sample)) seen = seen || is_probe(sample);
+      };
+      echo_seen(r1, p1, b1), echo_seen(r2, p2, b2), echo_seen(r3, p3, b3), echo_seen(r4, p4, b4);
+      echo_seen(r5, p5, b5), echo_seen(r6, p6, b6), echo_seen(r7, p7, b7), echo_seen(r8, p8, b8);
+      echo_seen(r9, p9, b9);
+      return b1 && b2 && b3 && b4 && b5 && b6 && b7 && b8 && b9;
+    };
+    const auto end = std::chrono::steady_clock::now() + 15s;
+    while (!synced() && std::chrono::steady_clock::now() < end) {
+      w1.write(p1), w2.write(p2), w3.write(p3), w4.write(p4), w5.write(p5), w6.write(p6);
+      w7.write(p7), w8.write(p8), w9.write(p9);
+      p->wait_until(synced, 200ms);
+    }
+    ASSERT_TRUE(synced()) << "probes never came back";
+  }
   w1.write(s1), w2.write(s2), w3.write(s3), w4.write(s4), w5.write(s5);
   w6.write(s6), w7.write(s7), w8.write(s8), w9.write(s9);
 
@@ -224,6 +269,8 @@ TEST_P(dds_exchange, every_topic_type_round_trips_with_equal_content) {
   auto all_back = [&] {
     r1.take(g1), r2.take(g2), r3.take(g3), r4.take(g4), r5.take(g5), r6.take(g6), r7.take(g7),
         r8.take(g8), r9.take(g9);
+    drop_probes(g1), drop_probes(g2), drop_probes(g3), drop_probes(g4), drop_probes(g5);
+    drop_probes(g6), drop_probes(g7), drop_probes(g8), drop_probes(g9);
     return !g1.empty() && !g2.empty() && !g3.empty() && !g4.empty() && !g5.empty() && !g6.empty() &&
            !g7.empty() && !g8.empty() && !g9.empty();
   };
@@ -271,16 +318,24 @@ TEST(dds_isolation, two_domains_do_not_see_each_other) {
   auto wb = pb->create_writer<dds::step_grant>(out, dds::qos_kind::control);
   ASSERT_TRUE(pa->wait_until([&] { return wa.matched() >= 1 && ra.matched() >= 1; }, 15s));
   ASSERT_TRUE(pb->wait_until([&] { return wb.matched() >= 1 && rb.matched() >= 1; }, 15s));
-  // Wait for each peer's own word that its endpoints matched ours (see dds_exchange).
-  for (auto* p : {pa.get(), pb.get()}) {
-    auto ready = p->create_reader<dds::announcement>("busride_peer_ready", dds::qos_kind::state);
-    std::vector<dds::announcement> got;
-    ASSERT_TRUE(p->wait_until([&] { return ready.take(got), !got.empty(); }, 15s));
-    EXPECT_EQ(got.front().component, p == pa.get() ? "peer-domain-a" : "peer-domain-b");
+  std::vector<dds::step_grant> got_a, got_b;
+  {  // sync domain A's topic first (see probe_run)
+    bool back = false;
+    auto synced = [&] {
+      dds::step_grant g;
+      while (ra.take_one(g)) back = back || is_probe(g);
+      return back;
+    };
+    const auto end = std::chrono::steady_clock::now() + 15s;
+    while (!synced() && std::chrono::steady_clock::now() < end) {
+      wa.write({probe_run, -1});
+      pa->wait_until(synced, 200ms);
+    }
+    ASSERT_TRUE(back) << "probe never came back on domain " << da;
   }
   for (int k = 0; k < 20; ++k) wa.write({"run-a", k});
-  std::vector<dds::step_grant> got_a, got_b;
-  ASSERT_TRUE(pa->wait_until([&] { return ra.take(got_a), got_a.size() >= 20; }, 10s));
+  ASSERT_TRUE(
+      pa->wait_until([&] { return ra.take(got_a), drop_probes(got_a), got_a.size() >= 20; }, 10s));
   // B's peer would have echoed anything that leaked into domain B well within this time.
   pb->wait_until([&] { return rb.take(got_b), !got_b.empty(); }, 1500ms);
   EXPECT_TRUE(got_b.empty()) << got_b.size() << " samples of domain " << da << " seen on " << db;

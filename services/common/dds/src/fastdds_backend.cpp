@@ -170,8 +170,7 @@ class fast_writer final : public writer_impl {
     apply_qos(q, wq.reliability(), wq.history(), wq.durability(), wq.liveliness(),
               wq.resource_limits());
     wq.data_sharing().off();  // same wire path for every peer, whatever its vendor
-    // A Cyclone volatile reader drops a foreign writer's DATA until that writer's first
-    // HEARTBEAT (and then starts after it): heartbeat often, so it syncs within 50 ms of matching.
+    // Frequent heartbeats let reliable readers repair losses quickly (Fast DDS default: 3 s).
     wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
     wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;  // lowest latency on loopback
     wq.endpoint().history_memory_policy =

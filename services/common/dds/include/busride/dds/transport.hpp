@@ -211,11 +211,12 @@ class participant {
   std::string name_;
 };
 
-// Matching is seen separately on each side, and a reader may not yet accept a writer it has just
-// matched (a Cyclone reader syncs with a Fast DDS writer only at its first heartbeat, sent every
-// 50 ms). A component whose readers are matched should therefore wait this long before it tells
-// the writers (e.g. with an announcement "ready") that volatile data may flow.
-inline constexpr std::chrono::milliseconds reader_sync_delay{150};
+// KNOWN INTEROP LIMIT (measured, Fast DDS 2.9 writer -> Cyclone 0.10 volatile reader): matching
+// is seen separately on each side, and even after BOTH sides report the match the Cyclone reader
+// can drop the Fast writer's first samples for up to ~3 s (it syncs on a later heartbeat and then
+// starts after it). Volatile data must therefore not be relied on until an echo has proven the
+// path in sync: e.g. the orchestrator repeats a probe grant until each component reports it.
+// (Same-vendor pairs and Cyclone -> Fast were not seen to lose samples.)
 
 // Creates a participant of the chosen vendor on `domain_id` (validated) with the loopback profile
 // (see participant_options). Throws common::input_error for a bad domain id or profile path and
