@@ -49,6 +49,7 @@ TEST_P(SineResponse, SteadyStateMatchesAnalyticTransmissibility) {
   const int points = static_cast<int>(model.point_names().size());
   const double settle_s = 12.0 / slowest_decay_rate(model);  // transients below e^-12
   const double amp = 1.0;
+  double worst_amplitude_error = 0.0;
   for (double f : {0.5, 1.0, 2.0, 4.0, 5.0, 8.0, 10.0, 20.0}) {  // whole samples per period
     const double w = two_pi * f;
     // Analytic: X = H(jω)·[1; jω]·Z per unit floor displacement; acceleration ratio is the same.
@@ -80,7 +81,9 @@ TEST_P(SineResponse, SteadyStateMatchesAnalyticTransmissibility) {
     const double samples = static_cast<double>(periods * per_period);
     for (auto& m : measured) m *= 2.0 / samples / amp;
     for (int p = 0; p < points; ++p) {
-      const std::complex<double> expected = t_abs(sim.point_names()[p] == "seat" ? 0 : p);
+      const std::complex<double> expected = t_abs(p);
+      worst_amplitude_error = std::max(worst_amplitude_error,
+                                       std::abs(std::abs(measured[p]) / std::abs(expected) - 1.0));
       EXPECT_NEAR(std::abs(measured[p]) / std::abs(expected), 1.0, 0.005)
           << model.point_names()[p] << " at " << f << " Hz";
       EXPECT_NEAR(std::abs(measured[p] - expected), 0.0, 0.01 * std::abs(expected))
@@ -89,6 +92,8 @@ TEST_P(SineResponse, SteadyStateMatchesAnalyticTransmissibility) {
     EXPECT_NEAR(std::abs(measured[points]) / std::abs(force_per_a), 1.0, 0.005)
         << "seat force at " << f << " Hz";
   }
+  std::cout << "worst point amplitude error vs analytic FRF (0.5-20 Hz, h = 1 ms): "
+            << worst_amplitude_error << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -112,18 +117,22 @@ floor_motion bump_floor(double height, double duration_s, common::step_index k, 
           height / 2.0 * w * w * (s * s + c - c * c)};
 }
 
-TEST(InputModes, AccelerationOnlyAgreesWithDisplacementDriven) {
+struct mode_difference {
+  double acceleration, force, state;  // max |difference| / peak, each
+};
+
+// Runs the bump through both input modes at step h and returns their largest differences.
+mode_difference compare_input_modes(common::time_ns h) {
   const auto& model = source_model();
-  occupant_simulator by_acc(model, linear::integrator::exact, step_1ms,
-                            input_mode::floor_acceleration);
-  occupant_simulator by_z(model, linear::integrator::exact, step_1ms,
-                          input_mode::floor_displacement);
-  by_acc.initial(bump_floor(0.06, 0.2, 0, step_1ms));
-  by_z.initial(bump_floor(0.06, 0.2, 0, step_1ms));
+  occupant_simulator by_acc(model, linear::integrator::exact, h, input_mode::floor_acceleration);
+  occupant_simulator by_z(model, linear::integrator::exact, h, input_mode::floor_displacement);
+  by_acc.initial(bump_floor(0.06, 0.2, 0, h));
+  by_z.initial(bump_floor(0.06, 0.2, 0, h));
   double peak = 0.0, worst = 0.0, peak_force = 0.0, worst_force = 0.0;
   double peak_state = 0.0, worst_state = 0.0;
-  for (common::step_index k = 0; k < 2000; ++k) {
-    const auto b = bump_floor(0.06, 0.2, k, step_1ms), e = bump_floor(0.06, 0.2, k + 1, step_1ms);
+  const common::step_index steps = common::steps_in(2 * common::ns_per_second, h);
+  for (common::step_index k = 0; k < steps; ++k) {
+    const auto b = bump_floor(0.06, 0.2, k, h), e = bump_floor(0.06, 0.2, k + 1, h);
     const auto ra = by_acc.advance(b, e);
     const auto rz = by_z.advance(b, e);
     for (std::size_t p = 0; p < ra.acc_mps2.size(); ++p) {
@@ -137,13 +146,24 @@ TEST(InputModes, AccelerationOnlyAgreesWithDisplacementDriven) {
     worst_state = std::max(worst_state,
                            (by_acc.relative_state() - by_z.relative_state()).cwiseAbs().maxCoeff());
   }
-  ASSERT_GT(peak, 1.0);
-  // The two modes hold different signals first-order (a vs z, ż): they differ by O((ωh)²).
-  EXPECT_LT(worst, 2e-3 * peak);
-  EXPECT_LT(worst_force, 2e-3 * peak_force);
-  EXPECT_LT(worst_state, 2e-3 * peak_state);
-  std::cout << "acceleration vs displacement mode, h = 1 ms: max |Δa|/peak = " << worst / peak
-            << ", max |Δx_rel|/peak = " << worst_state / peak_state << "\n";
+  EXPECT_GT(peak, 1.0);
+  return {worst / peak, worst_force / peak_force, worst_state / peak_state};
+}
+
+TEST(InputModes, AccelerationOnlyAgreesWithDisplacementDriven) {
+  // The two modes hold different signals first-order (z̈ vs z, ż), so they differ by O(h²):
+  // small at 1 ms, and 16 times smaller at a quarter of the step.
+  const auto coarse = compare_input_modes(1'000'000);
+  const auto fine = compare_input_modes(250'000);
+  std::cout << "acceleration vs displacement mode: max |Δa|/peak = " << coarse.acceleration
+            << " (1 ms), " << fine.acceleration
+            << " (0.25 ms); max |Δx_rel|/peak = " << coarse.state << " (1 ms), " << fine.state
+            << " (0.25 ms)\n";
+  EXPECT_LT(coarse.acceleration, 2e-3);
+  EXPECT_LT(coarse.force, 2e-3);
+  EXPECT_LT(coarse.state, 2e-3);
+  EXPECT_LT(fine.acceleration, coarse.acceleration / 10.0);
+  EXPECT_LT(fine.state, coarse.state / 10.0);
 }
 
 TEST(SeatForce, EqualsMinusTotalMomentumRate) {
@@ -163,30 +183,33 @@ TEST(SeatForce, EqualsMinusTotalMomentumRate) {
   }
 }
 
-TEST(NoDrift, ZeroMeanAccelerationBurstReturnsRelativeStateToRest) {
+TEST(NoDrift, AccelerationBurstReturnsRelativeStateToRest) {
   const auto& model = source_model();
-  for (auto method : {linear::integrator::exact, linear::integrator::cvode}) {
-    occupant_simulator sim(model, method, step_1ms, input_mode::floor_acceleration);
-    // One full cycle of a 5 Hz sine, offset by a sensor bias that a naive double integration
-    // would turn into a ramp: the floor ends 0.2 s later with a residual velocity.
-    auto floor_at = [](common::step_index k) {
-      const double t = common::to_seconds(common::step_time(k, step_1ms));
-      floor_motion f;
-      if (t < 0.2) f.z_ddot_mps2 = 3.0 * std::sin(two_pi * 5.0 * t) + 0.5;
-      return f;
-    };
-    sim.initial(floor_at(0));
-    double peak = 0.0;
-    for (common::step_index k = 0; k < 6000; ++k) {
-      const auto r = sim.advance(floor_at(k), floor_at(k + 1));
-      peak = std::max(peak, sim.relative_state().cwiseAbs().maxCoeff());
-      if (k + 1 == 6000) {
-        for (double a : r.acc_mps2) EXPECT_NEAR(a, 0.0, 1e-9);
-        EXPECT_NEAR(r.seat_force_n, 0.0, 1e-7);
+  // bias 0: one full cycle of a 5 Hz sine (zero mean; the floor ends displaced). bias 0.5: a
+  // sensor offset that double integration would turn into a ramp; the floor ends with a
+  // residual velocity, yet the relative state must still come to rest.
+  for (double bias : {0.0, 0.5}) {
+    for (auto method : {linear::integrator::exact, linear::integrator::cvode}) {
+      occupant_simulator sim(model, method, step_1ms, input_mode::floor_acceleration);
+      auto floor_at = [bias](common::step_index k) {
+        const double t = common::to_seconds(common::step_time(k, step_1ms));
+        floor_motion f;
+        if (t < 0.2) f.z_ddot_mps2 = 3.0 * std::sin(two_pi * 5.0 * t) + bias;
+        return f;
+      };
+      sim.initial(floor_at(0));
+      double peak = 0.0;
+      body_response r;
+      for (common::step_index k = 0; k < 6000; ++k) {
+        r = sim.advance(floor_at(k), floor_at(k + 1));
+        peak = std::max(peak, sim.relative_state().cwiseAbs().maxCoeff());
       }
+      ASSERT_GT(peak, 1e-3);
+      EXPECT_LT(sim.relative_state().cwiseAbs().maxCoeff(), 1e-9 * peak)
+          << linear::to_string(method) << " bias " << bias;
+      for (double a : r.acc_mps2) EXPECT_NEAR(a, 0.0, 1e-9);
+      EXPECT_NEAR(r.seat_force_n, 0.0, 1e-7);
     }
-    ASSERT_GT(peak, 1e-3);
-    EXPECT_LT(sim.relative_state().cwiseAbs().maxCoeff(), 1e-9 * peak) << linear::to_string(method);
   }
 }
 
