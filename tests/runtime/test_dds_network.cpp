@@ -148,7 +148,7 @@ TEST(dds_network, default_profiles_bind_and_send_only_on_loopback) {
   auto args = [&](const char* vendor, const char* name, const char* role) {
     return std::vector<std::string>{peer,     "--dds", vendor,   "--domain", std::to_string(domain),
                                     "--name", name,    "--role", role,       "--seconds",
-                                    "3"};
+                                    "6"};
   };
   std::this_thread::sleep_for(300ms);  // let the link settle before the first reading
   const long tx_before = ns.tx_packets();
