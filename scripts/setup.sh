@@ -10,9 +10,10 @@ packages=(
   libeigen3-dev libsundials-dev libprotobuf-dev protobuf-compiler
   libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libfastrtps-dev fastddsgen fastdds-tools
+  libfastrtps-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
