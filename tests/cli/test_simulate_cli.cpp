@@ -1,0 +1,101 @@
+// `busride simulate` and `busride modes` as a user runs them: output format and bad input.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string busride_bin = BUSRIDE_BINARY_DIR "/orchestrator/busride";
+
+struct result {
+  int code;
+  std::string output;  // stdout and stderr together
+};
+
+result run(const std::string& args) {
+  const std::string cmd = busride_bin + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::filesystem::path temp_dir() {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("busride-cli-" + std::to_string(::getpid()) + "-" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(simulate_cli, writes_time_and_seat_signals_in_si_units) {
+  const auto csv = temp_dir() / "ts.csv";
+  const auto r =
+      run("simulate --preset county29 --road sine-bump --speed-kmh 20 "
+          "--seats front_passenger,row3 --duration-s 0.5 --rate-hz 1000 --out " +
+          csv.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("time_s,", 0), 0u) << header;
+  for (const char* col :
+       {"front_passenger.floor.acc_z", "front_passenger.seat.acc_z", "row3.head.acc_z",
+        "row3.chest.acc_z", "row3.pelvis.acc_z", "row3.floor.z", "row3.seat.force_z"})
+    EXPECT_NE(header.find(col), std::string::npos) << col << " missing in " << header;
+  int rows = 0;
+  std::string line, last;
+  while (std::getline(in, line)) ++rows, last = line;
+  EXPECT_EQ(rows, 501);  // t = 0 .. 0.5 s inclusive at 1 kHz
+  EXPECT_EQ(last.rfind("0.500000000,", 0), 0u) << last;
+}
+
+TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
+  const auto csv = (temp_dir() / "ts.csv").string();
+  const std::string base = "simulate --road sine-bump --out " + csv + " ";
+  struct bad_case {
+    std::string args;
+    std::string expect;
+  };
+  for (const auto& c : std::vector<bad_case>{
+           {"--seats row3,nosuch_seat --duration-s 0.1", "nosuch_seat"},
+           {"--speed-kmh -5 --duration-s 0.1", "speed_kmh"},
+           {"--speed-kmh 0 --duration-s 0.1", "speed_kmh"},
+           {"--rate-hz 0 --duration-s 0.1", "rate"},
+           {"--preset no_such_preset --duration-s 0.1", "no_such_preset"},
+           {"--integrator euler --duration-s 0.1", "integrator"},
+           {"--duration-s 0.0001", "shorter than one step"},
+       }) {
+    const auto r = run(base + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+  }
+}
+
+TEST(modes_cli, json_lists_ascending_frequencies) {
+  const auto r = run("modes --preset county29 --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"modes\""), std::string::npos) << r.output;
+  // Frequencies appear in ascending order.
+  double previous = -1.0;
+  int count = 0;
+  for (std::size_t pos = 0; (pos = r.output.find("\"frequency_hz\":", pos)) != std::string::npos;) {
+    pos += 15;
+    const double f = std::stod(r.output.substr(pos));
+    EXPECT_GE(f, previous);
+    previous = f;
+    ++count;
+  }
+  EXPECT_GE(count, 7);
+}
+
+}  // namespace
