@@ -11,10 +11,17 @@ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUSRID
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+passed=0
 failed=0
 for t in "${targets[@]}"; do
   exe="$(find "$build/tests" -type f -name "$t" -perm -u+x | head -n 1)"
   echo "== sanitized: $t"
-  (cd "$(dirname "$exe")" && "$exe" --gtest_brief=1) || failed=1
+  if (cd "$(dirname "$exe")" && "$exe" --gtest_brief=1); then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1))
+  fi
 done
-exit "$failed"
+# Counted per test executable.
+echo "sanitized: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
