@@ -1,0 +1,159 @@
+// busride sweep [FILE]: every scenario of a study, in parallel worker processes, resumable and
+// shardable; writes results.csv, summary.json and report.html into --out.
+#include <signal.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "busride/common/error.hpp"
+#include "busride/orchestration/sweep.hpp"
+#include "cli/command.hpp"
+
+namespace busride::cli {
+namespace {
+namespace fs = std::filesystem;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) {
+  g_stop.store(true);
+}
+
+struct sweep_cli {
+  std::string file;
+  int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string out = "results/sweep";
+  std::string shard = "1/1";
+  std::string executor;  // default: dds when `busride run` exists, else in-process
+  std::string dds;
+  bool timeseries = false;
+  bool no_report = false;
+  std::string progress = "auto";
+};
+
+std::string format_duration(double s) {
+  if (s < 0) return "--:--";
+  const long t = static_cast<long>(s + 0.5);
+  return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
+                   : fmt::format("{}:{:02}", t / 60, t % 60);
+}
+
+bool has_command(const std::string& name) {
+  return std::any_of(commands().begin(), commands().end(),
+                     [&](const command& c) { return c.name == name; });
+}
+
+runner setup(CLI::App& app) {
+  auto o = std::make_shared<sweep_cli>();
+  app.add_option("file", o->file, "study file (default: configs/studies/default.textproto)");
+  app.add_option("--workers,-j", o->workers, "parallel scenarios (default: number of cores)")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--out,-o", o->out, "output folder (resumable: finished scenarios are kept)");
+  app.add_option("--shard", o->shard,
+                 "run only part i of N of the scenarios (i/N); see `busride merge`");
+  app.add_option(
+         "--executor", o->executor,
+         "dds (each scenario via `busride run` as component processes in its own DDS domain) "
+         "or in-process (baseline); default dds when available")
+      ->check(CLI::IsMember({"dds", "in-process"}));
+  app.add_option("--dds", o->dds, "DDS vendor passed to `busride run` (fast | cyclone)");
+  app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
+  app.add_flag("--no-report", o->no_report, "skip report.html");
+  app.add_option("--progress", o->progress, "auto (bar on a terminal) | bar | lines | none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+  return [o] {
+    namespace orch = busride::orchestration;
+    const fs::path file = o->file.empty() ? orch::default_study_path() : fs::path(o->file);
+    const auto st = orch::load_study(file);
+    const auto part = orch::parse_shard(o->shard);
+    std::string executor_name = o->executor;
+    if (executor_name.empty()) executor_name = has_command("run") ? "dds" : "in-process";
+    if (executor_name == "dds" && !has_command("run"))
+      throw common::input_error("--executor", "dds needs `busride run`, which this build lacks");
+    std::unique_ptr<orch::scenario_executor> executor;
+    if (executor_name == "dds") {
+      orch::dds_executor_options d;
+      d.busride = fs::canonical("/proc/self/exe");
+      d.vendor = o->dds;
+      d.workers = o->workers;
+      executor = orch::make_dds_executor(d);
+    } else {
+      executor = orch::make_in_process_executor();
+    }
+
+    orch::sweep_options so;
+    so.out = o->out;
+    so.workers = o->workers;
+    so.part = part;
+    so.all_timeseries = o->timeseries;
+    so.report = !o->no_report;
+    so.stop = &g_stop;
+    std::string mode = o->progress;
+    if (mode == "auto") mode = ::isatty(STDERR_FILENO) ? "bar" : "lines";
+    so.on_progress = [mode](const orch::sweep_progress& p) {
+      if (mode == "none") return;
+      const double frac =
+          p.total ? static_cast<double>(p.done + p.failed) / static_cast<double>(p.total) : 1.0;
+      if (mode == "bar") {
+        const int width = 30, filled = static_cast<int>(frac * width + 0.5);
+        std::cerr << fmt::format(
+                         "\r[{}{}] {}/{} {:3.0f}%  running {}  failed {}  elapsed {}  ETA {}  ",
+                         std::string(static_cast<std::size_t>(filled), '#'),
+                         std::string(static_cast<std::size_t>(width - filled), '.'),
+                         p.done + p.failed, p.total, 100 * frac, p.running, p.failed,
+                         format_duration(p.elapsed_s), format_duration(p.eta_s))
+                  << std::flush;
+        if (p.done + p.failed == p.total) std::cerr << "\n";
+      } else {
+        std::cerr << fmt::format(
+            "progress: {}/{} done ({:.0f}%), {} failed, elapsed {}, ETA {}{}\n", p.done + p.failed,
+            p.total, 100 * frac, p.failed, format_duration(p.elapsed_s), format_duration(p.eta_s),
+            p.last.empty() ? "" : ", last " + p.last);
+      }
+    };
+
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, nullptr);
+    ::sigaction(SIGTERM, &sa, nullptr);
+
+    std::cerr << fmt::format(
+        "sweep '{}': {} scenario(s){}, executor {}, {} worker(s), out {}\n", st.name,
+        orch::shard_selection(st.scenarios.size(), part).size(),
+        part.count > 1 ? fmt::format(" (shard {}/{})", part.index, part.count) : "",
+        executor->name(), o->workers, o->out);
+    const auto outcome = orch::run_sweep(st, *executor, so);
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    if (outcome.skipped)
+      std::cerr << fmt::format("skipped {} scenario(s) finished by an earlier run\n",
+                               outcome.skipped);
+    if (outcome.interrupted) {
+      std::cerr << fmt::format(
+          "\ninterrupted: {} scenario(s) finished and kept in {}; rerun the same command to "
+          "resume\n",
+          outcome.skipped + outcome.ran, o->out);
+      return 130;
+    }
+    for (const auto& f : outcome.failures) std::cerr << "failed: " << f << "\n";
+    std::cout << fmt::format("{} scenario(s): {} run, {} skipped, {} failed in {:.1f} s\n",
+                             outcome.selected, outcome.ran, outcome.skipped, outcome.failed,
+                             outcome.wall_s);
+    const orch::results_layout layout{o->out};
+    std::cout << "results: " << layout.results_csv().string() << "\n"
+              << "summary: " << layout.summary_json().string() << "\n";
+    if (so.report) std::cout << "report: " << layout.report_html().string() << "\n";
+    return outcome.failed ? exit_failure : exit_ok;
+  };
+}
+
+const registration reg{"sweep", "run every scenario of a study in parallel (resumable, shardable)",
+                       setup};
+
+}  // namespace
+}  // namespace busride::cli

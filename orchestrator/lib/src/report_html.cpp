@@ -1,0 +1,381 @@
+#include <sys/wait.h>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/spectral.hpp"
+#include "busride/orchestration/report.hpp"
+#include "busride/vehicle/vehicle_model.hpp"
+
+namespace busride::orchestration {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// Gnuplot string literal (single quotes; a quote is doubled).
+std::string gp(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// ISO 2631-1 Annex C: colour of the mildest band the value falls in.
+std::string band_colour(double a_w) {
+  if (a_w < 0.315) return "#1a9850";
+  if (a_w < 0.5) return "#91cf60";
+  if (a_w < 0.8) return "#fee08b";
+  if (a_w < 1.25) return "#fc8d59";
+  if (a_w < 2.0) return "#d73027";
+  return "#7f0000";
+}
+
+struct plot {
+  std::string file;  // PNG name inside plots/
+  std::string caption;
+  std::string script;  // gnuplot commands after `set output`
+};
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+}  // namespace
+
+std::vector<double> floor_transmissibility(const std::string& vehicle_name, double x_m, double y_m,
+                                           const std::vector<double>& f_hz) {
+  const auto model = vehicle::vehicle_model::load(vehicle_name);
+  const Eigen::VectorXd g = model.floor_point_gradient(x_m, y_m);
+  const auto contacts = static_cast<Eigen::Index>(model.contacts().size());
+  std::vector<double> out;
+  for (double f : f_hz) {
+    const double w = 2.0 * M_PI * f;
+    Eigen::VectorXcd u(2 * contacts);
+    u.head(contacts).setConstant(1.0);
+    u.tail(contacts).setConstant(std::complex<double>(0.0, w));
+    const std::complex<double> h =
+        g.cast<std::complex<double>>().dot(model.frequency_response(w) * u);
+    out.push_back(std::abs(h));
+  }
+  return out;
+}
+
+report_summary write_report(const study& st, const config::Results& results,
+                            const results_layout& layout) {
+  const fs::path plot_dir = layout.root / "plots";
+  fs::create_directories(plot_dir);
+  std::vector<plot> plots;
+  std::string body;
+  const std::string png = "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\n";
+
+  std::map<std::string, const config::ScenarioResult*> by_id;
+  for (const auto& r : results.results()) by_id[r.id()] = &r;
+
+  // --- Time histories and PSDs of the scenarios that kept their time series -----------------
+  std::string series_html;
+  for (const auto& cell : st.scenarios) {
+    const auto ts_path = layout.scenario(cell.spec.id) / "timeseries.csv";
+    if (!by_id.count(cell.spec.id) || !fs::exists(ts_path)) continue;
+    const auto ts = read_timeseries_csv(ts_path);
+    if (ts.rows() < 16) continue;
+    const double fs_hz = 1.0 / common::to_seconds(ts.time[1] - ts.time[0]);
+    // At most two seats per plot keep it readable (a map scenario has every seat).
+    std::vector<std::string> seats(
+        cell.spec.seats.begin(),
+        cell.spec.seats.begin() + std::min<std::size_t>(2, cell.spec.seats.size()));
+    std::vector<std::string> channels;
+    for (const auto& seat : seats)
+      for (const auto& p : cell.points)
+        if (ts.column_index(seat + "." + p + ".acc_z") >= 0)
+          channels.push_back(seat + "." + p + ".acc_z");
+    if (channels.empty()) continue;
+    const std::string stem = cell.spec.id;
+    // Time history data (decimated to at most ~4000 rows for the plot only).
+    const std::size_t stride = std::max<std::size_t>(1, ts.rows() / 4000);
+    std::string dat;
+    for (std::size_t r = 0; r < ts.rows(); r += stride) {
+      dat += fmt::format("{:.6f}", common::to_seconds(ts.time[r]));
+      for (const auto& c : channels)
+        dat += fmt::format(" {:.6g}", ts.at(r, static_cast<std::size_t>(ts.column_index(c))));
+      dat += "\n";
+    }
+    write_text(plot_dir / (stem + ".time.dat"), dat);
+    std::string cmd = fmt::format(
+        "set title {}\nset xlabel 'time (s)'\nset ylabel 'vertical acceleration (m/s^2)'\n"
+        "set grid\nset key outside right\nplot ",
+        gp("Time history: " + cell.spec.id));
+    for (std::size_t i = 0; i < channels.size(); ++i)
+      cmd += fmt::format("{}{} using 1:{} with lines lw 1 title {}", i ? ", " : "",
+                         gp((plot_dir / (stem + ".time.dat")).string()), i + 2, gp(channels[i]));
+    plots.push_back({stem + ".time.png", "Time history, " + cell.spec.id, cmd + "\n"});
+
+    // Welch PSD (evaluator), one-sided, (m/s²)²/Hz.
+    std::vector<evaluator::psd_result> psds;
+    for (const auto& c : channels) psds.push_back(evaluator::welch_psd(ts.column(c), fs_hz));
+    std::string pdat;
+    for (std::size_t k = 1; k < psds.front().f_hz.size(); ++k) {
+      if (psds.front().f_hz[k] > 50.0) break;
+      pdat += fmt::format("{:.6g}", psds.front().f_hz[k]);
+      for (const auto& p : psds) pdat += fmt::format(" {:.6g}", std::max(p.psd[k], 1e-20));
+      pdat += "\n";
+    }
+    write_text(plot_dir / (stem + ".psd.dat"), pdat);
+    cmd = fmt::format(
+        "set title {}\nset xlabel 'frequency (Hz)'\nset ylabel 'PSD ((m/s^2)^2/Hz)'\nset logscale "
+        "xy\n"
+        "set grid\nset key outside right\nplot ",
+        gp(fmt::format("Welch PSD ({:.3g} Hz resolution): {}", psds.front().resolution_hz,
+                       cell.spec.id)));
+    for (std::size_t i = 0; i < channels.size(); ++i)
+      cmd += fmt::format("{}{} using 1:{} with lines lw 1 title {}", i ? ", " : "",
+                         gp((plot_dir / (stem + ".psd.dat")).string()), i + 2, gp(channels[i]));
+    plots.push_back({stem + ".psd.png", "PSD, " + cell.spec.id, cmd + "\nunset logscale\n"});
+    series_html += fmt::format(
+        "<h3>{0}</h3>\n<img src=\"plots/{1}.time.png\" alt=\"time history {0}\" width=\"960\">\n"
+        "<img src=\"plots/{1}.psd.png\" alt=\"PSD {0}\" width=\"960\">\n",
+        html_escape(cell.spec.id), html_escape(stem));
+  }
+
+  // --- Frequency response and modes of every vehicle of the study ---------------------------
+  std::string frf_html;
+  std::set<std::string> vehicles_done;
+  for (const auto& cell : st.scenarios) {
+    if (!vehicles_done.insert(cell.spec.vehicle + "|" + cell.spec.seat_layout).second) continue;
+    const auto model = vehicle::vehicle_model::load(cell.spec.vehicle);
+    const auto layout_seats = vehicle::load_seat_layout(cell.spec.seat_layout, model);
+    std::vector<double> f;
+    for (int i = 0; i <= 400; ++i)
+      f.push_back(0.1 * std::pow(10.0, 2.5 * i / 400.0));  // 0.1–31.6 Hz
+    std::vector<vehicle::seat_mount> seats;
+    for (const auto& id : cell.spec.seats) {
+      for (const auto& m : layout_seats)
+        if (m.id == id) seats.push_back(m);
+      if (seats.size() == 2) break;
+    }
+    std::vector<std::vector<double>> h;
+    for (const auto& s : seats)
+      h.push_back(floor_transmissibility(cell.spec.vehicle, s.x_m, s.y_m, f));
+    std::string dat;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      dat += fmt::format("{:.6g}", f[k]);
+      for (const auto& col : h) dat += fmt::format(" {:.6g}", col[k]);
+      dat += "\n";
+    }
+    const std::string stem = "frf." + model.name();
+    write_text(plot_dir / (stem + ".dat"), dat);
+    const auto modes = model.modes();
+    std::string cmd = fmt::format(
+        "set title {}\nset xlabel 'frequency (Hz)'\nset ylabel '|floor z / road z| (all wheels in "
+        "phase)'\n"
+        "set logscale x\nset grid\nset key outside right\n",
+        gp("Frequency response of " + model.name() + " (vehicle_model::frequency_response)"));
+    for (const auto& m : modes)
+      if (m.mode.frequency_hz > 0.1 && m.mode.frequency_hz < 31.6)
+        cmd +=
+            fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb '#888888'\n",
+                        m.mode.frequency_hz);
+    cmd += "plot ";
+    for (std::size_t i = 0; i < seats.size(); ++i)
+      cmd += fmt::format("{}{} using 1:{} with lines lw 2 title {}", i ? ", " : "",
+                         gp((plot_dir / (stem + ".dat")).string()), i + 2, gp(seats[i].id));
+    plots.push_back({stem + ".png", "Frequency response, " + model.name(),
+                     cmd + "\nunset arrow\nunset logscale\n"});
+    frf_html += fmt::format(
+        "<h3>{0}</h3>\n<img src=\"plots/{1}.png\" alt=\"frequency response {0}\" width=\"960\">\n"
+        "<table><tr><th>mode</th><th>f (Hz)</th><th>undamped f (Hz)</th><th>ζ</th><th>dominant "
+        "DOF</th></tr>\n",
+        html_escape(model.name()), html_escape(stem));
+    for (std::size_t i = 0; i < modes.size(); ++i)
+      frf_html += fmt::format(
+          "<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{}</td></tr>\n", i + 1,
+          modes[i].mode.frequency_hz, modes[i].mode.undamped_frequency_hz,
+          modes[i].mode.damping_ratio, html_escape(modes[i].dominant_dof));
+    frf_html +=
+        "</table>\n<p>Dashed lines: damped natural frequencies. National limit for the "
+        "sprung-mass natural frequency at full load: 2.5 Hz.</p>\n";
+  }
+
+  // --- Seat maps: every seat of a seat_map sweep, coloured by seat-surface a_w ---------------
+  std::string map_html;
+  for (const auto& cell : st.scenarios) {
+    if (!cell.seat_map || !by_id.count(cell.spec.id)) continue;
+    const auto& r = *by_id.at(cell.spec.id);
+    const std::string point =
+        std::find(cell.points.begin(), cell.points.end(), "seat") != cell.points.end()
+            ? "seat"
+            : cell.points.front();
+    std::map<std::string, double> a_w;
+    for (const auto& c : r.comfort())
+      if (c.point() == point) a_w[c.seat()] = c.a_w();
+    const auto model = vehicle::vehicle_model::load(cell.spec.vehicle);
+    const auto mounts = vehicle::load_seat_layout(cell.spec.seat_layout, model);
+    std::string dat;
+    double lo = 1e300, hi = 0;
+    for (const auto& m : mounts) {
+      if (!a_w.count(m.id)) continue;
+      dat += fmt::format("{:.4f} {:.4f} {:.6g} \"{}\"\n", m.x_m, m.y_m, a_w.at(m.id), m.id);
+      lo = std::min(lo, a_w.at(m.id));
+      hi = std::max(hi, a_w.at(m.id));
+    }
+    if (dat.empty()) continue;
+    const std::string stem = "map." + cell.spec.id;
+    write_text(plot_dir / (stem + ".dat"), dat);
+    const auto& fl = model.floor();
+    std::string cmd = fmt::format(
+        "set title {}\nset xlabel 'x (m, forward)'\nset ylabel 'y (m, left)'\nset size ratio -1\n"
+        "set cblabel 'a_w (m/s^2), {}'\nset palette defined (0 '#1a9850', 0.5 '#fee08b', 1 "
+        "'#d73027')\n"
+        "set cbrange [{:.6g}:{:.6g}]\nset xrange [{:.3f}:{:.3f}]\nset yrange [{:.3f}:{:.3f}]\n",
+        gp("Comfort map: " + cell.spec.id + " (ISO 2631-1 Wk a_w at the " + point + ")"), point, lo,
+        hi > lo ? hi : lo + 1e-3, fl.defined() ? fl.x_min_m - 0.5 : -4.0,
+        fl.defined() ? fl.x_max_m + 0.5 : 4.0, fl.defined() ? fl.y_min_m - 0.4 : -1.6,
+        fl.defined() ? fl.y_max_m + 0.4 : 1.6);
+    if (fl.defined())
+      cmd += fmt::format(
+          "set object 1 rect from {:.3f},{:.3f} to {:.3f},{:.3f} fs empty border lc rgb "
+          "'#444444'\n",
+          fl.x_min_m, fl.y_min_m, fl.x_max_m, fl.y_max_m);
+    const std::string file = gp((plot_dir / (stem + ".dat")).string());
+    cmd += fmt::format(
+        "plot {0} using 1:2:3 with points pt 5 ps 4 lc palette notitle, "
+        "{0} using 1:2:(sprintf('%.2f',$3)) with labels font ',7' offset 0,1.6 notitle\n"
+        "unset object 1\nset size noratio\nset autoscale\n",
+        file);
+    plots.push_back({stem + ".png", "Seat map, " + cell.spec.id, cmd});
+    map_html += fmt::format(
+        "<h3>{0}</h3>\n<img src=\"plots/{1}.png\" alt=\"seat map {0}\" width=\"960\">\n",
+        html_escape(cell.spec.id), html_escape(stem));
+  }
+
+  // --- gnuplot, once for every plot --------------------------------------------------------
+  std::string script;
+  for (const auto& p : plots)
+    script += png + "set output " + gp((plot_dir / p.file).string()) + "\n" + p.script +
+              "unset output\nreset\n";
+  write_text(plot_dir / "plots.gp", script);
+  const char* gnuplot = std::getenv("BUSRIDE_GNUPLOT");
+  const std::string command =
+      fmt::format("{} {} > {} 2>&1", gnuplot && *gnuplot ? gnuplot : "gnuplot",
+                  (plot_dir / "plots.gp").string(), (plot_dir / "gnuplot.log").string());
+  const int rc = std::system(command.c_str());
+  report_summary summary;
+  for (const auto& p : plots) summary.plots.push_back(plot_dir / p.file);
+  if (rc != 0 || std::any_of(summary.plots.begin(), summary.plots.end(), [](const fs::path& p) {
+        return !fs::exists(p) || fs::file_size(p) == 0;
+      }))
+    throw std::runtime_error("gnuplot failed (is gnuplot installed? see " +
+                             (plot_dir / "gnuplot.log").string() + ")");
+
+  // --- Comfort tables: per sweep, rows road × speed × seat, columns the points --------------
+  std::string tables;
+  std::map<std::string, std::vector<const study_scenario*>> by_sweep;
+  std::vector<std::string> sweep_order;
+  for (const auto& cell : st.scenarios) {
+    if (!by_sweep.count(cell.sweep)) sweep_order.push_back(cell.sweep);
+    by_sweep[cell.sweep].push_back(&cell);
+  }
+  for (const auto& sweep : sweep_order) {
+    const auto& cells = by_sweep[sweep];
+    const auto& points = cells.front()->points;
+    tables += fmt::format(
+        "<h3>{}</h3>\n<table class=\"comfort\"><tr><th>road</th><th>km/h</th><th>seat</th>",
+        html_escape(sweep));
+    for (const auto& p : points)
+      tables += "<th>" + html_escape(p == "pelvis" ? "pelvis (thigh)" : p) + " a_w (m/s²)</th>";
+    tables += "</tr>\n";
+    for (const auto* cell : cells) {
+      if (!by_id.count(cell->spec.id)) continue;
+      const auto& r = *by_id.at(cell->spec.id);
+      for (const auto& seat : cell->spec.seats) {
+        tables += fmt::format("<tr><td>{}</td><td>{:g}</td><td>{}</td>", html_escape(cell->road),
+                              cell->spec.speed_kmh, html_escape(seat));
+        for (const auto& p : points) {
+          const config::PointComfort* found = nullptr;
+          for (const auto& c : r.comfort())
+            if (c.seat() == seat && c.point() == p) found = &c;
+          if (!found) {
+            tables += "<td>–</td>";
+            continue;
+          }
+          std::string bands;
+          for (const auto& b : found->bands()) bands += (bands.empty() ? "" : " / ") + b;
+          tables += fmt::format("<td style=\"background:{}\">{:.3f}<br><small>{}</small></td>",
+                                band_colour(found->a_w()), found->a_w(), html_escape(bands));
+        }
+        tables += "</tr>\n";
+      }
+    }
+    tables += "</table>\n";
+  }
+
+  body +=
+      "<h2>Comfort (ISO 2631-1 Annex C)</h2>\n"
+      "<p>Bands: &lt; 0.315 m/s² not uncomfortable; 0.315–0.63 a little uncomfortable; 0.5–1 "
+      "fairly "
+      "uncomfortable; 0.8–1.6 uncomfortable; 1.25–2.5 very uncomfortable; &gt; 2 extremely "
+      "uncomfortable. The bands overlap; every band a value falls in is listed. Weighting Wk "
+      "(vertical).</p>\n" +
+      tables;
+  if (!map_html.empty()) body += "<h2>Seat maps</h2>\n" + map_html;
+  if (!frf_html.empty()) body += "<h2>Vehicle frequency response and modes</h2>\n" + frf_html;
+  if (!series_html.empty()) body += "<h2>Time histories and PSDs</h2>\n" + series_html;
+
+  std::string missing;
+  for (const auto& m : results.missing()) missing += (missing.empty() ? "" : ", ") + m;
+  const std::string html = fmt::format(
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>busride report: "
+      "{0}</title>\n"
+      "<style>body{{font-family:sans-serif;margin:2em;max-width:1100px}} "
+      "table{{border-collapse:collapse;margin:1em 0}}"
+      " td,th{{border:1px solid #bbb;padding:2px 6px;text-align:right}} th{{background:#eee}}"
+      " img{{display:block;margin:0.5em 0;max-width:100%}}</style>\n</head><body>\n"
+      "<h1>busride report: {0}</h1>\n<p>{1}</p>\n<p>{2} of {3} scenarios have results{4}.</p>\n"
+      "<p id=\"image-check\">images: not checked</p>\n{5}"
+      "<script>\nwindow.addEventListener('load', function () {{\n"
+      "  var imgs = Array.from(document.images);\n"
+      "  var ok = imgs.filter(function (i) {{ return i.complete && i.naturalWidth > 0; "
+      "}}).length;\n"
+      "  var p = document.getElementById('image-check');\n"
+      "  p.textContent = 'images loaded: ' + ok + ' of ' + imgs.length;\n"
+      "  p.setAttribute('data-loaded', ok); p.setAttribute('data-total', "
+      "imgs.length);\n}});\n</script>\n"
+      "</body></html>\n",
+      html_escape(st.name), html_escape(st.description), results.complete(), results.scenarios(),
+      missing.empty() ? "" : " (missing: " + html_escape(missing) + ")", body);
+  write_file_atomically(layout.report_html(), html);
+  summary.html = layout.report_html();
+  return summary;
+}
+
+}  // namespace busride::orchestration

@@ -1,0 +1,328 @@
+// Sweeps: parallel workers, sharding + merge = unsharded, resume without recomputation, SIGINT
+// mid-sweep, failures, and the DDS executor against the in-process one.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "busride/common/error.hpp"
+#include "busride/common/text_config.hpp"
+#include "busride/evaluator/metrics.hpp"
+#include "busride/orchestration/chain.hpp"
+#include "busride/orchestration/sweep.hpp"
+#include "test_util.hpp"
+
+namespace orch = busride::orchestration;
+namespace fs = std::filesystem;
+using busride::test::read_file;
+using busride::test::temp_dir;
+using busride::test::write_file;
+
+namespace {
+
+// Two roads × three speeds = six scenarios of two seats, 2 s each.
+std::string small_study(double duration_s = 2.0) {
+  return R"(name: "small"
+sweeps {
+  name: "s"
+  roads { name: "wavy" road { sine { amplitude_m: 0.01 wavelength_m: 4 } } }
+  roads { name: "pulse" preset: "pulse-bump" }
+  speeds_kmh: [20, 40, 60]
+  seats: ["front_passenger", "row3"]
+  points: ["head", "chest", "thigh"]
+  duration_s: )" +
+         std::to_string(duration_s) + R"(
+  timeseries_speed_kmh: -1
+}
+)";
+}
+
+orch::study write_and_load(const fs::path& file, const std::string& text) {
+  write_file(file, text);
+  return orch::load_study(file);
+}
+
+orch::sweep_outcome sweep(const orch::study& st, const fs::path& out, int workers,
+                          orch::shard part = {}) {
+  auto exec = orch::make_in_process_executor();
+  orch::sweep_options o;
+  o.out = out;
+  o.workers = workers;
+  o.part = part;
+  o.report = false;
+  return orch::run_sweep(st, *exec, o);
+}
+
+struct file_identity {
+  ino_t inode;
+  std::int64_t mtime_ns;
+  std::string content;
+};
+file_identity identity(const fs::path& p) {
+  struct stat s {};
+  ::stat(p.c_str(), &s);
+  return {s.st_ino, static_cast<std::int64_t>(s.st_mtim.tv_sec) * 1'000'000'000 + s.st_mtim.tv_nsec,
+          read_file(p)};
+}
+
+std::vector<std::string> finished_ids(const fs::path& out) {
+  std::vector<std::string> ids;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "scenarios", ec)) {
+    const auto name = e.path().filename().string();
+    if (!name.starts_with(".")) ids.push_back(name);
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+}  // namespace
+
+TEST(Sweep, ParallelInProcessSweepEqualsTheDirectChain) {
+  temp_dir dir("sweep-direct");
+  const auto st = write_and_load(dir.path / "small.textproto", small_study());
+  ASSERT_EQ(st.scenarios.size(), 6u);
+  const auto outcome = sweep(st, dir.path / "out", 2);
+  EXPECT_EQ(outcome.ran, 6u);
+  EXPECT_EQ(outcome.failed, 0u);
+  EXPECT_FALSE(outcome.interrupted);
+  // Header + 6 scenarios × 2 seats × 3 points × 5 metrics.
+  const auto csv = read_file(dir.path / "out" / "results.csv");
+  EXPECT_EQ(count_lines(csv), 1u + 6 * 2 * 3 * 5);
+  EXPECT_NE(csv.find("s.pulse.40kmh,s,pulse,40,county29,source-4dof,row3,pelvis,a_w,"),
+            std::string::npos);
+  // The worker's figure is the chain's a_w, computed here independently of the sweep.
+  const auto* cell = st.find("s.wavy.40kmh");
+  const auto series = orch::run_in_process(cell->spec);
+  const auto m = busride::evaluator::evaluate_channel(series.column("row3.head.acc_z"), 1000.0,
+                                                      busride::evaluator::weighting::wk);
+  const auto rows =
+      orch::read_metrics_csv(dir.path / "out" / "scenarios" / "s.wavy.40kmh" / "metrics.csv");
+  bool found = false;
+  for (const auto& r : rows)
+    if (r.seat == "row3" && r.point == "head" && r.metric == "a_w") {
+      EXPECT_EQ(r.value, m.a_w);
+      found = true;
+    }
+  EXPECT_TRUE(found);
+  EXPECT_GT(m.a_w, 0.0);
+  const auto json = read_file(dir.path / "out" / "summary.json");
+  EXPECT_NE(json.find("\"complete\": 6"), std::string::npos);
+  EXPECT_NE(json.find("\"bands\""), std::string::npos);
+}
+
+TEST(Sweep, ShardedAndMergedEqualsUnshardedAndRerunSkipsFinished) {
+  temp_dir dir("sweep-shard");
+  const auto st = write_and_load(dir.path / "small.textproto", small_study());
+  sweep(st, dir.path / "all", 2);
+  std::vector<fs::path> parts;
+  for (int i = 1; i <= 3; ++i) {
+    parts.push_back(dir.path / ("part" + std::to_string(i)));
+    const auto o = sweep(st, parts.back(), 1, {i, 3});
+    EXPECT_EQ(o.selected, 2u);
+    EXPECT_EQ(o.ran, 2u);
+  }
+  // A shard alone reports only its own scenarios.
+  EXPECT_EQ(count_lines(read_file(parts[0] / "results.csv")), 1u + 2 * 2 * 3 * 5);
+  const auto merged = orch::merge_results(parts, dir.path / "merged", false);
+  EXPECT_EQ(merged.complete(), 6u);
+  EXPECT_EQ(merged.missing_size(), 0);
+  EXPECT_EQ(read_file(dir.path / "merged" / "results.csv"),
+            read_file(dir.path / "all" / "results.csv"));
+  EXPECT_EQ(read_file(dir.path / "merged" / "summary.json"),
+            read_file(dir.path / "all" / "summary.json"));
+
+  // A merge of only two shards says what is missing.
+  const auto partial = orch::merge_results({parts[0], parts[1]}, dir.path / "partial", false);
+  EXPECT_EQ(partial.complete(), 4u);
+  EXPECT_EQ(partial.missing_size(), 2);
+
+  // Rerun: nothing is recomputed, the files are not even rewritten.
+  const auto before = identity(dir.path / "all" / "scenarios" / "s.pulse.60kmh" / "metrics.csv");
+  const auto again = sweep(st, dir.path / "all", 2);
+  EXPECT_EQ(again.skipped, 6u);
+  EXPECT_EQ(again.ran, 0u);
+  const auto after = identity(dir.path / "all" / "scenarios" / "s.pulse.60kmh" / "metrics.csv");
+  EXPECT_EQ(before.inode, after.inode);
+  EXPECT_EQ(before.mtime_ns, after.mtime_ns);
+  EXPECT_EQ(before.content, after.content);
+
+  // A changed configuration is recomputed, never mixed with the old results.
+  const auto changed = write_and_load(dir.path / "small.textproto", small_study(1.5));
+  const auto redo = sweep(changed, dir.path / "all", 2);
+  EXPECT_EQ(redo.skipped, 0u);
+  EXPECT_EQ(redo.ran, 6u);
+  EXPECT_NE(read_file(dir.path / "all" / "scenarios" / "s.pulse.60kmh" / "metrics.csv"),
+            before.content);
+
+  // Shards of different studies do not merge.
+  try {
+    orch::merge_results({parts[0], dir.path / "all"}, dir.path / "bad", false);
+    FAIL() << "merged different studies";
+  } catch (const busride::common::input_error& e) {
+    EXPECT_NE(std::string(e.what()).find("different study"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Sweep, AFailingScenarioIsReportedAndLeavesNoFolder) {
+  temp_dir dir("sweep-fail");
+  const auto st = write_and_load(dir.path / "small.textproto", small_study());
+  orch::dds_executor_options d;
+  d.busride = "/bin/false";  // exits 1 whatever it is given
+  auto exec = orch::make_dds_executor(d);
+  orch::sweep_options o;
+  o.out = dir.path / "out";
+  o.workers = 2;
+  o.report = false;
+  const auto outcome = orch::run_sweep(st, *exec, o);
+  EXPECT_EQ(outcome.failed, 6u);
+  EXPECT_EQ(outcome.ran, 0u);
+  ASSERT_EQ(outcome.failures.size(), 6u);
+  EXPECT_NE(outcome.failures[0].find("exit code 1"), std::string::npos) << outcome.failures[0];
+  EXPECT_TRUE(finished_ids(o.out).empty());
+  EXPECT_EQ(outcome.results.missing_size(), 6);
+}
+
+TEST(Sweep, WorkerDomainsAreDistinctAndSafe) {
+  const auto d = orch::worker_domains(16, 12345);
+  std::set<int> unique(d.begin(), d.end());
+  EXPECT_EQ(unique.size(), 16u);
+  for (int id : d) EXPECT_TRUE((id >= 0 && id <= 101) || (id >= 215 && id <= 232)) << id;
+  EXPECT_THROW(orch::worker_domains(0, 1), busride::common::input_error);
+}
+
+// SIGINT mid-sweep stops cleanly (exit 130, no temporary folder, no child left); the rerun
+// computes only what was missing and leaves every finished result untouched.
+TEST(Sweep, InterruptThenResume) {
+  temp_dir dir("sweep-sigint");
+  // Eight scenarios of every seat (29), each a few hundred milliseconds in process.
+  write_file(dir.path / "study.textproto", R"(name: "interrupt"
+sweeps {
+  name: "m"
+  roads { name: "iso" preset: "iso-c" }
+  speeds_kmh: [30, 35, 40, 45, 50, 55, 60, 65]
+  seats: ["all"]
+  points: ["seat", "head"]
+  duration_s: 4
+  timeseries_speed_kmh: -1
+}
+)");
+  const fs::path out = dir.path / "out";
+  const std::vector<std::string> args{busride::test::busride_exe().string(),
+                                      "sweep",
+                                      (dir.path / "study.textproto").string(),
+                                      "--out",
+                                      out.string(),
+                                      "--workers",
+                                      "1",
+                                      "--executor",
+                                      "in-process",
+                                      "--progress",
+                                      "lines",
+                                      "--no-report"};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    ::dup2(null_fd, 1);
+    ::dup2(null_fd, 2);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (finished_ids(out).size() < 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(finished_ids(out).size(), 2u) << "the sweep did not finish two scenarios in 60 s";
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+
+  const auto kept = finished_ids(out);
+  ASSERT_LT(kept.size(), 8u) << "the sweep finished before the interrupt; make scenarios longer";
+  for (const auto& e : fs::directory_iterator(out / "scenarios"))
+    EXPECT_FALSE(e.path().filename().string().starts_with(".tmp")) << "left " << e.path();
+  // No process of this sweep survives (the children carry the same command line).
+  for (const auto& p : fs::directory_iterator("/proc")) {
+    const auto cmd = read_file(p.path() / "cmdline");
+    EXPECT_EQ(cmd.find(out.string()), std::string::npos) << "process " << p.path() << " survived";
+  }
+  std::map<std::string, file_identity> before;
+  for (const auto& id : kept) {
+    const auto metrics = out / "scenarios" / id / "metrics.csv";
+    EXPECT_NO_THROW(orch::read_metrics_csv(metrics)) << id;
+    before[id] = identity(metrics);
+  }
+
+  std::string log;
+  const int rc = busride::test::run_process(args, log);
+  EXPECT_EQ(rc, 0) << log;
+  EXPECT_NE(log.find("skipped " + std::to_string(kept.size()) + " scenario(s)"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("8 scenario(s): " + std::to_string(8 - kept.size()) + " run"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(finished_ids(out).size(), 8u);
+  for (const auto& [id, was] : before) {
+    const auto now = identity(out / "scenarios" / id / "metrics.csv");
+    EXPECT_EQ(now.inode, was.inode) << id;
+    EXPECT_EQ(now.mtime_ns, was.mtime_ns) << id;
+    EXPECT_EQ(now.content, was.content) << id;
+  }
+  // Header + 8 scenarios × 29 seats × 2 points × 5 metrics.
+  EXPECT_EQ(count_lines(read_file(out / "results.csv")), 1u + 8 * 29 * 2 * 5);
+}
+
+// Through DDS (`busride run` per scenario, one domain per worker, loopback-only profiles passed
+// explicitly): the same figures as in process, to round-off (one-way coupling).
+TEST(Sweep, DdsExecutorMatchesInProcess) {
+  if (!busride::test::busride_has("run")) GTEST_SKIP() << "this build has no `busride run` yet";
+  temp_dir dir("sweep-dds");
+  const auto st = write_and_load(dir.path / "small.textproto", small_study(1.0));
+  orch::dds_executor_options d;
+  d.busride = busride::test::busride_exe();
+  d.workers = 2;
+  d.environment = orch::loopback_dds_environment();
+  auto exec = orch::make_dds_executor(d);
+  orch::sweep_options o;
+  o.out = dir.path / "dds";
+  o.workers = 2;
+  o.report = false;
+  const auto outcome = orch::run_sweep(st, *exec, o);
+  for (const auto& f : outcome.failures) ADD_FAILURE() << f;
+  ASSERT_EQ(outcome.ran, 6u);
+  sweep(st, dir.path / "local", 2);
+  for (const auto& cell : st.scenarios) {
+    const auto a =
+        orch::read_metrics_csv(dir.path / "dds" / "scenarios" / cell.spec.id / "metrics.csv");
+    const auto b =
+        orch::read_metrics_csv(dir.path / "local" / "scenarios" / cell.spec.id / "metrics.csv");
+    std::map<std::string, double> local;
+    for (const auto& r : b) local[r.seat + "." + r.point + "." + r.metric] = r.value;
+    int compared = 0;
+    for (const auto& r : a) {
+      const auto key = r.seat + "." + r.point + "." + r.metric;
+      if (!local.count(key)) continue;
+      EXPECT_NEAR(r.value, local[key], 1e-9 * std::max(1.0, std::abs(local[key])))
+          << cell.spec.id << " " << key;
+      ++compared;
+    }
+    EXPECT_GT(compared, 0) << cell.spec.id;
+  }
+}
