@@ -107,6 +107,21 @@ TEST(Metrics, WeightedSineGetsTableGain) {
   EXPECT_NEAR(m.a_w, 1.054 / std::sqrt(2.0), 0.003 * m.a_w);
 }
 
+TEST(Metrics, OffsetLikeGravityDoesNotRingTheHighPass) {
+  // A z accelerometer that includes gravity: 9.81 + sine. Wk removes DC, and with the filter
+  // settled on the first sample the result equals the sine alone (same closed form as above);
+  // starting at rest instead, the 9.81 step rings the 0.4 Hz high-pass and inflates a_w.
+  const double fs = 1000, f = 6.30957;
+  std::vector<double> x(60000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = 9.81 + std::sin(2 * M_PI * f * i / fs);
+  const auto settled = ev::evaluate_channel(x, fs, ev::weighting::wk);
+  EXPECT_NEAR(settled.a_w, 1.054 / std::sqrt(2.0), 0.003 * settled.a_w);
+  ev::evaluation_options at_rest;
+  at_rest.settle_on_first_sample = false;
+  const auto raw = ev::evaluate_channel(x, fs, ev::weighting::wk, at_rest);
+  EXPECT_GT(raw.mtvv, 2 * settled.mtvv);
+}
+
 TEST(Metrics, RunningRmsOfRectangularBurst) {
   // Level A for d = 0.4 s: linear MTVV = A sqrt(d/τ); exponential = A sqrt(1 - e^{-d/τ}).
   const double fs = 1000, A = 3, d = 0.4;

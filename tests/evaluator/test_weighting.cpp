@@ -213,3 +213,14 @@ TEST(Weighting, ParsesNames) {
   EXPECT_EQ(ev::parse_weighting("band"), ev::weighting::band_limiting);
   EXPECT_FALSE(ev::parse_weighting("wz").has_value());
 }
+
+TEST(Weighting, SettledFilterPassesAConstantAsItsDcGain) {
+  // Settled on x0, a constant input x0 gives the steady output H(0)·x0 from the first sample:
+  // 0 for the weightings (the high-pass), x0 for no filter at all.
+  ev::weighting_filter filt(ev::weighting::wk, 1000.0);
+  filt.settle(9.81);
+  for (int i = 0; i < 100; ++i) EXPECT_NEAR(filt.process(9.81), 0.0, 1e-9);
+  ev::weighting_filter none(ev::weighting::none, 1000.0);
+  none.settle(2.0);
+  EXPECT_EQ(none.process(2.0), 2.0);
+}

@@ -147,7 +147,7 @@ channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weig
     if (!(fs_hz > 0.0)) throw std::invalid_argument("sample rate must be positive");
     weighted.assign(acc.begin(), acc.end());
   } else {
-    weighted = apply_weighting(acc, fs_hz, w);
+    weighted = apply_weighting(acc, fs_hz, w, options.settle_on_first_sample);
   }
   channel_metrics m = evaluate_weighted(weighted, fs_hz, options);
   m.w = w;

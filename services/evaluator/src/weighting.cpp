@@ -189,14 +189,29 @@ void weighting_filter::reset() {
   std::fill(state_.begin(), state_.end(), 0.0);
 }
 
+void weighting_filter::settle(double x0) {
+  // DF2T steady state of each section for a constant input u with output y = G u:
+  // s1 = y - b0 u, s2 = b2 u - a2 y. The output of one section is the input of the next.
+  double u = x0;
+  for (std::size_t k = 0; k < sections_.size(); ++k) {
+    const biquad& b = sections_[k];
+    const double y = u * (b.b0 + b.b1 + b.b2) / (1.0 + b.a1 + b.a2);
+    state_[2 * k] = y - b.b0 * u;
+    state_[2 * k + 1] = b.b2 * u - b.a2 * y;
+    u = y;
+  }
+}
+
 std::complex<double> weighting_filter::response(double f_hz) const {
   std::complex<double> h = 1.0;
   for (const auto& b : sections_) h *= biquad_response(b, two_pi * f_hz / fs_);
   return h;
 }
 
-std::vector<double> apply_weighting(std::span<const double> signal, double fs_hz, weighting w) {
+std::vector<double> apply_weighting(std::span<const double> signal, double fs_hz, weighting w,
+                                    bool settle) {
   weighting_filter filt(w, fs_hz);
+  if (settle && !signal.empty()) filt.settle(signal[0]);
   std::vector<double> out(signal.size());
   filt.filter(signal, out);
   return out;

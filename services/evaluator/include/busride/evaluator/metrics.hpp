@@ -20,6 +20,10 @@ struct evaluation_options {
   // Axis multiplying factor k for the health assessment of this channel (ISO 2631-1 7.2.3:
   // 1.4 for x and y on the seat, 1 for z). Used for A(8) and the caution zone.
   double health_k = 1.0;
+  // Settle the weighting filter on the first sample (weighting_filter::settle) so an offset such
+  // as gravity does not add a start-up transient; false = filter starts at rest (ISO 8041 tests
+  // start from zero, where both agree).
+  bool settle_on_first_sample = true;
 };
 
 enum class zone { below, within, above };  // relative to a caution zone or action/limit values
@@ -55,8 +59,9 @@ struct channel_metrics {
 };
 
 // Weighted r.m.s., VDV and so on for one channel. acc is unweighted acceleration in m/s^2; it is
-// weighted here (the filter starts at rest). Throws std::invalid_argument for an empty signal, a
-// non-finite sample, or a sample rate the weighting does not support.
+// weighted here (the filter settled on the first sample unless the options say otherwise). Throws
+// std::invalid_argument for an empty signal, a non-finite sample, or a sample rate the weighting
+// does not support.
 channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weighting w,
                                  const evaluation_options& options = {});
 

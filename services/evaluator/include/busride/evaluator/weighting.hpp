@@ -65,6 +65,10 @@ class weighting_filter {
   double process(double x);
   void filter(std::span<const double> in, std::span<double> out);
   void reset();
+  // Put the filter in the steady state for an input held at x0 forever before: a record that
+  // starts on an offset (gravity in a z accelerometer, a sensor bias) then does not ring the
+  // 0.4 Hz high-pass, which would otherwise add a long transient to a_w, VDV and MTVV.
+  void settle(double x0);
 
   // Frequency response of the digital filter at f_hz.
   std::complex<double> response(double f_hz) const;
@@ -79,7 +83,9 @@ class weighting_filter {
   std::vector<double> state_;  // two per section
 };
 
-// Convenience: weight a whole signal (filter starts at rest).
-std::vector<double> apply_weighting(std::span<const double> signal, double fs_hz, weighting w);
+// Convenience: weight a whole signal. By default the filter is first settled on the first sample
+// (see weighting_filter::settle); settle = false starts it at rest.
+std::vector<double> apply_weighting(std::span<const double> signal, double fs_hz, weighting w,
+                                    bool settle = true);
 
 }  // namespace busride::evaluator
