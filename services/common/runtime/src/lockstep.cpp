@@ -10,7 +10,6 @@ namespace {
 using clock = std::chrono::steady_clock;
 // Upper bound of one blocking wait: bounds how late a watchdog (child exit) is looked at.
 constexpr auto max_block = std::chrono::milliseconds(50);
-constexpr const char* orchestrator_name = "orchestrator";
 
 std::string seconds_text(std::chrono::milliseconds d) {
   return std::to_string(d.count() / 1000.0).substr(0, 4) + " s";
@@ -106,7 +105,7 @@ void component_runtime::pump(std::chrono::nanoseconds timeout) {
       granted_ = std::max(granted_, g.up_to_step);
   }
   for (const auto& e : p_.take_peer_events()) {
-    if (e.name != orchestrator_name) continue;
+    if (e.name != participant_name(orchestrator_id, run_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;
     if (e.kind == dds::peer_event_kind::lost)
       throw run_failure(id_ + ": lost the orchestrator (its lease expired) after step " +
@@ -174,9 +173,9 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
 void coordinator::assign(const dds::scenario_assignment& a) {
   assignments_.write(a);
   dds::announcement me;
-  me.component = orchestrator_name;
+  me.component = orchestrator_id;
   me.run = run_;
-  me.kind = orchestrator_name;
+  me.kind = orchestrator_id;
   me.vendor = dds::to_string(p_.which());
   me.pid = static_cast<std::int64_t>(::getpid());
   me.state = "running";
@@ -229,9 +228,14 @@ void coordinator::pump(std::chrono::nanoseconds) {
   }
   for (const auto& e : p_.take_peer_events()) {
     if (e.kind != dds::peer_event_kind::lost) continue;
-    const auto it = members_.find(e.name);
+    const auto suffix = "@" + run_;
+    if (e.name.size() <= suffix.size() ||
+        e.name.compare(e.name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const auto id = e.name.substr(0, e.name.size() - suffix.size());
+    const auto it = members_.find(id);
     if (it != members_.end() && !it->second.finished)
-      throw run_failure("component " + where(e.name) +
+      throw run_failure("component " + where(id) +
                         " was lost: its DDS participant stopped renewing its lease");
   }
 }

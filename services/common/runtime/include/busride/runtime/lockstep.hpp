@@ -35,6 +35,13 @@ class run_failure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The DDS participant name of a component of a run: peer events (lost leases) are matched on it,
+// so a run never mistakes another run's "vehicle" for its own, even on a shared domain.
+inline std::string participant_name(const std::string& component, const std::string& run) {
+  return component + "@" + run;
+}
+inline constexpr const char* orchestrator_id = "orchestrator";
+
 struct timeouts {
   std::chrono::milliseconds start{30000};  // assignment, matching, readiness
   std::chrono::milliseconds idle{30000};   // no progress at all while waiting for a step
@@ -53,8 +60,11 @@ class subscription {
   void drain() {
     batch_.clear();
     reader_.take(batch_);
-    for (auto& s : batch_)
-      if (s.run == run_) inbox_.put(key_(s), s.k, std::move(s));
+    for (auto& s : batch_) {
+      if (s.run != run_) continue;
+      const std::string key = key_(s);  // before the move: argument order is unspecified
+      inbox_.put(key, s.k, std::move(s));
+    }
   }
   step_inbox<T>& inbox() { return inbox_; }
   const step_inbox<T>& inbox() const { return inbox_; }

@@ -1,0 +1,38 @@
+// busride component KIND: one process of a distributed run (spawned by `busride run`, or started
+// by hand / on another host to join a run started with `busride run --connect`).
+#include "busride/orchestration/adapters.hpp"
+#include "cli/command.hpp"
+
+namespace busride::cli {
+namespace {
+
+struct component_cli {
+  orchestration::component_options o;
+  std::string vendor = "fast";
+};
+
+runner setup(CLI::App& app) {
+  auto c = std::make_shared<component_cli>();
+  app.add_option("kind", c->o.kind, "road | vehicle | occupant | evaluator | sensor")
+      ->required()
+      ->check(CLI::IsMember({"road", "vehicle", "occupant", "evaluator", "sensor"}));
+  app.add_option("--run", c->o.run, "run id (as given to or printed by `busride run`)")->required();
+  app.add_option("--domain", c->o.domain, "DDS domain id of the run")->required();
+  app.add_option("--dds", c->vendor, "fast | cyclone")->capture_default_str();
+  app.add_option("--id", c->o.id, "component id (default: the kind; sensor: sensor-<seat>)");
+  app.add_option("--csv", c->o.csv, "sensor: recorded floor acceleration CSV");
+  app.add_option("--seat", c->o.seat, "sensor: the seat whose floor it replaces");
+  app.add_option("--column", c->o.column,
+                 "sensor: CSV column (default <seat>.floor.acc_z or the only vertical channel)");
+  return [c] {
+    c->o.vendor = dds::parse_vendor(c->vendor);
+    dds::validate_domain_id(c->o.domain, "--domain");
+    orchestration::run_component(c->o);
+    return exit_ok;
+  };
+}
+
+const registration reg{"component", "run one component process of a distributed run", setup};
+
+}  // namespace
+}  // namespace busride::cli

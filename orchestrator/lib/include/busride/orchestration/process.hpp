@@ -1,0 +1,49 @@
+#pragma once
+// Child processes of the orchestrator. Each child runs in its own process group and gets
+// PR_SET_PDEATHSIG(SIGKILL), so nothing is orphaned even if the orchestrator is SIGKILLed; the
+// destructor kills and reaps whatever is still running.
+#include <sys/types.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace busride::orchestration {
+
+struct child_exit {
+  std::string name;
+  pid_t pid = 0;
+  int status = 0;                // as from waitpid
+  bool clean() const;            // exited with status 0
+  std::string describe() const;  // "exited with status 1", "killed by signal 9 (Killed)"
+};
+
+class child_processes {
+ public:
+  child_processes() = default;
+  child_processes(const child_processes&) = delete;
+  child_processes& operator=(const child_processes&) = delete;
+  ~child_processes();
+
+  // fork + execv(argv[0], argv). Throws std::runtime_error if fork fails; an exec failure shows
+  // as the child exiting with status 127.
+  pid_t spawn(const std::string& name, const std::vector<std::string>& argv);
+  // Reaps children that exited since the last call (never blocks).
+  std::vector<child_exit> poll();
+  // Waits up to `timeout` for every child; returns those that exited meanwhile.
+  std::vector<child_exit> wait_all(std::chrono::milliseconds timeout);
+  // Sends `sig` to every running child's process group.
+  void signal_all(int sig);
+  // SIGTERM, a grace period, SIGKILL, and reaps everything.
+  void terminate_all(std::chrono::milliseconds grace = std::chrono::milliseconds(500));
+  std::size_t running() const { return children_.size(); }
+
+ private:
+  struct child {
+    std::string name;
+    pid_t pid;
+  };
+  std::vector<child> children_;
+};
+
+}  // namespace busride::orchestration

@@ -1,0 +1,33 @@
+// Road process: publishes the wheel inputs of every granted step (no inputs).
+#include "busride/orchestration/adapters.hpp"
+#include "busride/orchestration/chain.hpp"
+#include "busride/orchestration/distributed.hpp"
+
+namespace busride::orchestration::adapter {
+
+void road(dds::participant& p, runtime::component_runtime& rt, const distributed_setup& d) {
+  const auto models = load_chain_models(d.s);
+  road_stage stage(d.s, models.vehicle);
+  const auto steps = d.s.steps();
+  auto out = p.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data);
+  rt.start([&] { return out.matched() >= expected_wheel_readers(d); },
+           runtime::grant_policy(d.grant_window, steps));
+
+  Eigen::VectorXd u;
+  dds::wheel_input sample;
+  sample.run = rt.run();
+  const auto n = static_cast<std::size_t>(stage.size() / 2);
+  for (common::step_index k = 0; k <= steps; ++k) {
+    rt.wait([&] { return rt.granted() >= k; }, "the grant of step " + std::to_string(k));
+    stage.sample(k, u);
+    sample.k = k;
+    sample.time_ns = common::step_time(k, d.s.step_ns);
+    sample.elevation_m.assign(u.data(), u.data() + n);
+    sample.elevation_rate_mps.assign(u.data() + n, u.data() + 2 * n);
+    out.write(sample);
+    rt.completed(k);
+  }
+  rt.finish();
+}
+
+}  // namespace busride::orchestration::adapter
