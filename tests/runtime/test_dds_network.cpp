@@ -1,11 +1,10 @@
 // THE NETWORK TEST (DESIGN §3): participants of both vendors with the shipped default profiles
 // run inside a private network namespace that has lo plus a veth interface with a private address
 // and a default route. The kernel's own views then have to show:
-//  (a) every UDP/TCP socket bound to 127.0.0.0/8. Exception, argued: Cyclone DDS 0.10 binds its
-//      two unicast RECEIVE sockets to INADDR_ANY whatever the configuration (upstream issues
-//      eclipse-cyclonedds#1923 and #2090); they are accepted only on the RTPS unicast ports of the
-//      domain, only for Cyclone processes and only unconnected; Cyclone's transmit socket must
-//      still be 127.0.0.1, it advertises 127.0.0.1 only, and (b) proves nothing leaves;
+//  (a) every UDP/TCP socket bound to 127.0.0.0/8, with no exception. (Cyclone DDS 0.10 asks for
+//      INADDR_ANY for its unicast receive sockets whatever the configuration — upstream
+//      eclipse-cyclonedds#1923, #2090 — so busride_dds rewrites wildcard binds to loopback in its
+//      processes: services/common/dds/src/loopback_bind.cpp. This test is what proves it.)
 //  (b) not one packet transmitted on the veth (its tx counter), while traffic demonstrably flowed
 //      on loopback (the clients got echoes) — and a deliberate packet to the veth subnet at the
 //      end must move the counter, so the check can fail;
@@ -175,24 +174,18 @@ TEST(dds_network, default_profiles_bind_and_send_only_on_loopback) {
   std::set<int> rtps_unicast;
   for (int i = 0; i < 32; ++i)
     for (int d : {10, 11}) rtps_unicast.insert(7400 + 250 * domain + d + 2 * i);
-  int cyclone_wildcard = 0;
+  int on_rtps_ports = 0;
   for (const auto& s : socks) {
     seen.insert(s.pid);
+    if (rtps_unicast.count(s.local_port)) ++on_rtps_ports;
     if (s.local_ip.rfind("127.", 0) == 0) continue;
-    const bool accepted = s.proto == "udp" && s.local_ip == "0.0.0.0" && s.peer_ip == "0.0.0.0" &&
-                          vendor_of.count(s.pid) && vendor_of[s.pid] == "cyclone" &&
-                          rtps_unicast.count(s.local_port);
-    if (accepted) {
-      ++cyclone_wildcard;
-      continue;
-    }
-    ADD_FAILURE() << "socket not on loopback: " << s.line;
+    ADD_FAILURE() << "socket not on loopback (" << vendor_of[s.pid] << "): " << s.line;
   }
   for (pid_t p : {fe, ce, fc, cc})
     EXPECT_TRUE(seen.count(p)) << "no socket seen for pid " << p << " (" << vendor_of[p] << ")";
-  EXPECT_LE(cyclone_wildcard, 4) << "Cyclone: at most two receive sockets per process";
-  std::printf("[ net ] %zu sockets, %d Cyclone INADDR_ANY receive sockets (0.10 limitation)\n",
-              socks.size(), cyclone_wildcard);
+  EXPECT_GT(on_rtps_ports, 0) << "no socket on the domain's RTPS unicast ports: wrong domain?";
+  std::printf("[ net ] %zu sockets, all on loopback (%d on RTPS unicast ports)\n", socks.size(),
+              on_rtps_ports);
 
   // (b) nothing left through the non-loopback interface
   EXPECT_EQ(tx_after, tx_before) << "packets were transmitted on " << ns.dev;

@@ -4,10 +4,11 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
 
-add_library(busride_dds STATIC src/transport.cpp src/fastdds_backend.cpp src/cyclone_backend.cpp src/ping.cpp)
+add_library(busride_dds STATIC src/transport.cpp src/fastdds_backend.cpp src/cyclone_backend.cpp src/ping.cpp
+  src/loopback_bind.cpp)
 target_include_directories(busride_dds PUBLIC include PRIVATE src)
 target_link_libraries(busride_dds PUBLIC busride_common Threads::Threads
-                      PRIVATE busride_idl_fastdds busride_idl_cyclone fastrtps fastcdr CycloneDDS::ddsc)
+                      PRIVATE busride_idl_fastdds busride_idl_cyclone fastrtps fastcdr CycloneDDS::ddsc ${CMAKE_DL_LIBS})
 # The shipped loopback-only profiles; a participant without an explicit profile always uses them.
 target_compile_definitions(busride_dds PRIVATE
   BUSRIDE_FASTDDS_PROFILE_DEFAULT="${BUSRIDE_CONFIG_DIR}/dds/fastdds-loopback.xml"

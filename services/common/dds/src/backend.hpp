@@ -56,6 +56,9 @@ std::unique_ptr<participant> make_fast_participant(int domain_id, const std::str
 std::unique_ptr<participant> make_cyclone_participant(int domain_id, const std::string& name,
                                                       const participant_options& options);
 std::string guid_hex(const unsigned char* bytes, std::size_t n);
+// True while the process rewrites wildcard binds to loopback (src/loopback_bind.cpp). Calling it
+// also links that file into every program that creates a participant.
+bool wildcard_binds_go_to_loopback();
 }  // namespace detail
 
 // X(neutral type, IDL type) for every topic, and F(neutral field, IDL field) for every field,

@@ -1,6 +1,7 @@
 // Vendor-neutral parts of the transport: vendor names, domain ids, profile choice, waiting.
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -85,6 +86,14 @@ std::unique_ptr<participant> make_participant(vendor v, int domain_id, const std
   if (options.lease < std::chrono::milliseconds(100))
     throw common::input_error("participant_options.lease",
                               "participant lease must be at least 100 ms");
+  if (!detail::wildcard_binds_go_to_loopback()) {
+    static bool warned = false;  // once per process
+    if (!warned)
+      std::fprintf(stderr,
+                   "busride dds: warning: wildcard binds are NOT confined to loopback "
+                   "(BUSRIDE_DDS_ALLOW_WILDCARD_BIND=1)\n");
+    warned = true;
+  }
   return v == vendor::fast ? detail::make_fast_participant(domain_id, name, options)
                            : detail::make_cyclone_participant(domain_id, name, options);
 }
