@@ -19,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) {
+// Internal linkage: other subcommands have interrupt handlers of their own.
+void on_sweep_interrupt(int) {
   g_stop.store(true);
 }
 
@@ -117,7 +118,7 @@ runner setup(CLI::App& app) {
     };
 
     struct sigaction sa {};
-    sa.sa_handler = on_interrupt;
+    sa.sa_handler = on_sweep_interrupt;
     sigemptyset(&sa.sa_mask);
     ::sigaction(SIGINT, &sa, nullptr);
     ::sigaction(SIGTERM, &sa, nullptr);

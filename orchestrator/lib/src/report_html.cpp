@@ -97,7 +97,7 @@ report_summary write_report(const study& st, const config::Results& results,
   fs::create_directories(plot_dir);
   std::vector<plot> plots;
   std::string body;
-  const std::string png = "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\n";
+  const std::string png = "set terminal pngcairo noenhanced size 960,540 font 'DejaVu Sans,10'\n";
 
   std::map<std::string, const config::ScenarioResult*> by_id;
   for (const auto& r : results.results()) by_id[r.id()] = &r;

@@ -50,20 +50,28 @@ class locator {
     const pb::Descriptor* type = config::Study::descriptor();
     const pb::TextFormat::ParseInfoTree* tree = &tree_;
     std::pair<int, int> best{1, 1};
+    int enclosing_end = 1 << 30;  // last line of the enclosing message
     for (const auto& s : path) {
       const pb::FieldDescriptor* field = type ? type->FindFieldByName(s.field) : nullptr;
       if (!field || !tree) break;
-      const int index = field->is_repeated() ? s.index : -1;
-      if (field->is_repeated() && index < 0) {
-        // The field itself: its first element.
-        const auto loc = tree->GetLocation(field, 0);
-        if (loc.line >= 0) best = {loc.line + 1, loc.column + 1};
+      const int index = field->is_repeated() ? std::max(0, s.index) : -1;
+      const auto range = tree->GetLocationRange(field, index);
+      if (range.start.line < 0) {
+        // Elements of a scalar list `f: [a, b]` carry no location of their own, and a missing
+        // field none at all: the field's name inside the enclosing message, else the message.
+        for (int k = 0;; ++k) {
+          const auto [line, col] = common::find_field_location(text_, s.field, k);
+          if (line == 0 || line > enclosing_end) break;
+          if (line >= best.first) {
+            best = {line, col};
+            break;
+          }
+        }
         break;
       }
-      const auto loc = tree->GetLocation(field, index);
-      if (loc.line < 0) break;
-      best = {loc.line + 1, loc.column + 1};
+      best = {range.start.line + 1, range.start.column + 1};
       if (field->type() != pb::FieldDescriptor::TYPE_MESSAGE) break;
+      enclosing_end = range.end.line + 1;
       tree = tree->GetTreeForNested(field, index);
       type = field->message_type();
     }
@@ -260,7 +268,9 @@ study study_from_config(const config::Study& c, const std::string& where, const 
     }
     double rate = sw.rate_hz() == 0.0 ? 1000.0 : sw.rate_hz();
     common::time_ns step_ns = 0;
-    if (!std::isfinite(rate) || rate < 250.0)
+    if (!std::isfinite(rate))
+      fail(at("rate_hz"), f + "rate_hz", fmt::format("must be a finite rate in Hz, got {}", rate));
+    if (rate < 250.0)
       fail(at("rate_hz"), f + "rate_hz",
            fmt::format("{} Hz is below 250 Hz, the lowest rate the ISO 2631-1 filters support",
                        rate));
@@ -434,7 +444,24 @@ study load_study(const fs::path& path) {
     const auto& where = e.where();
     const auto colon = where.find(':', path.string().size());
     if (text.empty() || colon == std::string::npos) throw;
-    const int line = std::atoi(where.c_str() + colon + 1);
+    int line = std::atoi(where.c_str() + colon + 1);
+    const std::string message_text = e.what();
+    // protobuf reports an unknown enum value at the token after it: find the value's own line.
+    const std::string marker = "Unknown enumeration value of \"";
+    if (const auto p = message_text.find(marker); p != std::string::npos) {
+      const auto q = message_text.find('"', p + marker.size());
+      const std::string value = message_text.substr(p + marker.size(), q - p - marker.size());
+      int value_line = 0, n = 1;
+      for (std::size_t i = 0; i < text.size() && n <= line; ++i) {
+        if (text.compare(i, value.size(), value) == 0) value_line = n;
+        if (text[i] == '\n') ++n;
+      }
+      if (value_line > 0 && value_line != line) {
+        throw common::input_error(
+            common::location(path.string(), value_line),
+            message_text.substr(std::min(message_text.size(), where.size() + 2)));
+      }
+    }
     std::istringstream lines(text);
     std::string content;
     for (int i = 0; i < line && std::getline(lines, content);) ++i;
