@@ -14,3 +14,12 @@ if(TARGET busride_dds)
   target_compile_definitions(test_dds_network PRIVATE BUSRIDE_DDS_PEER="$<TARGET_FILE:test_dds_peer>")
   add_dependencies(test_dds_network test_dds_peer)
 endif()
+
+# The lockstep runtime: logic without processes, then the chain as real processes on loopback.
+if(TARGET busride_runtime AND TARGET busride_orchestration)
+  busride_test(test_runtime_logic SOURCES test_runtime_logic.cpp
+               LIBS busride_runtime busride_orchestration busride_sensors busride_evaluator)
+  busride_test(test_run_coupling SOURCES test_run_coupling.cpp LIBS busride_orchestration)
+  busride_test(test_run_distributed SOURCES test_run_distributed.cpp LIBS busride_evaluator)
+  add_dependencies(test_run_distributed busride)
+endif()

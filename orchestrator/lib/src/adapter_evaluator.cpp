@@ -20,6 +20,17 @@ void evaluator(dds::participant& p, runtime::component_runtime& rt, const distri
   auto out = p.create_writer<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   rt.add_drain([&] { bodies.drain(); });
   rt.start([&] { return out.matched() >= 1 && bodies.matched() >= 1; },
+           [&] {
+             for (const auto& seat : seats)
+               if (!bodies.inbox().has(seat, runtime::probe_step)) return false;
+             return true;
+           },
+           [&] {
+             dds::metric probe;
+             probe.run = rt.run();
+             probe.name = probe_metric_name;
+             out.write(probe);
+           },
            runtime::grant_policy(d.grant_window, steps));
 
   // series[seat][point] = acceleration at t_0..t_N

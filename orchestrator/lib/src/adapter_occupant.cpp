@@ -36,6 +36,27 @@ void occupant(dds::participant& p, runtime::component_runtime& rt, const distrib
         return bodies.matched() >= expected_body_readers(d) &&
                floors.matched() >= expected_floor_writers(d) && (!forces || forces->matched() >= 1);
       },
+      [&] {
+        for (const auto& seat : seats)
+          if (!floors.inbox().has(seat, runtime::probe_step)) return false;
+        return true;
+      },
+      [&] {
+        for (const auto& seat : seats) {
+          dds::body_response b;
+          b.seat = seat;
+          b.run = rt.run();
+          b.k = runtime::probe_step;
+          bodies.write(b);
+          if (forces) {
+            dds::seat_force f;
+            f.seat = seat;
+            f.run = rt.run();
+            f.k = runtime::probe_step;
+            forces->write(f);
+          }
+        }
+      },
       runtime::grant_policy(d.grant_window, steps));
 
   dds::body_response body;

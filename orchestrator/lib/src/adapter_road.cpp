@@ -10,12 +10,18 @@ void road(dds::participant& p, runtime::component_runtime& rt, const distributed
   road_stage stage(d.s, models.vehicle);
   const auto steps = d.s.steps();
   auto out = p.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data);
-  rt.start([&] { return out.matched() >= expected_wheel_readers(d); },
+  dds::wheel_input sample;
+  sample.run = rt.run();
+  rt.start([&] { return out.matched() >= expected_wheel_readers(d); }, [] { return true; },
+           [&] {
+             dds::wheel_input probe;
+             probe.run = rt.run();
+             probe.k = runtime::probe_step;
+             out.write(probe);
+           },
            runtime::grant_policy(d.grant_window, steps));
 
   Eigen::VectorXd u;
-  dds::wheel_input sample;
-  sample.run = rt.run();
   const auto n = static_cast<std::size_t>(stage.size() / 2);
   for (common::step_index k = 0; k <= steps; ++k) {
     rt.wait([&] { return rt.granted() >= k; }, "the grant of step " + std::to_string(k));

@@ -18,14 +18,18 @@ void sensor(dds::participant& p, runtime::component_runtime& rt, const distribut
     spdlog::warn("{}: {} is sampled at {} Hz; resampled linearly to the run's {} Hz", rt.id(),
                  o.csv, replay.record_rate_hz(), 1e9 / static_cast<double>(d.s.step_ns));
   auto out = p.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data);
-  rt.start([&] { return out.matched() >= expected_floor_readers(d); },
-           runtime::grant_policy(d.grant_window, steps));
-
   dds::floor_motion sample;
   sample.seat = o.seat;
   sample.run = rt.run();
   sample.displacement_valid = false;  // an accelerometer: z and ż are not measured
   sample.source = "sensor:" + o.csv;
+  rt.start([&] { return out.matched() >= expected_floor_readers(d); }, [] { return true; },
+           [&] {
+             dds::floor_motion probe = sample;
+             probe.k = runtime::probe_step;
+             out.write(probe);
+           },
+           runtime::grant_policy(d.grant_window, steps));
   for (common::step_index k = 0; k <= steps; ++k) {
     rt.wait([&] { return rt.granted() >= k; }, "the grant of step " + std::to_string(k));
     sample.k = k;

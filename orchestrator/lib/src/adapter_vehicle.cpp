@@ -43,17 +43,28 @@ void vehicle(dds::participant& p, runtime::component_runtime& rt, const distribu
     wheels.drain();
     if (forces) forces->drain();
   });
+  dds::floor_motion sample;
+  sample.run = rt.run();
+  sample.displacement_valid = true;
+  sample.source = "vehicle";
   rt.start(
       [&] {
         return out.matched() >= expected_floor_readers(d) && wheels.matched() >= 1 &&
                (!forces || forces->matched() >= 1);
       },
+      [&] {
+        if (!wheels.inbox().has("", runtime::probe_step)) return false;
+        for (const auto& seat : seats)
+          if (forces && !forces->inbox().has(seat, runtime::probe_step)) return false;
+        return true;
+      },
+      [&] {
+        dds::floor_motion probe = sample;
+        probe.k = runtime::probe_step;
+        for (const auto& seat : seats)
+          if (!d.sensor_csv.count(seat)) probe.seat = seat, out.write(probe);
+      },
       runtime::grant_policy(d.grant_window, steps));
-
-  dds::floor_motion sample;
-  sample.run = rt.run();
-  sample.displacement_valid = true;
-  sample.source = "vehicle";
   auto publish = [&](common::step_index k, const Eigen::VectorXd& y) {
     sample.k = k;
     sample.time_ns = common::step_time(k, d.s.step_ns);

@@ -91,11 +91,17 @@ run_result run_distributed(const run_options& o) {
                    [](const dds::body_response& b) { return b.seat; });
   }
   std::vector<dds::metric> batch;
+  bool metric_synced = false;
   co.add_drain([&] {
     batch.clear();
     metric_reader.take(batch);
-    for (auto& m : batch)
-      if (m.run == result.run_id) metrics.push_back(std::move(m));
+    for (auto& m : batch) {
+      if (m.run != result.run_id) continue;
+      if (m.name == probe_metric_name)
+        metric_synced = true;
+      else
+        metrics.push_back(std::move(m));
+    }
     if (floors) floors->drain();
     if (bodies) bodies->drain();
   });
@@ -141,9 +147,13 @@ run_result run_distributed(const run_options& o) {
                    fmt::format("{}", fmt::join(ids, ", ")));
     }
     co.wait_ready([&] {
-      return metric_reader.matched() >= 1 &&
-             (!floors ||
-              (floors->matched() >= expected_floor_writers(d) && bodies->matched() >= 1));
+      if (!metric_synced || metric_reader.matched() < 1) return false;
+      if (!floors) return true;
+      for (const auto& seat : d.s.seats)
+        if (!floors->inbox().has(seat, runtime::probe_step) ||
+            !bodies->inbox().has(seat, runtime::probe_step))
+          return false;
+      return floors->matched() >= expected_floor_writers(d) && bodies->matched() >= 1;
     });
     spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
                  result.run_id, result.domain, ids.size(), steps, d.grant_window);

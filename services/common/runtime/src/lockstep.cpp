@@ -77,19 +77,40 @@ dds::scenario_assignment component_runtime::wait_assignment() {
   }
 }
 
-void component_runtime::start(const std::function<bool()>& matched, const grant_policy& policy) {
+void component_runtime::start(const std::function<bool()>& matched,
+                              const std::function<bool()>& inputs_synced,
+                              std::function<void()> probe, const grant_policy& policy) {
   policy_ = policy;
+  probe_ = std::move(probe);
   const auto deadline = clock::now() + timeouts_.start;
-  for (;;) {
-    for (auto& d : drains_) d();
-    if (matched() && grants_.matched() >= 1 && reports_.matched() >= 1) break;
+  auto all_matched = [&] { return matched() && grants_.matched() >= 1 && reports_.matched() >= 1; };
+  while (!all_matched()) {
     if (clock::now() > deadline)
       throw run_failure(id_ + ": its peers did not all match within " +
                         seconds_text(timeouts_.start));
-    p_.wait_until([&] { return matched() && grants_.matched() >= 1 && reports_.matched() >= 1; },
-                  max_block * 4);
+    p_.wait_until(all_matched, max_block * 4);
+  }
+  for (;;) {
+    pump(max_block);
+    for (auto& d : drains_) d();
+    probe_if_due();
+    if (grant_synced_ && inputs_synced()) break;
+    if (clock::now() > deadline)
+      throw run_failure(
+          id_ + ": no probe came through on " +
+          (grant_synced_ ? std::string("its inputs") : std::string("the grant topic")) +
+          " within " + seconds_text(timeouts_.start));
+    p_.wait_for_data(max_block);
   }
   announce("ready");
+}
+
+void component_runtime::probe_if_due() {
+  const auto now = clock::now();
+  if (now - last_probe_ < max_block) return;
+  last_probe_ = now;
+  if (probe_) probe_();
+  report(probe_step, dds::step_status::ok, "probe");
 }
 
 void component_runtime::pump(std::chrono::nanoseconds timeout) {
@@ -101,6 +122,8 @@ void component_runtime::pump(std::chrono::nanoseconds timeout) {
     if (g.up_to_step == grant_abort) throw run_failure(id_ + ": run aborted by the orchestrator");
     if (g.up_to_step == grant_shutdown)
       shutdown_ = true;
+    else if (g.up_to_step == grant_probe)
+      grant_synced_ = true;
     else
       granted_ = std::max(granted_, g.up_to_step);
   }
@@ -119,9 +142,10 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
     pump(max_block);
     for (auto& d : drains_) d();
     if (pred()) return;
+    if (granted_ < 0) probe_if_due();  // downstream may still wait for our probes
     if (shutdown_)
       throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what);
-    if (p_.wait_for_data(max_block * 4)) {
+    if (p_.wait_for_data(granted_ < 0 ? max_block : max_block * 4)) {
       idle_deadline = clock::now() + timeouts_.idle;
     } else if (clock::now() > idle_deadline) {
       throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
@@ -205,6 +229,10 @@ void coordinator::pump(std::chrono::nanoseconds) {
     const auto it = members_.find(r.component);
     if (it == members_.end()) continue;
     auto& m = it->second;
+    if (r.step == probe_step && r.status == static_cast<std::int32_t>(dds::step_status::ok)) {
+      m.synced = true;
+      continue;
+    }
     switch (static_cast<dds::step_status>(r.status)) {
       case dds::step_status::failed:
         throw run_failure("component " + where(r.component) + " failed: " + r.message);
@@ -276,21 +304,32 @@ void coordinator::wait(const std::function<bool()>& pred, const std::string& wha
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
   const auto n = static_cast<int>(members_.size());
   const auto deadline = clock::now() + timeouts_.start;
-  auto all_ready = [&] {
+  auto all = [&](bool member::*flag) {
     return std::all_of(members_.begin(), members_.end(),
-                       [](const auto& m) { return m.second.ready; });
+                       [&](const auto& m) { return m.second.*flag; });
   };
+  auto last_probe = clock::now() - max_block;
   for (;;) {
     pump(max_block);
     for (auto& d : drains_) d();
     if (watchdog_) watchdog_();
-    if (all_ready() && grants_.matched() >= n && reports_.matched() >= n && own_matched()) return;
+    if (all(&member::ready) && all(&member::synced) && grants_.matched() >= n &&
+        reports_.matched() >= n && own_matched())
+      return;
+    if (clock::now() - last_probe >= max_block && grants_.matched() >= 1) {
+      dds::step_grant g;
+      g.run = run_;
+      g.up_to_step = grant_probe;
+      grants_.write(g);
+      last_probe = clock::now();
+    }
     if (clock::now() > deadline) {
       std::string missing;
       for (const auto& [name, m] : members_)
-        if (!m.ready) missing += (missing.empty() ? "" : ", ") + name;
+        if (!m.ready || !m.synced)
+          missing += (missing.empty() ? "" : ", ") + name + (m.ready ? " (no probe report)" : "");
       throw run_failure("components not ready within " + seconds_text(timeouts_.start) +
-                        (missing.empty() ? std::string(" (endpoints not matched)")
+                        (missing.empty() ? std::string(" (the orchestrator's inputs not in sync)")
                                          : " (missing: " + missing + ")"));
     }
     p_.wait_for_data(max_block);

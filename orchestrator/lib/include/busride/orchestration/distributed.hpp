@@ -57,6 +57,8 @@ struct metric_def {
   const char* unit;
 };
 const std::vector<metric_def>& evaluator_metrics();
+// Name of the evaluator's probe metric (path sync before the start, see runtime/lockstep.hpp).
+inline constexpr const char* probe_metric_name = "probe";
 
 // metrics.csv: seat,point,metric,value,unit (values %.17g).
 void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path);

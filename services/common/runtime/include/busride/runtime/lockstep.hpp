@@ -28,6 +28,14 @@ namespace busride::runtime {
 // Reserved values of step_grant::up_to_step.
 inline constexpr common::step_index grant_shutdown = -1;  // run complete: exit cleanly
 inline constexpr common::step_index grant_abort = -2;     // run failed elsewhere: exit now
+inline constexpr common::step_index grant_probe = -3;     // proves the grant path (see below)
+
+// Path sync before the start. Matching is not enough: a Fast DDS writer's first samples can be
+// dropped by a Cyclone reader for a while after both sides saw the match (transport.hpp). So
+// before announcing "ready" a component repeats probes — a sample of step probe_step on each of
+// its data writers and a report of step probe_step — until it has received a probe on each of
+// its inputs and a probe grant; it keeps probing until the first real grant. The orchestrator
+// repeats probe grants until every component is ready and each one's probe report arrived.
 
 // A run cannot go on: a component failed or vanished, the orchestrator aborted, a wait timed out.
 class run_failure : public std::runtime_error {
@@ -91,7 +99,10 @@ class component_runtime {
   void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
   // Waits until matched() holds and the orchestrator's grant writer and report reader are
   // matched, then announces "ready". The policy decides which steps are reported.
-  void start(const std::function<bool()>& matched, const grant_policy& policy);
+  // `probe` writes one probe sample (k = probe_step) on each data writer; `inputs_synced` says
+  // whether a probe arrived on every input (key) the component needs.
+  void start(const std::function<bool()>& matched, const std::function<bool()>& inputs_synced,
+             std::function<void()> probe, const grant_policy& policy);
 
   // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
   // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
@@ -117,7 +128,12 @@ class component_runtime {
   dds::writer<dds::announcement> announcements_;
   dds::reader<dds::scenario_assignment> assignments_;
   std::vector<std::function<void()>> drains_;
+  void probe_if_due();
+
   std::optional<grant_policy> policy_;
+  std::function<void()> probe_;
+  std::chrono::steady_clock::time_point last_probe_{};
+  bool grant_synced_ = false;
   common::step_index granted_ = -1;
   common::step_index last_reported_ = -1;
   bool shutdown_ = false;
@@ -154,6 +170,7 @@ class coordinator {
   struct member {
     common::step_index done = -1;
     bool ready = false;
+    bool synced = false;  // its probe report arrived
     bool finished = false;
     std::string message;
     std::int64_t pid = 0;

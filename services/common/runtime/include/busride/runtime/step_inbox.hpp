@@ -12,6 +12,9 @@
 
 namespace busride::runtime {
 
+// Step index of the probe samples that prove a data path before a run starts (see lockstep.hpp).
+inline constexpr common::step_index probe_step = -1;
+
 template <class T>
 class step_inbox {
  public:
@@ -48,7 +51,7 @@ class step_inbox {
 
  private:
   std::map<std::pair<std::string, common::step_index>, T> items_;
-  common::step_index floor_ = 0;
+  common::step_index floor_ = probe_step;
 };
 
 }  // namespace busride::runtime
