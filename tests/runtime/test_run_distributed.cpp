@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "busride/evaluator/metrics.hpp"
-#include "run_helpers.hpp"
+#include "test_run_helpers.hpp"
 
 namespace busride::test {
 namespace {
