@@ -31,6 +31,7 @@ pid_t spawn(std::vector<std::string> args, const std::string& out_file) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::fflush(stdout);  // or the child inherits and repeats the buffered table
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (!out_file.empty() && !std::freopen(out_file.c_str(), "w", stdout)) ::_exit(126);

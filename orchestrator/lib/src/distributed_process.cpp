@@ -34,6 +34,7 @@ pid_t child_processes::spawn(const std::string& name, const std::vector<std::str
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t parent = ::getpid();
+  std::fflush(nullptr);  // buffered output must not be written twice
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork for " + name + " failed: " + std::strerror(errno));
   if (pid == 0) {

@@ -80,6 +80,7 @@ run_result run_distributed(const run_options& o) {
                             runtime::participant_name(runtime::orchestrator_id, result.run_id));
   runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
+  co.set_slack("evaluator", 64);  // a sink: off the critical path of a step
   auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
   std::optional<runtime::subscription<dds::floor_motion>> floors;

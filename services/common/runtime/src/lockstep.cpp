@@ -194,6 +194,10 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
   for (const auto& c : components_) members_[c];
 }
 
+void coordinator::set_slack(const std::string& component, common::step_index steps) {
+  members_.at(component).slack = std::max<common::step_index>(0, steps);
+}
+
 void coordinator::assign(const dds::scenario_assignment& a) {
   assignments_.write(a);
   dds::announcement me;
@@ -271,7 +275,7 @@ void coordinator::pump(std::chrono::nanoseconds) {
 void coordinator::grant_if_due() {
   common::step_index min_done = policy_.last_step();
   for (const auto& [name, m] : members_)
-    min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done);
+    min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done + m.slack);
   if (const auto next = policy_.next_grant(min_done, granted_)) {
     dds::step_grant g;
     g.run = run_;

@@ -146,6 +146,10 @@ class coordinator {
               grant_policy policy, timeouts t = {});
 
   void assign(const dds::scenario_assignment& a);
+  // A pure sink (it publishes no step data, e.g. an evaluator) may lag this many steps behind
+  // the grant without holding it back: it is off the critical path of a strict lockstep step,
+  // and the bound keeps the transport's queues finite.
+  void set_slack(const std::string& component, common::step_index steps);
   void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
   // Called on every wake-up; may throw run_failure (e.g. a child process exited).
   void set_watchdog(std::function<void()> watchdog) { watchdog_ = std::move(watchdog); }
@@ -169,6 +173,7 @@ class coordinator {
  private:
   struct member {
     common::step_index done = -1;
+    common::step_index slack = 0;
     bool ready = false;
     bool synced = false;  // its probe report arrived
     bool finished = false;
