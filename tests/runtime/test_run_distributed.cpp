@@ -281,3 +281,45 @@ TEST(RunDistributed, KilledOrchestratorLeavesNoOrphans) {
 
 }  // namespace
 }  // namespace busride::test
+
+namespace busride::test {
+namespace {
+
+// --connect: the orchestrator spawns nothing and joins components started elsewhere (a rig,
+// another host). A SIGKILLed component it did not spawn is noticed through its DDS lease.
+TEST(RunDistributed, ConnectModeNoticesALostComponentThroughItsLease) {
+  const std::string run_id = "connect-" + std::to_string(::getpid());
+  const auto dir = fresh_dir(run_id);
+  const std::string domain = "41";
+  std::map<std::string, child> parts;
+  for (const char* kind : {"road", "vehicle", "occupant", "evaluator"})
+    parts[kind] = start({"component", kind, "--run", run_id, "--domain", domain, "--dds", "fast"},
+                        dir / (std::string(kind) + ".log"));
+  const auto orchestrator = start({"run", "--connect", "--run-id", run_id, "--domain", domain,
+                                   "--dds", "fast", "--duration-s", "60", "--out", dir.string()},
+                                  dir / "log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (slurp(dir / "log.txt").find("components ready") == std::string::npos) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto killed_at = std::chrono::steady_clock::now();
+  ::kill(parts["vehicle"].pid, SIGKILL);
+  const int rc = wait_for(orchestrator, std::chrono::seconds(10));
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  const auto log = slurp(dir / "log.txt");
+  std::cout << "[ connect, lease ] stopped in " << stop_s << " s\n";
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_LT(stop_s, 2.0);  // lease 1 s plus the vendor's check period
+  EXPECT_NE(log.find("'vehicle' after step"), std::string::npos) << log;
+  EXPECT_NE(log.find("lease"), std::string::npos) << log;
+  // The others are told to abort and exit non-zero.
+  for (const char* kind : {"road", "occupant", "evaluator"})
+    EXPECT_EQ(wait_for(parts[kind], std::chrono::seconds(5)), 1) << kind;
+  wait_for(parts["vehicle"], std::chrono::seconds(1));
+}
+
+}  // namespace
+}  // namespace busride::test
