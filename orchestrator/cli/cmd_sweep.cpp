@@ -32,6 +32,8 @@ struct sweep_cli {
   std::string executor;  // default: dds when `busride run` exists, else in-process
   std::string dds;
   bool timeseries = false;
+  int grant_window = 16;
+  int retries = 1;
   bool no_report = false;
   std::string progress = "auto";
 };
@@ -63,6 +65,13 @@ runner setup(CLI::App& app) {
       ->check(CLI::IsMember({"dds", "in-process"}));
   app.add_option("--dds", o->dds, "DDS vendor passed to `busride run` (fast | cyclone)");
   app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
+  app.add_option("--grant-window", o->grant_window,
+                 "dds: steps granted ahead for one-way runs (1 = strict lockstep; same results)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--retries", o->retries, "run a failed scenario again up to this many times")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
   app.add_flag("--no-report", o->no_report, "skip report.html");
   app.add_option("--progress", o->progress, "auto (bar on a terminal) | bar | lines | none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
@@ -81,6 +90,7 @@ runner setup(CLI::App& app) {
       d.busride = fs::canonical("/proc/self/exe");
       d.vendor = o->dds;
       d.workers = o->workers;
+      d.grant_window = o->grant_window;
       executor = orch::make_dds_executor(d);
     } else {
       executor = orch::make_in_process_executor();
@@ -93,6 +103,8 @@ runner setup(CLI::App& app) {
     so.all_timeseries = o->timeseries;
     so.report = !o->no_report;
     so.stop = &g_stop;
+    so.retries = o->retries;
+    so.on_retry = [](const std::string& what) { std::cerr << "\nretrying " << what << "\n"; };
     std::string mode = o->progress;
     if (mode == "auto") mode = ::isatty(STDERR_FILENO) ? "bar" : "lines";
     so.on_progress = [mode](const orch::sweep_progress& p) {

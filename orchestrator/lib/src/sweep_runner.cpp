@@ -112,7 +112,8 @@ class dds_executor final : public scenario_executor {
   }
   std::string name() const override { return "dds"; }
 
-  pid_t launch(const study_scenario&, const fs::path& dir, int worker, bool timeseries) override {
+  pid_t launch(const study_scenario& cell, const fs::path& dir, int worker,
+               bool timeseries) override {
     const int domain = domains_.at(static_cast<std::size_t>(worker) % domains_.size());
     std::vector<std::string> args{options_.busride.string(),
                                   "run",
@@ -127,6 +128,10 @@ class dds_executor final : public scenario_executor {
       args.push_back(options_.vendor);
     }
     if (timeseries) args.push_back("--timeseries");
+    if (options_.grant_window > 0 && cell.spec.coupling_mode == coupling::one_way) {
+      args.push_back("--grant-window");
+      args.push_back(std::to_string(options_.grant_window));
+    }
     // Environment: ours, with the loopback profile variables replaced by the given ones.
     std::vector<std::string> env;
     for (char** e = environ; *e; ++e) {
@@ -283,6 +288,7 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
 
   const int workers = std::max(1, o.workers);
   std::vector<job> running;
+  std::vector<int> attempts(st.scenarios.size(), 0);
   std::vector<bool> busy(static_cast<std::size_t>(workers), false);
   auto stopped = [&] { return o.stop && o.stop->load(); };
 
@@ -298,6 +304,7 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
       fs::remove_all(dir);
       fs::create_directories(dir);
       write_file_atomically(dir / "scenario.textproto", to_text(c.spec));
+      ++attempts[cell];
       const pid_t pid = executor.launch(c, dir, worker, c.keep_timeseries || o.all_timeseries);
       busy[static_cast<std::size_t>(worker)] = true;
       running.push_back({pid, cell, worker, dir});
@@ -336,6 +343,14 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
         fs::rename(it->dir, final_dir);
         ++outcome.ran;
         ++progress.done;
+      } else if (attempts[it->cell] <= o.retries && !stopped()) {
+        // Transient failures (a DDS lease lost on a loaded machine) deserve another try.
+        const auto log = read_tail(it->dir / "log.txt", 300);
+        std::error_code ec;
+        fs::remove_all(it->dir, ec);
+        queue.push_back(it->cell);
+        ++outcome.retried;
+        if (o.on_retry) o.on_retry(c.spec.id + ": " + failure + (log.empty() ? "" : " — " + log));
       } else {
         const auto log = read_tail(it->dir / "log.txt");
         fs::create_directories(o.out / "failed");

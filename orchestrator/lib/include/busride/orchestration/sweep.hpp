@@ -55,6 +55,9 @@ struct dds_executor_options {
   std::string vendor;             // --dds value; empty = the run command's default
   int workers = 1;                // one distinct safe domain id per worker slot
   std::uint64_t domain_seed = 0;  // 0 = from the pid (two sweeps on a host get other domains)
+  // --grant-window of one-way scenarios (steps granted ahead, results identical, ~4x faster at
+  // 16 than strict lockstep); 0 = the run command's default. Two-way runs keep the default.
+  int grant_window = 16;
   // Environment of the children on top of this process's: by default the loopback-only
   // profiles of configs/dds (CYCLONEDDS_URI, FASTRTPS/FASTDDS_DEFAULT_PROFILES_FILE).
   std::vector<std::pair<std::string, std::string>> environment;
@@ -83,12 +86,14 @@ struct sweep_options {
   bool all_timeseries = false;  // time series of every scenario, not just the report's
   bool report = true;           // write report.html (with plots) at the end
   std::function<void(const sweep_progress&)> on_progress;
-  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop cleanly
-  double kill_grace_s = 3.0;                // SIGTERM, then SIGKILL after this long
+  std::function<void(const std::string&)> on_retry;  // "id: reason" of a scenario run again
+  const std::atomic<bool>* stop = nullptr;           // set (e.g. by SIGINT) to stop cleanly
+  double kill_grace_s = 3.0;                         // SIGTERM, then SIGKILL after this long
+  int retries = 1;  // a failed scenario is run again this many times (e.g. a lost DDS lease)
 };
 
 struct sweep_outcome {
-  std::size_t selected = 0, skipped = 0, ran = 0, failed = 0;
+  std::size_t selected = 0, skipped = 0, ran = 0, failed = 0, retried = 0;
   bool interrupted = false;
   double wall_s = 0;
   std::vector<std::string> failures;  // "id: reason"
