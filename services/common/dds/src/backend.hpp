@@ -74,21 +74,39 @@ bool wildcard_binds_go_to_loopback();
   X(announcement, Announcement)  \
   X(scenario_assignment, ScenarioAssignment)
 
+namespace detail {
+// One endpoint of the vendor's class template for the run-time topic type: the switch over
+// every topic type that both backends need for their writers and readers.
+template <template <class> class endpoint, class base, class... args>
+std::unique_ptr<base> make_endpoint(topic_type type, args&&... a) {
+  switch (type) {
+#define BUSRIDE_CASE(N, I) \
+  case topic_type::N:      \
+    return std::make_unique<endpoint<N>>(std::forward<args>(a)...);
+    BUSRIDE_DDS_TOPICS(BUSRIDE_CASE)
+#undef BUSRIDE_CASE
+  }
+  throw std::logic_error("unknown topic type");
+}
+}  // namespace detail
+
 #define BUSRIDE_DDS_FIELDS_wheel_input(F) \
   F(run, run)                             \
   F(k, k) F(time_ns, time_ns) F(elevation_m, elevation_m) F(elevation_rate_mps, elevation_rate_mps)
-#define BUSRIDE_DDS_FIELDS_floor_motion(F)                                                    \
-  F(seat, seat)                                                                               \
-  F(run, run)                                                                                 \
-  F(k, k) F(time_ns, time_ns) F(z_m, z_m) F(z_dot_mps, z_dot_mps) F(z_ddot_mps2, z_ddot_mps2) \
+#define BUSRIDE_DDS_FIELDS_floor_motion(F)                                            \
+  F(seat, seat)                                                                       \
+  F(run, run)                                                                         \
+  F(k, k)                                                                             \
+  F(time_ns, time_ns) F(z_m, z_m) F(z_dot_mps, z_dot_mps) F(z_ddot_mps2, z_ddot_mps2) \
       F(displacement_valid, displacement_valid) F(source, source)
 #define BUSRIDE_DDS_FIELDS_seat_force(F) \
   F(seat, seat) F(run, run) F(k, k) F(time_ns, time_ns) F(force_n, force_n)
-#define BUSRIDE_DDS_FIELDS_body_response(F)                                                       \
-  F(seat, seat)                                                                                   \
-  F(run, run)                                                                                     \
-  F(k, k) F(time_ns, time_ns) F(seat_acc_mps2, seat_acc_mps2) F(pelvis_acc_mps2, pelvis_acc_mps2) \
-      F(chest_acc_mps2, chest_acc_mps2) F(head_acc_mps2, head_acc_mps2)                           \
+#define BUSRIDE_DDS_FIELDS_body_response(F)                                               \
+  F(seat, seat)                                                                           \
+  F(run, run)                                                                             \
+  F(k, k)                                                                                 \
+  F(time_ns, time_ns) F(seat_acc_mps2, seat_acc_mps2) F(pelvis_acc_mps2, pelvis_acc_mps2) \
+      F(chest_acc_mps2, chest_acc_mps2) F(head_acc_mps2, head_acc_mps2)                   \
           F(seat_force_n, seat_force_n)
 #define BUSRIDE_DDS_FIELDS_metric(F) \
   F(run, run)                        \

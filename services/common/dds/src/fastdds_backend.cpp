@@ -270,25 +270,11 @@ class fast_participant final : public participant {
  protected:
   std::unique_ptr<writer_impl> make_writer(topic_type type, const std::string& topic,
                                            qos_kind q) override {
-    switch (type) {
-#define BUSRIDE_CASE(N, I) \
-  case topic_type::N:      \
-    return std::make_unique<fast_writer<N>>(c_, topic, q);
-      BUSRIDE_DDS_TOPICS(BUSRIDE_CASE)
-#undef BUSRIDE_CASE
-    }
-    throw std::logic_error("unknown topic type");
+    return make_endpoint<fast_writer, writer_impl>(type, c_, topic, q);
   }
   std::unique_ptr<reader_impl> make_reader(topic_type type, const std::string& topic,
                                            qos_kind q) override {
-    switch (type) {
-#define BUSRIDE_CASE(N, I) \
-  case topic_type::N:      \
-    return std::make_unique<fast_reader<N>>(c_, topic, q);
-      BUSRIDE_DDS_TOPICS(BUSRIDE_CASE)
-#undef BUSRIDE_CASE
-    }
-    throw std::logic_error("unknown topic type");
+    return make_endpoint<fast_reader, reader_impl>(type, c_, topic, q);
   }
 
  private:
