@@ -196,6 +196,45 @@ TEST(Sweep, AFailingScenarioIsReportedAndLeavesNoFolder) {
   EXPECT_EQ(outcome.results.missing_size(), 6);
 }
 
+// Fails every scenario's first attempt (a stand-in for a DDS lease lost on a loaded machine).
+class flaky_executor final : public orch::scenario_executor {
+ public:
+  std::string name() const override { return "flaky"; }
+  pid_t launch(const orch::study_scenario& cell, const fs::path& dir, int worker,
+               bool timeseries) override {
+    if (seen_.insert(cell.spec.id).second) {
+      const pid_t pid = ::fork();
+      if (pid == 0) ::_exit(3);
+      return pid;
+    }
+    return inner_->launch(cell, dir, worker, timeseries);
+  }
+
+ private:
+  std::set<std::string> seen_;
+  std::unique_ptr<orch::scenario_executor> inner_ = orch::make_in_process_executor();
+};
+
+TEST(Sweep, AFailedScenarioIsRetried) {
+  temp_dir dir("sweep-retry");
+  const auto st = write_and_load(dir.path / "small.textproto", small_study(1.0));
+  for (int retries : {1, 0}) {
+    flaky_executor exec;
+    orch::sweep_options o;
+    o.out = dir.path / ("out" + std::to_string(retries));
+    o.workers = 2;
+    o.report = false;
+    o.retries = retries;
+    const auto outcome = orch::run_sweep(st, exec, o);
+    EXPECT_EQ(outcome.retried, retries ? 6u : 0u);
+    EXPECT_EQ(outcome.ran, retries ? 6u : 0u);
+    EXPECT_EQ(outcome.failed, retries ? 0u : 6u);
+    if (!retries) {
+      EXPECT_NE(outcome.failures.at(0).find("exit code 3"), std::string::npos);
+    }
+  }
+}
+
 TEST(Sweep, WorkerDomainsAreDistinctAndSafe) {
   const auto d = orch::worker_domains(16, 12345);
   std::set<int> unique(d.begin(), d.end());
@@ -208,7 +247,7 @@ TEST(Sweep, WorkerDomainsAreDistinctAndSafe) {
 // computes only what was missing and leaves every finished result untouched.
 TEST(Sweep, InterruptThenResume) {
   temp_dir dir("sweep-sigint");
-  // Eight scenarios of every seat (29), each a few hundred milliseconds in process.
+  // Eight scenarios of every seat (29), each about a quarter of a second in process.
   write_file(dir.path / "study.textproto", R"(name: "interrupt"
 sweeps {
   name: "m"
@@ -216,7 +255,7 @@ sweeps {
   speeds_kmh: [30, 35, 40, 45, 50, 55, 60, 65]
   seats: ["all"]
   points: ["seat", "head"]
-  duration_s: 4
+  duration_s: 8
   timeseries_speed_kmh: -1
 }
 )");
