@@ -16,9 +16,9 @@ chain_models load_chain_models(const scenario& s) {
     if (it == layout.end()) {
       std::string known;
       for (const auto& mount : layout) known += (known.empty() ? "" : ", ") + mount.id;
-      throw common::input_error("scenario '" + s.id + "' field seats",
-                                "unknown seat '" + id + "' in layout '" + s.seat_layout +
-                                    "' (known: " + known + ")");
+      throw common::input_error(
+          "scenario '" + s.id + "' field seats",
+          "unknown seat '" + id + "' in layout '" + s.seat_layout + "' (known: " + known + ")");
     }
     m.mounts.push_back(*it);
   }

@@ -12,7 +12,9 @@ coupling parse_coupling(const std::string& name) {
   throw common::input_error("--coupling", "unknown coupling '" + name + "' (one-way | two-way)");
 }
 
-std::string to_string(coupling c) { return c == coupling::one_way ? "one-way" : "two-way"; }
+std::string to_string(coupling c) {
+  return c == coupling::one_way ? "one-way" : "two-way";
+}
 
 void validate(const scenario& s) {
   const std::string where = "scenario '" + s.id + "'";

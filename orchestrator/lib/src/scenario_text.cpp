@@ -35,7 +35,8 @@ scenario from_config(const config::Scenario& c, const std::string& where) {
   s.seats.assign(c.seats().begin(), c.seats().end());
   if (c.step_ns() != 0) s.step_ns = c.step_ns();
   if (c.duration_ns() != 0) s.duration_ns = c.duration_ns();
-  s.method = c.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
+  s.method =
+      c.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
   s.coupling_mode = c.coupling() == config::TWO_WAY ? coupling::two_way : coupling::one_way;
   try {
     validate(s);
@@ -46,7 +47,8 @@ scenario from_config(const config::Scenario& c, const std::string& where) {
 }
 
 std::string to_text(const scenario& s) {
-  // Text format prints doubles with round-trip precision, so every process rebuilds the same scenario.
+  // Text format prints doubles with round-trip precision, so every process rebuilds the same
+  // scenario.
   std::string text;
   google::protobuf::TextFormat::PrintToString(to_config(s), &text);
   return text;

@@ -22,7 +22,8 @@ std::vector<double> timeseries::column(const std::string& name) const {
 
 void write_csv(const timeseries& series, const std::filesystem::path& path) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  // Written to a temporary name and renamed, so a crash never leaves a half file under the real name.
+  // Written to a temporary name and renamed, so a crash never leaves a half file under the real
+  // name.
   const auto partial = std::filesystem::path(path.string() + ".partial");
   std::unique_ptr<FILE, int (*)(FILE*)> out(std::fopen(partial.c_str(), "w"), &std::fclose);
   if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");

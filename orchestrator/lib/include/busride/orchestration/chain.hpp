@@ -81,7 +81,8 @@ occupant::floor_motion floor_of(const Eigen::VectorXd& vehicle_outputs, int seat
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points);
 
 // Appends one row (time t_k) of every seat's floor motion and body response.
-void append_row(timeseries& out, common::time_ns t, const std::vector<occupant::floor_motion>& floors,
+void append_row(timeseries& out, common::time_ns t,
+                const std::vector<occupant::floor_motion>& floors,
                 const std::vector<occupant::body_response>& bodies);
 
 // The whole chain in this process: the reference for the distributed run.

@@ -15,9 +15,9 @@ std::string to_string(coupling c);
 
 struct scenario {
   std::string id = "default";
-  std::string vehicle = "county29";        // preset name or path
-  std::string seat_layout = "county29";    // preset name or path
-  std::string occupant = "source-4dof";    // occupant model name or path
+  std::string vehicle = "county29";      // preset name or path
+  std::string seat_layout = "county29";  // preset name or path
+  std::string occupant = "source-4dof";  // occupant model name or path
   config::Road road;
   double speed_kmh = 40.0;
   std::vector<std::string> seats{"front_passenger", "row3"};

@@ -11,11 +11,13 @@ namespace busride::orchestration {
 struct timeseries {
   std::vector<std::string> names;  // `<seat>.<point>.<quantity>`, e.g. row3.head.acc_z
   std::vector<common::time_ns> time;
-  std::vector<double> values;      // row-major: time.size() rows × names.size() columns
+  std::vector<double> values;  // row-major: time.size() rows × names.size() columns
 
   std::size_t rows() const { return time.size(); }
   std::size_t columns() const { return names.size(); }
-  double at(std::size_t row, std::size_t column) const { return values[row * names.size() + column]; }
+  double at(std::size_t row, std::size_t column) const {
+    return values[row * names.size() + column];
+  }
   std::vector<double> column(const std::string& name) const;  // throws when absent
   int column_index(const std::string& name) const;            // -1 when absent
 };
