@@ -1,9 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# busride_test(name SOURCES... LIBS...): one GoogleTest executable registered with CTest.
+# busride_test(name [DDS] SOURCES... LIBS...): one GoogleTest executable registered with CTest.
+# DDS: its tests start DDS processes; they share the resource lock "dds" so that two of them
+# never run at once (under `ctest -j` a loaded machine could otherwise starve a 1 s lease).
 function(busride_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "DDS" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   busride_warnings(${name})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
@@ -12,7 +14,18 @@ function(busride_test name)
     BUSRIDE_REFERENCE_DIR="${BUSRIDE_REFERENCE_DIR}"
     BUSRIDE_SOURCE_DIR="${BUSRIDE_SOURCE_DIR}"
     BUSRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  set(props "")
+  if(T_LABELS)
+    list(APPEND props LABELS "${T_LABELS}")
+  endif()
+  if(T_DDS)
+    list(APPEND props RESOURCE_LOCK dds)
+  endif()
+  if(props)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 foreach(dir common road vehicle occupant evaluator sensors runtime orchestrator cli)

@@ -2,7 +2,7 @@
 set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(name study results sweep report)
   if(EXISTS ${_dir}/test_${name}.cpp)
-    busride_test(test_orchestrator_${name} SOURCES test_${name}.cpp test_util.cpp
+    busride_test(test_orchestrator_${name} DDS SOURCES test_${name}.cpp test_util.cpp
       LIBS busride_orchestration)
     # Some tests drive the `busride` executable (interrupt, DDS, merge command).
     add_dependencies(test_orchestrator_${name} busride)
