@@ -29,16 +29,22 @@ result run(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-std::filesystem::path temp_dir() {
-  auto dir = std::filesystem::temp_directory_path() /
-             ("busride-cli-" + std::to_string(::getpid()) + "-" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+// A scratch folder removed when the test ends.
+struct temp_dir {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("busride-cli-" + std::to_string(::getpid()) + "-" +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  temp_dir() { std::filesystem::create_directories(path); }
+  ~temp_dir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  std::filesystem::path operator/(const char* name) const { return path / name; }
+};
 
 TEST(simulate_cli, writes_time_and_seat_signals_in_si_units) {
-  const auto csv = temp_dir() / "ts.csv";
+  const temp_dir dir;
+  const auto csv = dir / "ts.csv";
   const auto r =
       run("simulate --preset county29 --road sine-bump --speed-kmh 20 "
           "--seats front_passenger,row3 --duration-s 0.5 --rate-hz 1000 --out " +
@@ -60,7 +66,8 @@ TEST(simulate_cli, writes_time_and_seat_signals_in_si_units) {
 }
 
 TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
-  const auto csv = (temp_dir() / "ts.csv").string();
+  const temp_dir dir;
+  const auto csv = (dir / "ts.csv").string();
   const std::string base = "simulate --road sine-bump --out " + csv + " ";
   struct bad_case {
     std::string args;

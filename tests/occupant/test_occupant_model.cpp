@@ -123,6 +123,8 @@ class BadModel : public ::testing::Test {
       EXPECT_NE(what.find(field), std::string::npos) << what << "\nexpected field " << field;
     }
     std::filesystem::remove(path);
+    std::error_code ec;
+    std::filesystem::remove(dir, ec);  // only once empty: parallel tests share it
   }
   static constexpr const char* seat =
       "masses { name: \"seat\" mass_kg: 15 }\n"  // 1

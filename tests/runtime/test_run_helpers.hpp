@@ -2,6 +2,7 @@
 // Helpers of the multi-process runtime tests: start `busride` as a child with the loopback DDS
 // profiles, wait for it with a deadline, read the CSVs it writes, find its processes in /proc.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,11 +29,28 @@ inline void use_loopback_profiles() {
   ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
 }
 
+// Scratch folders of this test program: kept when a test failed (their logs explain it),
+// removed after a fully passing run.
+inline std::vector<std::filesystem::path>& scratch_dirs() {
+  static std::vector<std::filesystem::path> dirs;
+  return dirs;
+}
+struct scratch_cleanup : ::testing::Environment {
+  void TearDown() override {
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    std::error_code ec;
+    for (const auto& d : scratch_dirs()) std::filesystem::remove_all(d, ec);
+  }
+};
+inline ::testing::Environment* const scratch_cleanup_registered =
+    ::testing::AddGlobalTestEnvironment(new scratch_cleanup);
+
 inline std::filesystem::path fresh_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("busride-rt-" + std::to_string(::getpid()) + "-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  scratch_dirs().push_back(dir);
   return dir;
 }
 
