@@ -1,10 +1,16 @@
 // busride simulate: the whole chain in this process, written as one time-series CSV.
 #include <spdlog/spdlog.h>
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <iostream>
+#include <map>
+#include <utility>
+#include <vector>
 
 #include "busride/orchestration/chain.hpp"
+#include "busride/orchestration/results.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"
 
@@ -15,6 +21,25 @@ struct simulate_options {
   scenario_cli_options scenario;
   std::string out;
 };
+
+// The seat responses at a glance: ISO 2631-1 figures (Wk, vertical) of every body point.
+void print_summary(const orchestration::timeseries& series) {
+  std::cout << fmt::format("{:<18} {:<8} {:>10} {:>12} {:>10} {:>8}\n", "seat", "point",
+                           "a_w m/s^2", "VDV m/s^1.75", "MTVV m/s^2", "crest");
+  const auto rows = orchestration::evaluate_series(series);
+  std::map<std::pair<std::string, std::string>, std::map<std::string, double>> table;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const auto& r : rows) {
+    const auto key = std::make_pair(r.seat, r.point);
+    if (!table.count(key)) order.push_back(key);
+    table[key][r.metric] = r.value;
+  }
+  for (const auto& key : order) {
+    auto& m = table[key];
+    std::cout << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
+                             key.second, m["a_w"], m["vdv"], m["mtvv"], m["crest_factor"]);
+  }
+}
 
 runner setup(CLI::App& app) {
   auto o = std::make_shared<simulate_options>();
@@ -27,6 +52,7 @@ runner setup(CLI::App& app) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     orchestration::write_csv(series, o->out);
+    print_summary(series);
     spdlog::info("simulated {} steps of {} seat(s) in {:.3f} s; wrote {}", s.steps(),
                  s.seats.size(), wall, o->out);
     return exit_ok;

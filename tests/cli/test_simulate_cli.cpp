@@ -50,6 +50,9 @@ TEST(simulate_cli, writes_time_and_seat_signals_in_si_units) {
           "--seats front_passenger,row3 --duration-s 0.5 --rate-hz 1000 --out " +
           csv.string());
   ASSERT_EQ(r.code, 0) << r.output;
+  // The summary table on stdout rates every body point of both seats.
+  for (const char* row : {"front_passenger    head", "row3               chest"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << " missing in\n" << r.output;
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
