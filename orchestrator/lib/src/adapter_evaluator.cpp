@@ -1,9 +1,9 @@
 // Evaluator process: collects every seat's body response of every step, then rates each body
 // point per ISO 2631-1 (busride_evaluator) and publishes the metrics.
-#include "busride/evaluator/metrics.hpp"
 #include "busride/orchestration/adapters.hpp"
 #include "busride/orchestration/chain.hpp"
 #include "busride/orchestration/distributed.hpp"
+#include "busride/orchestration/results.hpp"
 
 namespace busride::orchestration::adapter {
 
@@ -60,20 +60,18 @@ void evaluator(dds::participant& p, runtime::component_runtime& rt, const distri
   std::size_t count = 0;
   for (std::size_t i = 0; i < seats.size(); ++i)
     for (std::size_t j = 0; j < points.size(); ++j) {
-      const auto& acc = series[i][j];
-      evaluator::channel_metrics c;
+      std::vector<metric_row> rated;
       try {
-        c = evaluator::evaluate_channel(acc, fs, evaluator::weighting::wk);
+        rated = rate_body_point(seats[i], points[j], series[i][j], fs);
       } catch (const std::invalid_argument& e) {
         throw runtime::run_failure("evaluator: " + seats[i] + "." + points[j] + ": " + e.what());
       }
-      const double values[] = {c.a_w, c.vdv, c.mtvv, c.crest_factor, evaluator::rms(acc)};
-      m.seat = seats[i];
-      m.point = points[j];
-      for (std::size_t q = 0; q < evaluator_metrics().size(); ++q) {
-        m.name = evaluator_metrics()[q].name;
-        m.unit = evaluator_metrics()[q].unit;
-        m.value = values[q];
+      for (const auto& r : rated) {
+        m.seat = r.seat;
+        m.point = r.point;
+        m.name = r.metric;
+        m.unit = r.unit;
+        m.value = r.value;
         out.write(m);
         ++count;
       }

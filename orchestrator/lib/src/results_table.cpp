@@ -10,6 +10,7 @@
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/evaluator/metrics.hpp"
+#include "busride/orchestration/distributed.hpp"
 #include "busride/orchestration/results.hpp"
 #include "busride/orchestration/scenario_text.hpp"
 
@@ -58,15 +59,23 @@ std::vector<metric_row> evaluate_series(const timeseries& series) {
     const std::string seat = name.substr(0, dot);
     const std::string point = name.substr(dot + 1, name.size() - dot - 1 - 6);
     if (point == "floor") continue;  // body points only, as the DDS evaluator reports them
-    const auto acc = series.column(name);
-    const auto m = evaluator::evaluate_channel(acc, fs_hz, evaluator::weighting::wk);
-    // Same figures, order and units as the evaluator component of `busride run`.
-    rows.push_back({seat, point, "a_w", m.a_w, "m/s^2"});
-    rows.push_back({seat, point, "vdv", m.vdv, "m/s^1.75"});
-    rows.push_back({seat, point, "mtvv", m.mtvv, "m/s^2"});
-    rows.push_back({seat, point, "crest_factor", m.crest_factor, "1"});
-    rows.push_back({seat, point, "rms", evaluator::rms(acc), "m/s^2"});
+    const auto rated = rate_body_point(seat, point, series.column(name), fs_hz);
+    rows.insert(rows.end(), rated.begin(), rated.end());
   }
+  return rows;
+}
+
+std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
+                                        std::span<const double> acc, double fs_hz) {
+  const auto m = evaluator::evaluate_channel(acc, fs_hz, evaluator::weighting::wk);
+  const double values[] = {m.a_w, m.vdv, m.mtvv, m.crest_factor, evaluator::rms(acc)};
+  const auto& defs = evaluator_metrics();
+  static_assert(std::size(values) == 5);
+  if (defs.size() != std::size(values))
+    throw std::logic_error("evaluator_metrics() and rate_body_point() disagree");
+  std::vector<metric_row> rows;
+  for (std::size_t q = 0; q < defs.size(); ++q)
+    rows.push_back({seat, point, defs[q].name, values[q], defs[q].unit});
   return rows;
 }
 

@@ -2,6 +2,7 @@
 // Results of a sweep: per-scenario metrics files (what `busride run` and the in-process
 // executor write), the tidy results.csv of a whole study and its JSON summary.
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ struct metric_row {
   double value = 0;
   std::string unit;
 };
+
+// The ISO 2631-1 (Wk, vertical) figures of one body point's acceleration, in the order and units
+// of evaluator_metrics(): what the in-process path and the evaluator component both report.
+std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
+                                        std::span<const double> acc, double fs_hz);
 
 // ISO 2631-1 (Wk, vertical) figures of every body point `<seat>.<point>.acc_z` of a run (not the
 // floor): a_w, vdv, mtvv, crest_factor and the unweighted rms — the set, order and units of the
