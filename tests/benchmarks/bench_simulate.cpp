@@ -30,9 +30,9 @@ void run_chain(benchmark::State& state, busride::linear::integrator method) {
     benchmark::DoNotOptimize(series.values.data());
   }
   state.counters["steps"] = static_cast<double>(s.steps());
-  state.counters["us_per_step"] = benchmark::Counter(
-      static_cast<double>(s.steps()) * 1e-6,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  // Steps per second of wall time; its inverse is the cost of one 1 ms step.
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(s.steps()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_chain_10s_1kHz_exact(benchmark::State& state) {
