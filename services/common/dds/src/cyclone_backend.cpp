@@ -192,14 +192,21 @@ void on_participant_data(dds_entity_t rd, void* arg) {
   }
 }
 
+// The participant's topic of type N (Cyclone returns the existing one when created again).
+template <class N>
+dds_entity_t create_topic(const core& c, const std::string& topic) {
+  const dds_entity_t t =
+      dds_create_topic(c.pp->h, cyc_type<N>::desc(), topic.c_str(), nullptr, nullptr);
+  if (t < 0)
+    throw std::runtime_error("Cyclone: cannot create topic '" + topic + "': " + rc_text(t));
+  return t;
+}
+
 template <class N>
 class cyc_writer final : public writer_impl {
  public:
   cyc_writer(std::shared_ptr<core> c, const std::string& topic, qos_kind q) : c_(std::move(c)) {
-    const dds_entity_t t =
-        dds_create_topic(c_->pp->h, cyc_type<N>::desc(), topic.c_str(), nullptr, nullptr);
-    if (t < 0)
-      throw std::runtime_error("Cyclone: cannot create topic '" + topic + "': " + rc_text(t));
+    const dds_entity_t t = create_topic<N>(*c_, topic);
     qos_ptr qos;
     apply_qos(q, qos.q);
     listener_ptr l(c_->n.get());
@@ -235,10 +242,7 @@ template <class N>
 class cyc_reader final : public reader_impl {
  public:
   cyc_reader(std::shared_ptr<core> c, const std::string& topic, qos_kind q) : c_(std::move(c)) {
-    const dds_entity_t t =
-        dds_create_topic(c_->pp->h, cyc_type<N>::desc(), topic.c_str(), nullptr, nullptr);
-    if (t < 0)
-      throw std::runtime_error("Cyclone: cannot create topic '" + topic + "': " + rc_text(t));
+    const dds_entity_t t = create_topic<N>(*c_, topic);
     qos_ptr qos;
     apply_qos(q, qos.q);
     listener_ptr l(c_->n.get());
