@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "busride/common/error.hpp"
 #include "busride/orchestration/distributed.hpp"
+#include "busride/orchestration/results.hpp"
 
 namespace busride::orchestration {
 namespace {
@@ -204,13 +204,11 @@ const std::vector<metric_def>& evaluator_metrics() {
 }
 
 void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
-  std::ofstream out(path);
-  if (!out) throw common::input_error(path.string(), "cannot open for writing");
-  out << "seat,point,metric,value,unit\n";
-  for (const auto& m : metrics)
-    out << m.seat << ',' << m.point << ',' << m.name << ',' << exact(m.value) << ',' << m.unit
-        << '\n';
-  if (!out) throw std::runtime_error(path.string() + ": write failed");
+  // The one metrics.csv writer (results.hpp), so `run` and the sweep write the same file.
+  std::vector<metric_row> rows;
+  rows.reserve(metrics.size());
+  for (const auto& m : metrics) rows.push_back({m.seat, m.point, m.name, m.value, m.unit});
+  write_metrics_csv(rows, path);
 }
 
 }  // namespace busride::orchestration
