@@ -1,23 +1,36 @@
+# Orchestration only, grouped by job; every component's physics, stage and process live in
+# services/<name>/. Dependencies run one way: cli → orchestration → services → services/common.
+#   chain/        the in-process chain runner (`busride simulate`, the sweep's in-process executor)
+#   distributed/  the distributed run: spawn or connect to the components, coordinate, collect
+#   farm/         studies, sweeps, shards, merge, results files
+#   report/       the HTML report of a sweep
+# They form one library, busride_orchestration (the farm writes the report, the report reads
+# the farm's results).
+set(BUSRIDE_ORCHESTRATION_GROUPS chain distributed farm report)
+set(BUSRIDE_ORCHESTRATION_SOURCES "")
+foreach(group ${BUSRIDE_ORCHESTRATION_GROUPS})
+  file(GLOB group_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/src/*.cpp)
+  list(APPEND BUSRIDE_ORCHESTRATION_SOURCES ${group_sources})
+endforeach()
+add_library(busride_orchestration STATIC ${BUSRIDE_ORCHESTRATION_SOURCES})
+foreach(group ${BUSRIDE_ORCHESTRATION_GROUPS})
+  target_include_directories(busride_orchestration PUBLIC ${group}/include)
+endforeach()
+busride_warnings(busride_orchestration)
+target_compile_definitions(busride_orchestration PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
+target_link_libraries(busride_orchestration PUBLIC
+  busride_road_stage busride_vehicle_stage busride_occupant_stage busride_evaluator_stage
+  busride_sensors_stage busride_component_host busride_evaluator_component
+  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt)
+
 # The `busride` command-line tool. Each subcommand lives in cli/cmd_<name>.cpp and registers
 # itself (see cli/command.hpp), so adding a subcommand needs no edit of main.cpp.
-foreach(dir lib)  # the library first so the executable below can link it
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
-
 file(GLOB BUSRIDE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(busride ${BUSRIDE_CLI_SOURCES})
 busride_warnings(busride)
 target_include_directories(busride PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(busride PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
-# Every domain library that exists is linked; subcommands use what they need.
-foreach(lib busride_common busride_linear busride_road busride_vehicle busride_occupant
-            busride_evaluator busride_sensors busride_simulation busride_dds busride_runtime
-            busride_orchestration)
-  if(TARGET ${lib})
-    target_link_libraries(busride PRIVATE ${lib})
-  endif()
-endforeach()
-target_link_libraries(busride PRIVATE CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
-
+target_link_libraries(busride PRIVATE busride_orchestration
+  busride_road_component busride_vehicle_component busride_occupant_component
+  busride_evaluator_component busride_sensors_component
+  CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)

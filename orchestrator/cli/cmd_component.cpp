@@ -1,15 +1,33 @@
 // busride component KIND: one process of a distributed run (spawned by `busride run`, or started
-// by hand / on another host to join a run started with `busride run --connect`).
-#include "busride/orchestration/adapters.hpp"
+// by hand / on another host to join a run started with `busride run --connect`). Each kind's
+// body lives beside its service (services/<name>/component).
+#include "busride/common/error.hpp"
+#include "busride/component/component_host.hpp"
+#include "busride/evaluator/evaluator_component.hpp"
+#include "busride/occupant/occupant_component.hpp"
+#include "busride/road/road_component.hpp"
+#include "busride/sensors/sensor_component.hpp"
+#include "busride/vehicle/vehicle_component.hpp"
 #include "cli/command.hpp"
 
 namespace busride::cli {
 namespace {
 
 struct component_cli {
-  orchestration::component_options o;
+  component::component_options o;
   std::string vendor = "fast";
 };
+
+component::component_body body_of(const component::component_options& o) {
+  if (o.kind == "road") return road::run_road_component;
+  if (o.kind == "vehicle") return vehicle::run_vehicle_component;
+  if (o.kind == "occupant") return occupant::run_occupant_component;
+  if (o.kind == "evaluator") return evaluator::run_evaluator_component;
+  if (o.kind == "sensor") return sensors::sensor_component(o);
+  throw common::input_error("component kind", "unknown '" + o.kind +
+                                                  "' (road | vehicle | occupant | evaluator | "
+                                                  "sensor)");
+}
 
 runner setup(CLI::App& app) {
   auto c = std::make_shared<component_cli>();
@@ -27,7 +45,7 @@ runner setup(CLI::App& app) {
   return [c] {
     c->o.vendor = dds::parse_vendor(c->vendor);
     dds::validate_domain_id(c->o.domain, "--domain");
-    orchestration::run_component(c->o);
+    component::host_component(c->o, body_of(c->o));
     return exit_ok;
   };
 }

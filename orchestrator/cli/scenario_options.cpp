@@ -32,9 +32,9 @@ void add_scenario_options(CLI::App& app, scenario_cli_options& o) {
       ->capture_default_str();
 }
 
-orchestration::scenario scenario_from_cli(const scenario_cli_options& o) {
+common::scenario scenario_from_cli(const scenario_cli_options& o) {
   if (!o.scenario_file.empty()) return orchestration::load_scenario(o.scenario_file);
-  orchestration::scenario s;
+  common::scenario s;
   s.vehicle = o.preset;
   s.seat_layout = o.seat_layout.empty() ? o.preset : o.seat_layout;
   s.occupant = o.occupant;
@@ -52,8 +52,8 @@ orchestration::scenario scenario_from_cli(const scenario_cli_options& o) {
     throw common::input_error("--duration-s/--rate-hz", e.what());
   }
   s.method = linear::parse_integrator(o.integrator);
-  s.coupling_mode = orchestration::parse_coupling(o.coupling);
-  orchestration::validate(s);
+  s.coupling_mode = common::parse_coupling(o.coupling);
+  common::validate(s);
   return s;
 }
 

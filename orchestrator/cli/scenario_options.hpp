@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "busride/orchestration/scenario.hpp"
+#include "busride/common/scenario.hpp"
 #include "cli/road_options.hpp"
 
 namespace busride::cli {
@@ -24,6 +24,6 @@ struct scenario_cli_options {
 };
 
 void add_scenario_options(CLI::App& app, scenario_cli_options& options);
-orchestration::scenario scenario_from_cli(const scenario_cli_options& options);
+common::scenario scenario_from_cli(const scenario_cli_options& options);
 
 }  // namespace busride::cli

@@ -1,11 +1,12 @@
 # Common code: time, errors, configuration loading (no physics), plus the DDS transport and the
-# lockstep runtime (subfolders, added when present).
+# lockstep runtime, the scenario and run description, and the component process host
+# (subfolders, added when present).
 add_library(busride_common STATIC src/error.cpp src/text_config.cpp)
 target_include_directories(busride_common PUBLIC include)
 target_link_libraries(busride_common PUBLIC protobuf::libprotobuf)
 busride_warnings(busride_common)
 
-foreach(dir linear dds runtime)
+foreach(dir linear dds runtime scenario component)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -64,8 +64,8 @@ double ping_median_us(const std::string& vendor, int domain) {
   return median;
 }
 
-busride::orchestration::scenario bench_scenario() {
-  busride::orchestration::scenario s;
+busride::common::scenario bench_scenario() {
+  busride::common::scenario s;
   s.id = "bench-chain";
   s.road.mutable_sine()->set_amplitude_m(0.01);
   s.road.mutable_sine()->set_wavelength_m(5.0);

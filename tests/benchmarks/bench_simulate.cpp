@@ -8,8 +8,8 @@
 
 namespace {
 
-busride::orchestration::scenario bench_scenario(busride::linear::integrator method) {
-  busride::orchestration::scenario s;
+busride::common::scenario bench_scenario(busride::linear::integrator method) {
+  busride::common::scenario s;
   s.vehicle = "county29";
   s.seat_layout = "county29";
   s.seats = {"front_passenger", "row3"};

@@ -1,3 +1,2 @@
-busride_test(test_chain SOURCES test_chain.cpp LIBS busride_orchestration)
 busride_test(test_simulate_cli SOURCES test_simulate_cli.cpp LIBS busride_orchestration)
 add_dependencies(test_simulate_cli busride)

@@ -1,1 +1,4 @@
-busride_test(test_linear SOURCES test_linear_system.cpp test_linear_steppers.cpp LIBS busride_linear)
+# Common code: linear systems, the DDS transport, the lockstep runtime, the run description.
+foreach(dir linear dds runtime scenario)
+  add_subdirectory(${dir})
+endforeach()

@@ -1,0 +1,45 @@
+#pragma once
+// The in-process chain runner: road → vehicle → occupants stepped in one process through the
+// same stage objects (services/<name>/stage) the DDS component processes call, so both paths
+// execute identical arithmetic and agree bit for bit (one-way).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "busride/common/scenario.hpp"
+#include "busride/occupant/occupant_model.hpp"
+#include "busride/occupant/occupant_simulator.hpp"
+#include "busride/orchestration/timeseries.hpp"
+#include "busride/road/road.hpp"
+#include "busride/vehicle/vehicle_model.hpp"
+
+namespace busride::orchestration {
+
+using common::coupling;
+using common::scenario;
+
+// Everything the chain derives from a scenario: built the same way in every process.
+struct chain_models {
+  vehicle::vehicle_model vehicle;
+  std::vector<vehicle::seat_mount> mounts;  // the scenario's seats, in scenario order
+  std::shared_ptr<const occupant::occupant_model> occupant;
+};
+// Throws common::input_error naming the scenario field for an unknown preset, seat or model.
+chain_models load_chain_models(const scenario& s);
+
+// The vehicle's tyre contacts as the road stage samples them (name, x, y relative to the CG).
+std::vector<road::contact> road_contacts(const vehicle::vehicle_model& vehicle);
+
+// Column names of a run: per seat floor.{z,vel_z,acc_z}, then every body point's acc_z, then
+// seat.force_z (the force of the seat on the floor, N, positive up).
+std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points);
+
+// Appends one row (time t_k) of every seat's floor motion and body response.
+void append_row(timeseries& out, common::time_ns t,
+                const std::vector<occupant::floor_motion>& floors,
+                const std::vector<occupant::body_response>& bodies);
+
+// The whole chain in this process: the reference for the distributed run.
+timeseries run_in_process(const scenario& s);
+
+}  // namespace busride::orchestration

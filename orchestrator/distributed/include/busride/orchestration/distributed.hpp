@@ -1,0 +1,50 @@
+#pragma once
+// The orchestrator of the chain as separate processes on DDS (DESIGN §1–3): spawns or connects
+// to the components of a run (common/run_setup.hpp says which), grants steps and collects the
+// metrics and time series.
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "busride/common/run_setup.hpp"
+#include "busride/dds/topics.hpp"
+#include "busride/dds/transport.hpp"
+#include "busride/orchestration/timeseries.hpp"
+#include "busride/runtime/lockstep.hpp"
+
+namespace busride::orchestration {
+
+using common::distributed_setup;
+
+// metrics.csv: seat,point,metric,value,unit (values %.17g).
+void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path);
+
+struct run_options {
+  distributed_setup setup;
+  std::string run_id;                         // empty: "run-<pid>"
+  int domain = -1;                            // < 0: dds::pick_domain_id(pid)
+  std::map<std::string, dds::vendor> vendor;  // kind (or "orchestrator") → vendor
+  dds::vendor default_vendor = dds::vendor::fast;
+  bool connect = false;                       // wait for running components instead of spawning
+  std::string executable = "/proc/self/exe";  // spawned as `<exe> component KIND ...`
+  runtime::timeouts timeouts{};
+};
+
+struct run_result {
+  std::string run_id;
+  int domain = 0;
+  std::vector<dds::metric> metrics;  // seat × point × evaluator::body_point_metrics() order
+  std::optional<timeseries> series;
+  double wall_s = 0;  // from the first grant to the last report
+  common::step_index steps = 0;
+};
+
+// Runs the scenario as processes. Throws common::input_error for bad input (before anything is
+// spawned) and runtime::run_failure naming the component and step when the run fails; every
+// spawned process is reaped before it returns or throws.
+run_result run_distributed(const run_options& options);
+
+}  // namespace busride::orchestration

@@ -1,0 +1,243 @@
+// The orchestrator of a distributed run: spawns (or waits for) the component processes, grants
+// steps, watches its children and the peers' leases, collects metrics and time series.
+#include <signal.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+
+#include "busride/common/error.hpp"
+#include "busride/component/body_points.hpp"
+#include "busride/evaluator/evaluator_component.hpp"
+#include "busride/evaluator/evaluator_stage.hpp"
+#include "busride/orchestration/chain.hpp"
+#include "busride/orchestration/distributed.hpp"
+#include "busride/orchestration/process.hpp"
+#include "busride/orchestration/results.hpp"
+#include "busride/sensors/floor_sensor_stage.hpp"
+
+namespace busride::orchestration {
+namespace {
+
+std::atomic<int> interrupted{0};
+void busride_run_on_interrupt(int sig) {
+  interrupted.store(sig);
+}
+
+// SIGINT/SIGTERM while a run is on: stop it cleanly (children are killed and reaped).
+class interrupt_guard {
+ public:
+  interrupt_guard() {
+    interrupted.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = busride_run_on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~interrupt_guard() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+// The real path of this executable: children show up in `ps` as what they are
+// (`.../busride component vehicle ...`), not as "exe" through /proc/self/exe.
+std::string executable_path(const std::string& requested) {
+  if (requested != "/proc/self/exe") return requested;
+  std::error_code ec;
+  const auto real = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? requested : real.string();
+}
+
+}  // namespace
+
+void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
+  // The one metrics.csv writer (results.hpp), so `run` and the sweep write the same file.
+  std::vector<metric_row> rows;
+  rows.reserve(metrics.size());
+  for (const auto& m : metrics) rows.push_back({m.seat, m.point, m.name, m.value, m.unit});
+  write_metrics_csv(rows, path);
+}
+
+run_result run_distributed(const run_options& o) {
+  distributed_setup d = o.setup;
+  validate(d);
+  // Input errors surface here, before anything is spawned.
+  const auto models = load_chain_models(d.s);
+  const auto points = models.occupant->point_names();
+  component::check_body_points(points, "occupant model '" + d.s.occupant + "'");
+  const auto steps = d.s.steps();
+  for (const auto& [seat, csv] : d.sensor_csv) {
+    const sensors::floor_sensor_stage sensor(d.s, seat, csv, d.sensor_column);
+    if (const auto note = sensor.note(); !note.empty()) spdlog::warn("{}", note);
+  }
+  const std::string executable = executable_path(o.executable);
+
+  run_result result;
+  result.steps = steps;
+  result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
+  result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
+                               : dds::validate_domain_id(o.domain, "--domain");
+  auto vendor_of = [&](const std::string& kind) {
+    const auto it = o.vendor.find(kind);
+    return it == o.vendor.end() ? o.default_vendor : it->second;
+  };
+
+  const auto comps = components_of(d);
+  std::vector<std::string> ids;
+  for (const auto& c : comps) ids.push_back(c.id);
+  auto p =
+      dds::make_participant(vendor_of("orchestrator"), result.domain,
+                            runtime::participant_name(runtime::orchestrator_id, result.run_id));
+  runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
+                          o.timeouts);
+  co.set_slack("evaluator", 64);  // a sink: off the critical path of a step
+  auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
+  std::vector<dds::metric> metrics;
+  std::optional<runtime::subscription<dds::floor_motion>> floors;
+  std::optional<runtime::subscription<dds::body_response>> bodies;
+  if (d.timeseries) {
+    floors.emplace(*p, dds::topic::floor_motion, result.run_id,
+                   [](const dds::floor_motion& f) { return f.seat; });
+    bodies.emplace(*p, dds::topic::body_response, result.run_id,
+                   [](const dds::body_response& b) { return b.seat; });
+  }
+  std::vector<dds::metric> batch;
+  bool metric_synced = false;
+  co.add_drain([&] {
+    batch.clear();
+    metric_reader.take(batch);
+    for (auto& m : batch) {
+      if (m.run != result.run_id) continue;
+      if (m.name == evaluator::probe_metric_name)
+        metric_synced = true;
+      else
+        metrics.push_back(std::move(m));
+    }
+    if (floors) floors->drain();
+    if (bodies) bodies->drain();
+  });
+
+  dds::scenario_assignment a;
+  a.run = result.run_id;
+  a.scenario = d.s.id;
+  a.config_text = to_config_text(d);
+  a.step_ns = d.s.step_ns;
+  a.steps = steps;
+  co.assign(a);
+
+  interrupt_guard guard;
+  child_processes children;
+  co.set_watchdog([&] {
+    if (const int sig = interrupted.load())
+      throw runtime::run_failure(std::string("interrupted by signal ") + ::strsignal(sig));
+    for (const auto& e : children.poll())
+      throw runtime::run_failure("component " + co.where(e.name) + " " + e.describe());
+  });
+  try {
+    if (!o.connect) {
+      for (const auto& c : comps) {
+        std::vector<std::string> argv{executable,
+                                      "component",
+                                      c.kind,
+                                      "--run",
+                                      result.run_id,
+                                      "--domain",
+                                      std::to_string(result.domain),
+                                      "--dds",
+                                      dds::to_string(vendor_of(c.kind)),
+                                      "--id",
+                                      c.id};
+        if (c.kind == "sensor") {
+          argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
+          if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});
+        }
+        children.spawn(c.id, argv);
+      }
+    } else {
+      spdlog::info("run {} on domain {}: waiting for components {}", result.run_id, result.domain,
+                   fmt::format("{}", fmt::join(ids, ", ")));
+    }
+    co.wait_ready([&] {
+      if (!metric_synced || metric_reader.matched() < 1) return false;
+      if (!floors) return true;
+      for (const auto& seat : d.s.seats)
+        if (!floors->inbox().has(seat, runtime::probe_step) ||
+            !bodies->inbox().has(seat, runtime::probe_step))
+          return false;
+      return floors->matched() >= common::expected_floor_writers(d) && bodies->matched() >= 1;
+    });
+    spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
+                 result.run_id, result.domain, ids.size(), steps, d.grant_window);
+    const auto start = std::chrono::steady_clock::now();
+    co.run();
+    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    const auto& count_text = co.finish_message("evaluator");
+    const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
+    co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
+    auto seat_index = [&](const std::string& s) {
+      return std::find(d.s.seats.begin(), d.s.seats.end(), s) - d.s.seats.begin();
+    };
+    auto point_index = [&](const std::string& s) {
+      return std::find(points.begin(), points.end(), s) - points.begin();
+    };
+    auto metric_index = [&](const std::string& s) {
+      const auto& all = evaluator::body_point_metrics();
+      return std::find_if(all.begin(), all.end(),
+                          [&](const evaluator::metric_def& m) { return s == m.name; }) -
+             all.begin();
+    };
+    std::stable_sort(
+        metrics.begin(), metrics.end(), [&](const dds::metric& x, const dds::metric& y) {
+          return std::tuple(seat_index(x.seat), point_index(x.point), metric_index(x.name)) <
+                 std::tuple(seat_index(y.seat), point_index(y.point), metric_index(y.name));
+        });
+    result.metrics = std::move(metrics);
+
+    if (d.timeseries) {
+      auto complete = [&] {
+        for (const auto& seat : d.s.seats)
+          for (common::step_index k = 0; k <= steps; ++k)
+            if (!floors->inbox().has(seat, k) || !bodies->inbox().has(seat, k)) return false;
+        return true;
+      };
+      co.wait(complete, "the floor and body time series");
+      timeseries series;
+      series.names = signal_names(d.s, points);
+      std::vector<occupant::floor_motion> fl(d.s.seats.size());
+      std::vector<occupant::body_response> bo(d.s.seats.size());
+      for (common::step_index k = 0; k <= steps; ++k) {
+        for (std::size_t i = 0; i < d.s.seats.size(); ++i) {
+          const auto& f = floors->inbox().at(d.s.seats[i], k);
+          const auto& b = bodies->inbox().at(d.s.seats[i], k);
+          fl[i] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2};
+          bo[i].acc_mps2.clear();
+          for (const auto& pt : points) bo[i].acc_mps2.push_back(component::body_point(b, pt));
+          bo[i].seat_force_n = b.seat_force_n;
+        }
+        append_row(series, common::step_time(k, d.s.step_ns), fl, bo);
+      }
+      result.series = std::move(series);
+    }
+    co.shutdown();
+    for (const auto& e : children.wait_all(std::chrono::seconds(5)))
+      if (!e.clean()) spdlog::warn("component '{}' {} after the run", e.name, e.describe());
+    children.terminate_all();
+  } catch (...) {
+    co.abort();
+    children.terminate_all();
+    throw;
+  }
+  return result;
+}
+
+}  // namespace busride::orchestration

@@ -1,0 +1,59 @@
+#pragma once
+// Results of a sweep: per-scenario metrics files (what `busride run` and the in-process
+// executor write), the tidy results.csv of a whole study and its JSON summary.
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "busride/evaluator/evaluator_stage.hpp"
+#include "busride/orchestration/study.hpp"
+#include "busride/orchestration/timeseries.hpp"
+#include "scenario.pb.h"
+
+namespace busride::orchestration {
+
+// One line of a scenario's metrics.csv (what the evaluator stage produces).
+using evaluator::metric_row;
+
+// ISO 2631-1 (Wk, vertical) figures of every body point `<seat>.<point>.acc_z` of a run (not the
+// floor), through evaluator::rate_body_point: the set, order and units of the evaluator
+// component of `busride run`. Seats and points in column order.
+std::vector<metric_row> evaluate_series(const timeseries& series);
+
+// seat,point,metric,value,unit with round-trip precision.
+void write_metrics_csv(const std::vector<metric_row>& rows, const std::filesystem::path& path);
+// Throws common::input_error naming file:line for a malformed file.
+std::vector<metric_row> read_metrics_csv(const std::filesystem::path& path);
+
+// Reads a CSV written by write_csv (header time_s,<names...>).
+timeseries read_timeseries_csv(const std::filesystem::path& path);
+
+// Layout of a sweep's output folder.
+struct results_layout {
+  std::filesystem::path root;
+  std::filesystem::path scenarios() const { return root / "scenarios"; }
+  std::filesystem::path scenario(const std::string& id) const { return scenarios() / id; }
+  std::filesystem::path study_file() const { return root / "study.textproto"; }
+  std::filesystem::path results_csv() const { return root / "results.csv"; }
+  std::filesystem::path summary_json() const { return root / "summary.json"; }
+  std::filesystem::path report_html() const { return root / "report.html"; }
+};
+
+// A scenario folder is finished when it holds metrics.csv and the exact scenario text that
+// produced it (a changed configuration is recomputed, never mixed up with old results).
+bool scenario_finished(const results_layout& layout, const study_scenario& cell);
+
+// Reads every finished scenario of `selection` (indices into st.scenarios; empty = all) into a
+// Results message: metrics filtered to the cell's points, comfort bands from a_w.
+config::Results collect_results(const study& st, const results_layout& layout,
+                                const std::vector<std::size_t>& selection = {});
+
+// Tidy table: scenario,sweep,road,speed_kmh,vehicle,occupant,seat,point,metric,value,unit.
+void write_results_csv(const config::Results& results, const std::filesystem::path& path);
+void write_summary_json(const config::Results& results, const std::filesystem::path& path);
+
+// Writes `text` to `path` through a temporary file and a rename, so a reader never sees half.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace busride::orchestration

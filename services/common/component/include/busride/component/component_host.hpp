@@ -1,0 +1,39 @@
+#pragma once
+// The host of one component process of a distributed run (`busride component KIND`): it creates
+// the participant and the lockstep runtime, waits for the run's ScenarioAssignment, decodes it
+// and hands everything to the component's body (services/<name>/component). A failure of the
+// body is reported to the orchestrator (runtime::component_runtime::fail) before it propagates.
+// Knows no physics: the bodies do.
+#include <functional>
+#include <string>
+
+#include "busride/common/run_setup.hpp"
+#include "busride/dds/transport.hpp"
+#include "busride/runtime/lockstep.hpp"
+
+namespace busride::component {
+
+struct component_options {
+  std::string kind;  // road | vehicle | occupant | evaluator | sensor
+  std::string id;    // empty: the kind (sensor: "sensor-<seat>")
+  std::string run;
+  int domain = 0;
+  dds::vendor vendor = dds::vendor::fast;
+  std::string csv;     // sensor: recorded floor acceleration
+  std::string seat;    // sensor: the seat it stands in for
+  std::string column;  // sensor: CSV column (empty: "<seat>.floor.acc_z" or the only z channel)
+  runtime::timeouts timeouts{};
+};
+
+// What a component does once its run is assigned, on an already started participant.
+using component_body = std::function<void(dds::participant&, runtime::component_runtime&,
+                                          const common::distributed_setup&)>;
+
+// The id a component of these options takes part under (also its participant name).
+std::string component_id(const component_options& options);
+
+// Runs `body` until the run's shutdown. Throws common::input_error for bad options or a bad
+// assignment, and rethrows whatever the body throws after reporting it to the orchestrator.
+void host_component(const component_options& options, const component_body& body);
+
+}  // namespace busride::component

@@ -1,0 +1,171 @@
+// The text form of a distributed run's scenario and its layout of processes and endpoints.
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <sstream>
+
+#include "busride/common/error.hpp"
+#include "busride/common/run_setup.hpp"
+
+namespace busride::common {
+namespace {
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ",") + s;
+  return out;
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+std::string to_config_text(const distributed_setup& d) {
+  const auto& s = d.s;
+  std::string out;
+  auto line = [&](const std::string& key, const std::string& value) {
+    out += key + ": " + value + "\n";
+  };
+  line("id", s.id);
+  line("vehicle", s.vehicle);
+  line("seat_layout", s.seat_layout);
+  line("occupant", s.occupant);
+  line("speed_kmh", exact(s.speed_kmh));
+  line("seats", join(s.seats));
+  line("duration_ns", std::to_string(s.duration_ns));
+  line("step_ns", std::to_string(s.step_ns));
+  line("method", linear::to_string(s.method));
+  line("coupling", to_string(s.coupling_mode));
+  line("grant_window", std::to_string(d.grant_window));
+  line("timeseries", d.timeseries ? "1" : "0");
+  for (const auto& [seat, csv] : d.sensor_csv) line("sensor", seat + "=" + csv);
+  line("sensor_column", d.sensor_column);
+  std::string road;
+  google::protobuf::TextFormat::Printer printer;
+  printer.PrintToString(s.road, &road);
+  return out + "road:\n" + road;
+}
+
+distributed_setup from_config_text(const std::string& text, const std::string& where) {
+  distributed_setup d;
+  auto& s = d.s;
+  std::istringstream in(text);
+  std::string l;
+  int line_no = 0;
+  bool road_seen = false;
+  while (std::getline(in, l)) {
+    ++line_no;
+    if (l == "road:") {
+      road_seen = true;
+      break;
+    }
+    const auto colon = l.find(": ");
+    const std::string at = where + ":" + std::to_string(line_no);
+    if (colon == std::string::npos && l.back() != ':')
+      throw input_error(at, "expected 'key: value', got '" + l + "'");
+    const std::string key = l.substr(0, l.find(':'));
+    const std::string value = colon == std::string::npos ? "" : l.substr(colon + 2);
+    try {
+      std::size_t used = 0;
+      auto whole = [&](std::size_t n) {
+        if (n != value.size()) throw std::invalid_argument("trailing text");
+      };
+      if (key == "id")
+        s.id = value;
+      else if (key == "vehicle")
+        s.vehicle = value;
+      else if (key == "seat_layout")
+        s.seat_layout = value;
+      else if (key == "occupant")
+        s.occupant = value;
+      else if (key == "speed_kmh")
+        s.speed_kmh = std::stod(value, &used), whole(used);
+      else if (key == "seats")
+        s.seats = split(value);
+      else if (key == "duration_ns")
+        s.duration_ns = std::stoll(value, &used), whole(used);
+      else if (key == "step_ns")
+        s.step_ns = std::stoll(value, &used), whole(used);
+      else if (key == "method")
+        s.method = linear::parse_integrator(value);
+      else if (key == "coupling")
+        s.coupling_mode = parse_coupling(value);
+      else if (key == "grant_window")
+        d.grant_window = std::stoi(value, &used), whole(used);
+      else if (key == "timeseries")
+        d.timeseries = value == "1";
+      else if (key == "sensor_column")
+        d.sensor_column = value;
+      else if (key == "sensor") {
+        const auto eq = value.find('=');
+        if (eq == std::string::npos) throw std::invalid_argument("expected seat=file");
+        d.sensor_csv[value.substr(0, eq)] = value.substr(eq + 1);
+      } else
+        throw std::invalid_argument("unknown field");
+    } catch (const input_error& e) {
+      throw input_error(at + " field " + key, e.what());
+    } catch (const std::exception& e) {
+      throw input_error(at + " field " + key, "bad value '" + value + "': " + e.what());
+    }
+  }
+  if (!road_seen) throw input_error(where, "no 'road:' section");
+  std::string road_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!google::protobuf::TextFormat::ParseFromString(road_text, &s.road))
+    throw input_error(where + ":" + std::to_string(line_no + 1),
+                      "road section is not a valid busride.config.Road");
+  validate(d);
+  return d;
+}
+
+void validate(const distributed_setup& d) {
+  common::validate(d.s);
+  if (d.grant_window < 1)
+    throw input_error("--grant-window",
+                      "must be at least 1, got " + std::to_string(d.grant_window));
+  for (const auto& [seat, csv] : d.sensor_csv) {
+    if (std::find(d.s.seats.begin(), d.s.seats.end(), seat) == d.s.seats.end())
+      throw input_error("--floor-seat",
+                        "seat '" + seat + "' is not among --seats " + join(d.s.seats));
+    if (d.s.coupling_mode == coupling::two_way)
+      throw input_error("--floor-from-csv",
+                        "a recorded floor cannot take the seat force back: use "
+                        "--coupling one-way with a floor sensor");
+  }
+}
+
+std::vector<component_spec> components_of(const distributed_setup& d) {
+  std::vector<component_spec> out{
+      {"road", "road", ""}, {"vehicle", "vehicle", ""}, {"occupant", "occupant", ""}};
+  for (const auto& [seat, csv] : d.sensor_csv) out.push_back({"sensor-" + seat, "sensor", seat});
+  out.push_back({"evaluator", "evaluator", ""});
+  return out;
+}
+
+int expected_wheel_readers(const distributed_setup&) {
+  return 1;
+}
+int expected_floor_readers(const distributed_setup& d) {
+  return 1 + (d.timeseries ? 1 : 0);
+}
+int expected_body_readers(const distributed_setup& d) {
+  return 1 + (d.timeseries ? 1 : 0);
+}
+int expected_floor_writers(const distributed_setup& d) {
+  return 1 + static_cast<int>(d.sensor_csv.size());
+}
+
+}  // namespace busride::common

@@ -1,0 +1,33 @@
+#include "busride/common/scenario.hpp"
+
+#include <cmath>
+
+#include "busride/common/error.hpp"
+
+namespace busride::common {
+
+coupling parse_coupling(const std::string& name) {
+  if (name == "one-way") return coupling::one_way;
+  if (name == "two-way") return coupling::two_way;
+  throw input_error("--coupling", "unknown coupling '" + name + "' (one-way | two-way)");
+}
+
+std::string to_string(coupling c) {
+  return c == coupling::one_way ? "one-way" : "two-way";
+}
+
+void validate(const scenario& s) {
+  const std::string where = "scenario '" + s.id + "'";
+  if (!std::isfinite(s.speed_kmh) || s.speed_kmh <= 0.0)
+    throw input_error(where, "field speed_kmh must be a positive finite speed, got " +
+                                 std::to_string(s.speed_kmh));
+  if (s.speed_kmh > 200.0)
+    throw input_error(where, "field speed_kmh " + std::to_string(s.speed_kmh) +
+                                 " is beyond any coach (max 200 km/h)");
+  if (s.step_ns <= 0) throw input_error(where, "field step must be positive");
+  if (s.duration_ns < s.step_ns)
+    throw input_error(where, "field duration is shorter than one step");
+  if (s.seats.empty()) throw input_error(where, "field seats is empty");
+}
+
+}  // namespace busride::common

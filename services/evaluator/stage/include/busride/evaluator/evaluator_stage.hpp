@@ -1,0 +1,53 @@
+#pragma once
+// The evaluator's work on a run: it records every seat's body-point accelerations step by step
+// and rates each point per ISO 2631-1 (Wk, vertical) at the end. The same figures, in the same
+// order and units, come from the in-process path (rate_body_point) and the evaluator process
+// (evaluator/component). No DDS.
+#include <span>
+#include <string>
+#include <vector>
+
+namespace busride::evaluator {
+
+// One line of a scenario's metrics.csv: seat,point,metric,value,unit.
+struct metric_row {
+  std::string seat;
+  std::string point;
+  std::string metric;
+  double value = 0;
+  std::string unit;
+};
+
+// Metrics reported per seat and body point, in this order.
+struct metric_def {
+  const char* name;
+  const char* unit;
+};
+const std::vector<metric_def>& body_point_metrics();
+
+// The ISO 2631-1 (Wk, vertical) figures of one body point's acceleration, in the order and units
+// of body_point_metrics(). Throws std::invalid_argument for a signal the evaluator cannot rate
+// (too short, non-finite, unsupported rate).
+std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
+                                        std::span<const double> acc, double fs_hz);
+
+class evaluator_stage {
+ public:
+  evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz);
+  // Appends the acceleration of `point` (index into points) at `seat` (index into seats) for
+  // the next step of that channel.
+  void record(std::size_t seat, std::size_t point, double acc_mps2) {
+    series_[seat * points_.size() + point].push_back(acc_mps2);
+  }
+  // Every seat × point × metric, in that order. Throws std::runtime_error naming the seat and
+  // point when a channel cannot be rated.
+  std::vector<metric_row> rate() const;
+
+ private:
+  std::vector<std::string> seats_;
+  std::vector<std::string> points_;
+  double fs_hz_;
+  std::vector<std::vector<double>> series_;  // seat-major, point-minor
+};
+
+}  // namespace busride::evaluator

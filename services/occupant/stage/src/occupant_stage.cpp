@@ -1,0 +1,25 @@
+#include "busride/occupant/occupant_stage.hpp"
+
+namespace busride::occupant {
+
+occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& model,
+                               input_mode mode) {
+  simulators_.reserve(s.seats.size());
+  for (std::size_t i = 0; i < s.seats.size(); ++i)
+    simulators_.emplace_back(model, s.method, s.step_ns, mode);
+}
+
+body_response occupant_stage::initial(int seat, const floor_motion& floor) {
+  return simulators_.at(static_cast<std::size_t>(seat)).initial(floor);
+}
+
+body_response occupant_stage::advance(int seat, const floor_motion& begin,
+                                      const floor_motion& end) {
+  return simulators_.at(static_cast<std::size_t>(seat)).advance(begin, end);
+}
+
+const std::vector<std::string>& occupant_stage::point_names() const {
+  return simulators_.front().point_names();
+}
+
+}  // namespace busride::occupant

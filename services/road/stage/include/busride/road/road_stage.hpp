@@ -1,0 +1,30 @@
+#pragma once
+// The road's step function: elevation and elevation rate at every tyre contact at t_k. The same
+// object runs inside `busride simulate` (orchestrator/chain) and the road process
+// (road/component), so both paths execute identical arithmetic. No DDS.
+#include <Eigen/Dense>
+
+#include <memory>
+#include <vector>
+
+#include "busride/common/scenario.hpp"
+#include "busride/road/road.hpp"
+
+namespace busride::road {
+
+class road_stage {
+ public:
+  // `contacts`: the vehicle's tyre contacts relative to its CG, in the vehicle's contact order.
+  // Throws common::input_error naming the scenario's road for a bad road configuration.
+  road_stage(const common::scenario& s, std::vector<contact> contacts);
+  // Fills [elevation per contact..., rate per contact...] at step k.
+  void sample(common::step_index k, Eigen::VectorXd& wheel_input) const;
+  int size() const { return 2 * static_cast<int>(contacts_); }
+
+ private:
+  std::unique_ptr<wheel_input_sampler> sampler_;
+  std::size_t contacts_ = 0;
+  common::time_ns step_ns_;
+};
+
+}  // namespace busride::road

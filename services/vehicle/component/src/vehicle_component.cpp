@@ -1,0 +1,112 @@
+// Vehicle process: integrates [t_k, t_k+1] once it holds the wheel inputs of k and k+1 and, in
+// two-way coupling, the seat force of t_k of every seat; publishes the floor motion of k+1.
+#include "busride/vehicle/vehicle_component.hpp"
+
+#include "busride/common/error.hpp"
+#include "busride/vehicle/vehicle_stage.hpp"
+
+namespace busride::vehicle {
+namespace {
+
+Eigen::VectorXd wheel_vector(const dds::wheel_input& w, std::size_t contacts) {
+  if (w.elevation_m.size() != contacts || w.elevation_rate_mps.size() != contacts)
+    throw common::input_error("WheelInput step " + std::to_string(w.k),
+                              "has " + std::to_string(w.elevation_m.size()) +
+                                  " contacts, the vehicle has " + std::to_string(contacts));
+  Eigen::VectorXd u(static_cast<Eigen::Index>(2 * contacts));
+  for (std::size_t i = 0; i < contacts; ++i) {
+    u(static_cast<Eigen::Index>(i)) = w.elevation_m[i];
+    u(static_cast<Eigen::Index>(contacts + i)) = w.elevation_rate_mps[i];
+  }
+  return u;
+}
+
+}  // namespace
+
+void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
+                           const common::distributed_setup& d) {
+  const auto model = vehicle_model::load(d.s.vehicle);
+  vehicle_stage stage(d.s, model, scenario_mounts(d.s, model));
+  const auto steps = d.s.steps();
+  const bool two_way = d.s.coupling_mode == common::coupling::two_way;
+  const auto contacts = model.contacts().size();
+  const auto& seats = d.s.seats;
+  const int n_seats = static_cast<int>(seats.size());
+
+  runtime::subscription<dds::wheel_input> wheels(p, dds::topic::wheel_input, rt.run(),
+                                                 [](const dds::wheel_input&) { return ""; });
+  std::optional<runtime::subscription<dds::seat_force>> forces;
+  if (two_way)
+    forces.emplace(p, dds::topic::seat_force, rt.run(),
+                   [](const dds::seat_force& f) { return f.seat; });
+  auto out = p.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data);
+  rt.add_drain([&] {
+    wheels.drain();
+    if (forces) forces->drain();
+  });
+  dds::floor_motion sample;
+  sample.run = rt.run();
+  sample.displacement_valid = true;
+  sample.source = "vehicle";
+  rt.start(
+      [&] {
+        return out.matched() >= common::expected_floor_readers(d) && wheels.matched() >= 1 &&
+               (!forces || forces->matched() >= 1);
+      },
+      [&] {
+        if (!wheels.inbox().has("", runtime::probe_step)) return false;
+        for (const auto& seat : seats)
+          if (forces && !forces->inbox().has(seat, runtime::probe_step)) return false;
+        return true;
+      },
+      [&] {
+        dds::floor_motion probe = sample;
+        probe.k = runtime::probe_step;
+        for (const auto& seat : seats)
+          if (!d.sensor_csv.count(seat)) probe.seat = seat, out.write(probe);
+      },
+      runtime::grant_policy(d.grant_window, steps));
+  auto publish = [&](common::step_index k, const Eigen::VectorXd& y) {
+    sample.k = k;
+    sample.time_ns = common::step_time(k, d.s.step_ns);
+    for (int i = 0; i < n_seats; ++i) {
+      if (d.sensor_csv.count(seats[i])) continue;  // a floor sensor stands in for this seat
+      const auto f = floor_of(y, i);
+      sample.seat = seats[i];
+      sample.z_m = f.z_m;
+      sample.z_dot_mps = f.z_dot_mps;
+      sample.z_ddot_mps2 = f.z_ddot_mps2;
+      out.write(sample);
+    }
+    rt.completed(k);
+  };
+  auto forces_at = [&](common::step_index k) {
+    for (const auto& seat : seats)
+      if (!forces->inbox().has(seat, k)) return false;
+    return true;
+  };
+
+  rt.wait([&] { return rt.granted() >= 0 && wheels.inbox().has("", 0); }, "wheel input 0");
+  Eigen::VectorXd u_k = wheel_vector(wheels.inbox().at("", 0), contacts);
+  publish(0, stage.initial(u_k));
+  Eigen::VectorXd f_k = Eigen::VectorXd::Zero(n_seats);
+  for (common::step_index k = 0; k < steps; ++k) {
+    rt.wait(
+        [&] {
+          return rt.granted() >= k + 1 && wheels.inbox().has("", k + 1) &&
+                 (!two_way || forces_at(k));
+        },
+        two_way ? "wheel input " + std::to_string(k + 1) + " and seat forces " + std::to_string(k)
+                : "wheel input " + std::to_string(k + 1));
+    const Eigen::VectorXd u_k1 = wheel_vector(wheels.inbox().at("", k + 1), contacts);
+    if (two_way)  // the topic's force pushes the floor down; the stage takes it positive up
+      for (int i = 0; i < n_seats; ++i) f_k(i) = -forces->inbox().at(seats[i], k).force_n;
+    publish(k + 1, stage.advance(u_k, u_k1, f_k));
+    u_k = u_k1;
+    wheels.inbox().release_before(k + 1);
+    if (forces) forces->inbox().release_before(k + 1);
+  }
+  rt.finish();
+}
+
+}  // namespace busride::vehicle

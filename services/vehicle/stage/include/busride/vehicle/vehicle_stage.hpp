@@ -1,0 +1,46 @@
+#pragma once
+// The vehicle's step function: advances over [t_k, t_k+1] with the road input as a first-order
+// hold and (two-way) the seat forces of t_k held over the interval; outputs z, ż, z̈ of the floor
+// at every mount. The same object runs inside `busride simulate` (orchestrator/chain) and the
+// vehicle process (vehicle/component). No DDS.
+#include <Eigen/Dense>
+
+#include <vector>
+
+#include "busride/common/scenario.hpp"
+#include "busride/vehicle/vehicle_model.hpp"
+#include "busride/vehicle/vehicle_simulator.hpp"
+
+namespace busride::vehicle {
+
+// The mounts of the scenario's seats in the scenario's seat layout, in scenario order. Throws
+// common::input_error naming the scenario, the seat and the known seats for an unknown seat.
+std::vector<seat_mount> scenario_mounts(const common::scenario& s, const vehicle_model& vehicle);
+
+class vehicle_stage {
+ public:
+  vehicle_stage(const common::scenario& s, const vehicle_model& vehicle,
+                const std::vector<seat_mount>& mounts);
+  Eigen::VectorXd initial(const Eigen::VectorXd& wheel_input_0);
+  Eigen::VectorXd advance(const Eigen::VectorXd& wheel_input_k,
+                          const Eigen::VectorXd& wheel_input_k1,
+                          const Eigen::VectorXd& seat_forces_k);
+  int seats() const { return static_cast<int>(mounts_); }
+
+ private:
+  Eigen::VectorXd input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces) const;
+  vehicle_simulator simulator_;
+  std::size_t mounts_;
+  bool two_way_;
+};
+
+// Vertical motion of the floor at one seat mount.
+struct mount_motion {
+  double z_m = 0.0;
+  double z_dot_mps = 0.0;
+  double z_ddot_mps2 = 0.0;
+};
+// Floor motion of seat i from the vehicle stage's output vector (z, ż, z̈ per mount).
+mount_motion floor_of(const Eigen::VectorXd& vehicle_outputs, int seat);
+
+}  // namespace busride::vehicle

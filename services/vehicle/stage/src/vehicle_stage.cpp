@@ -1,0 +1,62 @@
+#include "busride/vehicle/vehicle_stage.hpp"
+
+#include <algorithm>
+
+#include "busride/common/error.hpp"
+
+namespace busride::vehicle {
+
+std::vector<seat_mount> scenario_mounts(const common::scenario& s, const vehicle_model& vehicle) {
+  common::validate(s);
+  const auto layout = load_seat_layout(s.seat_layout, vehicle);
+  std::vector<seat_mount> mounts;
+  for (const auto& id : s.seats) {
+    const auto it = std::find_if(layout.begin(), layout.end(),
+                                 [&](const seat_mount& mount) { return mount.id == id; });
+    if (it == layout.end()) {
+      std::string known;
+      for (const auto& mount : layout) known += (known.empty() ? "" : ", ") + mount.id;
+      throw common::input_error(
+          "scenario '" + s.id + "' field seats",
+          "unknown seat '" + id + "' in layout '" + s.seat_layout + "' (known: " + known + ")");
+    }
+    mounts.push_back(*it);
+  }
+  return mounts;
+}
+
+vehicle_stage::vehicle_stage(const common::scenario& s, const vehicle_model& vehicle,
+                             const std::vector<seat_mount>& mounts)
+    : simulator_(vehicle, mounts, s.method, s.step_ns,
+                 s.coupling_mode == common::coupling::two_way),
+      mounts_(mounts.size()),
+      two_way_(s.coupling_mode == common::coupling::two_way) {}
+
+Eigen::VectorXd vehicle_stage::input(const Eigen::VectorXd& wheel_input,
+                                     const Eigen::VectorXd& forces) const {
+  if (!two_way_) return wheel_input;
+  Eigen::VectorXd u(wheel_input.size() + forces.size());
+  u << wheel_input, forces;
+  return u;
+}
+
+Eigen::VectorXd vehicle_stage::initial(const Eigen::VectorXd& wheel_input_0) {
+  simulator_.reset();
+  return simulator_.initial_outputs(
+      input(wheel_input_0, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mounts_))));
+}
+
+Eigen::VectorXd vehicle_stage::advance(const Eigen::VectorXd& wheel_input_k,
+                                       const Eigen::VectorXd& wheel_input_k1,
+                                       const Eigen::VectorXd& seat_forces_k) {
+  // Explicit coupling: the seat force of t_k is held over [t_k, t_k+1] (DESIGN §2).
+  return simulator_.advance(input(wheel_input_k, seat_forces_k),
+                            input(wheel_input_k1, seat_forces_k));
+}
+
+mount_motion floor_of(const Eigen::VectorXd& vehicle_outputs, int seat) {
+  const auto i = static_cast<Eigen::Index>(3 * seat);
+  return {vehicle_outputs(i), vehicle_outputs(i + 1), vehicle_outputs(i + 2)};
+}
+
+}  // namespace busride::vehicle

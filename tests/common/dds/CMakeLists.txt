@@ -1,0 +1,13 @@
+# The DDS transport on both vendors (real participants on loopback).
+# test_dds_peer is a helper process (an echoing participant), not a test itself.
+add_executable(test_dds_peer test_dds_peer.cpp)
+busride_warnings(test_dds_peer)
+target_link_libraries(test_dds_peer PRIVATE busride_dds)
+
+busride_test(test_dds_transport DDS SOURCES test_dds_transport.cpp LIBS busride_dds)
+target_compile_definitions(test_dds_transport PRIVATE BUSRIDE_DDS_PEER="$<TARGET_FILE:test_dds_peer>")
+add_dependencies(test_dds_transport test_dds_peer)
+
+busride_test(test_dds_network DDS SOURCES test_dds_network.cpp LIBS busride_dds)
+target_compile_definitions(test_dds_network PRIVATE BUSRIDE_DDS_PEER="$<TARGET_FILE:test_dds_peer>")
+add_dependencies(test_dds_network test_dds_peer)

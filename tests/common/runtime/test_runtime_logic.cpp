@@ -1,0 +1,81 @@
+// Lockstep logic without processes: grant policy and step-indexed inboxes. Expected values are
+// derived by hand from the rules in DESIGN §2.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "busride/runtime/grant_policy.hpp"
+#include "busride/runtime/step_inbox.hpp"
+
+namespace busride {
+namespace {
+
+using runtime::grant_policy;
+
+TEST(GrantPolicy, StrictLockstepGrantsOneStepAfterEveryReport) {
+  const grant_policy p(1, 10);
+  EXPECT_EQ(p.stride(), 1);
+  EXPECT_EQ(p.next_grant(-1, -1), 0);            // the initial step
+  EXPECT_EQ(p.next_grant(-1, 0), std::nullopt);  // nobody finished step 0 yet
+  EXPECT_EQ(p.next_grant(0, 0), 1);
+  EXPECT_EQ(p.next_grant(9, 9), 10);
+  EXPECT_EQ(p.next_grant(10, 10), std::nullopt);  // never beyond the last step
+  // W = 1 reports every step.
+  for (int k = 0; k <= 10; ++k) EXPECT_TRUE(p.should_report(k, k));
+}
+
+TEST(GrantPolicy, WindowPipelinesAndThinsGrantsToTheStride) {
+  const grant_policy p(16, 1000);
+  EXPECT_EQ(p.stride(), 4);
+  EXPECT_EQ(p.next_grant(-1, -1), 15);           // steps 0..15 in flight at once
+  EXPECT_EQ(p.next_grant(2, 15), std::nullopt);  // only 3 new steps: below the stride
+  EXPECT_EQ(p.next_grant(3, 15), 19);
+  EXPECT_EQ(p.next_grant(990, 1000), std::nullopt);
+  EXPECT_EQ(p.next_grant(986, 999), 1000);  // the end is in reach: granted at once
+  // Reports: every 4th step, the grant, and the last step.
+  EXPECT_TRUE(p.should_report(8, 15));
+  EXPECT_FALSE(p.should_report(9, 15));
+  EXPECT_TRUE(p.should_report(15, 15));
+  EXPECT_TRUE(p.should_report(1000, 1000));
+}
+
+TEST(GrantPolicy, EveryComponentReachingTheGrantAlwaysYieldsTheNextGrant) {
+  // The no-deadlock property: whatever W, when every component stands at the grant (and so
+  // reports it), a larger grant follows until the last step.
+  for (int w : {1, 2, 3, 7, 16, 64}) {
+    const grant_policy p(w, 237);
+    common::step_index g = *p.next_grant(-1, -1);
+    int grants = 1;
+    while (g < 237) {
+      EXPECT_TRUE(p.should_report(g, g));
+      const auto next = p.next_grant(g, g);
+      ASSERT_TRUE(next.has_value()) << "W=" << w << " stuck at " << g;
+      EXPECT_EQ(*next, std::min<common::step_index>(g + w, 237));
+      g = *next;
+      ++grants;
+    }
+    EXPECT_EQ(grants, (237 + w) / w);
+  }
+  EXPECT_THROW(grant_policy(0, 10), std::invalid_argument);
+}
+
+TEST(StepInbox, MatchesByKeyAndStepNotByArrival) {
+  runtime::step_inbox<double> in;
+  in.put("row3", 2, 2.5);
+  in.put("front", 1, 1.0);
+  in.put("row3", 1, 1.5);  // arrives after step 2: still step 1's value
+  EXPECT_EQ(in.at("row3", 1), 1.5);
+  EXPECT_EQ(in.at("row3", 2), 2.5);
+  EXPECT_FALSE(in.has("front", 2));
+  in.put("row3", 1, 1.5);  // an identical duplicate is harmless
+  EXPECT_THROW(in.put("row3", 1, 9.0), std::runtime_error);
+  in.release_before(2);
+  EXPECT_FALSE(in.has("row3", 1));
+  EXPECT_EQ(in.size(), 1u);
+  in.put("row3", 1, 7.0);  // a late sample of a consumed step is dropped
+  EXPECT_FALSE(in.has("row3", 1));
+  EXPECT_THROW(in.at("front", 5), std::logic_error);
+}
+
+}  // namespace
+}  // namespace busride

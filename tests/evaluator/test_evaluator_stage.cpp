@@ -1,0 +1,57 @@
+// The evaluator stage: what the evaluator process and the in-process path rate per body point.
+// Expected values come from the analytic Wk weighting of ISO 2631-1 (|H(j2πf)|), not from the
+// stage's own earlier output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "busride/evaluator/evaluator_stage.hpp"
+#include "busride/evaluator/weighting.hpp"
+
+namespace busride::evaluator {
+namespace {
+
+TEST(EvaluatorStage, RatesEverySeatAndPointInOrderAgainstTheAnalyticWeighting) {
+  const double fs = 1000.0, f = 5.0;
+  const double amplitude[2][2] = {{1.0, 0.5}, {0.25, 2.0}};  // [seat][point], m/s²
+  evaluator_stage stage({"front", "row3"}, {"seat", "head"}, fs);
+  const int n = 20 * 1000;  // 20 s: the weighting's start transient is negligible in the r.m.s.
+  for (int k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < 2; ++i)
+      for (std::size_t j = 0; j < 2; ++j)
+        stage.record(i, j, amplitude[i][j] * std::sin(2 * std::numbers::pi * f * k / fs));
+  const auto rows = stage.rate();
+  const auto& defs = body_point_metrics();
+  ASSERT_EQ(rows.size(), 4 * defs.size());
+  const double gain = std::abs(analytic_response(weighting::wk, f));
+  for (std::size_t i = 0; i < 2; ++i)
+    for (std::size_t j = 0; j < 2; ++j)
+      for (std::size_t q = 0; q < defs.size(); ++q) {
+        const auto& r = rows[(i * 2 + j) * defs.size() + q];
+        EXPECT_EQ(r.seat, i == 0 ? "front" : "row3");
+        EXPECT_EQ(r.point, j == 0 ? "seat" : "head");
+        EXPECT_EQ(r.metric, defs[q].name);
+        EXPECT_EQ(r.unit, defs[q].unit);
+        const double rms = amplitude[i][j] / std::sqrt(2.0);
+        if (r.metric == "rms") {
+          EXPECT_NEAR(r.value, rms, 1e-3 * rms);
+        } else if (r.metric == "a_w") {
+          EXPECT_NEAR(r.value, gain * rms, 5e-3 * gain * rms);
+        }
+      }
+}
+
+TEST(EvaluatorStage, AChannelItCannotRateIsNamedBySeatAndPoint) {
+  evaluator_stage stage({"row3"}, {"chest"}, 1000.0);  // nothing recorded: an empty signal
+  try {
+    stage.rate();
+    FAIL() << "an empty channel was rated";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("row3.chest"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace busride::evaluator

@@ -1,0 +1,333 @@
+// The chain as real processes on loopback DDS (shipped profiles), against the in-process chain
+// (`busride simulate`, i.e. run_in_process): one-way and two-way lockstep, both vendors, mixed
+// vendors, concurrent runs, component crashes, and the floor-sensor replay.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "busride/evaluator/metrics.hpp"
+#include "test_run_helpers.hpp"
+
+namespace busride::test {
+namespace {
+
+std::vector<std::string> scenario_at(const std::string& speed_kmh) {
+  return {"--seats",      "front_passenger,row3",
+          "--speed-kmh",  speed_kmh,
+          "--duration-s", "1.5",
+          "--rate-hz",    "1000"};
+}
+const std::vector<std::string> scenario_args = scenario_at("40");
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// The in-process reference of a scenario.
+csv_table simulate(const std::vector<std::string>& extra, const std::filesystem::path& dir) {
+  std::string log;
+  const auto csv = dir / "simulate.csv";
+  EXPECT_EQ(
+      run(with(with({"simulate"}, scenario_args), with(extra, {"--out", csv.string()})), dir, log),
+      0)
+      << log;
+  return read_numeric_csv(csv);
+}
+
+struct comparison {
+  double max_relative = 0;    // max |a − b| / r.m.s. of the reference column
+  std::size_t differing = 0;  // values not bit-identical
+  std::size_t compared = 0;
+};
+
+comparison compare(const csv_table& got, const csv_table& ref,
+                   const std::vector<std::string>& only = {}) {
+  comparison c;
+  EXPECT_EQ(got.header, ref.header);
+  EXPECT_EQ(got.rows.size(), ref.rows.size());
+  if (got.header != ref.header || got.rows.size() != ref.rows.size()) {
+    c.max_relative = INFINITY;
+    return c;
+  }
+  for (std::size_t j = 0; j < ref.header.size(); ++j) {
+    if (!only.empty() && std::find(only.begin(), only.end(), ref.header[j]) == only.end()) continue;
+    double ss = 0;
+    for (const auto& r : ref.rows) ss += r[j] * r[j];
+    const double scale = std::max(std::sqrt(ss / ref.rows.size()), 1e-300);
+    for (std::size_t i = 0; i < ref.rows.size(); ++i) {
+      const double a = got.rows[i][j], b = ref.rows[i][j];
+      ++c.compared;
+      if (a != b) ++c.differing;
+      c.max_relative = std::max(c.max_relative, std::abs(a - b) / scale);
+    }
+  }
+  return c;
+}
+
+void expect_matches_in_process(const std::vector<std::string>& run_extra,
+                               const std::vector<std::string>& scenario_extra,
+                               const std::string& name) {
+  const auto dir = fresh_dir(name);
+  const auto ref = simulate(scenario_extra, dir);
+  std::string log;
+  ASSERT_EQ(run(with(with(with({"run"}, scenario_args), scenario_extra),
+                     with(run_extra, {"--timeseries", "--out", dir.string()})),
+                dir, log),
+            0)
+      << log;
+  const auto got = read_numeric_csv(dir / "timeseries.csv");
+  const auto c = compare(got, ref);
+  std::cout << "[ " << name << " ] " << c.compared << " values, " << c.differing
+            << " not bit-identical, max relative difference " << c.max_relative << "\n";
+  EXPECT_LE(c.max_relative, 1e-9);
+  EXPECT_GT(c.compared, 1000u);
+
+  // metrics.csv: 2 seats × 4 points × 5 metrics, each equal to the evaluator library applied to
+  // the in-process signal.
+  const auto metrics = slurp(dir / "metrics.csv");
+  std::stringstream lines(metrics);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "seat,point,metric,value,unit");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::stringstream f(line);
+    std::string seat, point, metric, value, unit;
+    std::getline(f, seat, ',');
+    std::getline(f, point, ',');
+    std::getline(f, metric, ',');
+    std::getline(f, value, ',');
+    std::getline(f, unit, ',');
+    if (metric != "a_w") continue;
+    const int col = ref.column(seat + "." + point + ".acc_z");
+    ASSERT_GE(col, 0) << line;
+    std::vector<double> acc;
+    for (const auto& r : ref.rows) acc.push_back(r[col]);
+    const auto m = evaluator::evaluate_channel(acc, 1000.0, evaluator::weighting::wk);
+    EXPECT_NEAR(std::strtod(value.c_str(), nullptr), m.a_w, 1e-9 * m.a_w) << line;
+    EXPECT_EQ(unit, "m/s^2");
+  }
+  EXPECT_EQ(rows, 2 * 4 * 5);
+}
+
+TEST(RunDistributed, OneWayStrictLockstepFastEqualsInProcess) {
+  expect_matches_in_process({"--dds", "fast", "--grant-window", "1"}, {}, "oneway-fast-w1");
+}
+
+TEST(RunDistributed, OneWayWindow16CycloneEqualsInProcess) {
+  expect_matches_in_process({"--dds", "cyclone", "--grant-window", "16"}, {}, "oneway-cyc-w16");
+}
+
+TEST(RunDistributed, TwoWayEqualsInProcessTwoWay) {
+  // The explicit coupling (seat force of t_k held over the interval) is the same arithmetic in
+  // both, so the distributed two-way run repeats run_in_process two-way exactly.
+  expect_matches_in_process({"--dds", "cyclone", "--grant-window", "4"}, {"--coupling", "two-way"},
+                            "twoway-cyc");
+}
+
+TEST(RunDistributed, MixedVendorsGiveTheSameResults) {
+  expect_matches_in_process({"--dds", "fast", "--dds-vehicle", "fast", "--dds-occupant", "cyclone"},
+                            {"--coupling", "two-way"}, "mixed-fast-cyc");
+  expect_matches_in_process({"--dds", "cyclone", "--dds-vehicle", "cyclone", "--dds-occupant",
+                             "fast", "--dds-orchestrator", "fast"},
+                            {"--coupling", "two-way"}, "mixed-cyc-fast");
+}
+
+TEST(RunDistributed, TwoRunsStartedTogetherDoNotSeeEachOther) {
+  const auto dir_a = fresh_dir("pair-a"), dir_b = fresh_dir("pair-b");
+  std::string log;
+  // Different scenarios, so a crossed sample would show; references from the in-process chain.
+  ASSERT_EQ(
+      run(with(with({"simulate"}, scenario_at("40")), {"--out", (dir_a / "sim.csv").string()}),
+          dir_a, log),
+      0)
+      << log;
+  ASSERT_EQ(
+      run(with(with({"simulate"}, scenario_at("30")), {"--out", (dir_b / "sim.csv").string()}),
+          dir_b, log),
+      0)
+      << log;
+  // Same vendor, default domains (picked from each pid) and run ids (run-<pid>).
+  const auto a = start(with(with({"run"}, scenario_at("40")),
+                            {"--timeseries", "--dds", "cyclone", "--out", dir_a.string()}),
+                       dir_a / "log.txt");
+  const auto b = start(with(with({"run"}, scenario_at("30")),
+                            {"--timeseries", "--dds", "cyclone", "--out", dir_b.string()}),
+                       dir_b / "log.txt");
+  ASSERT_EQ(wait_for(a, std::chrono::seconds(60)), 0) << slurp(dir_a / "log.txt");
+  ASSERT_EQ(wait_for(b, std::chrono::seconds(60)), 0) << slurp(dir_b / "log.txt");
+  const auto ca =
+      compare(read_numeric_csv(dir_a / "timeseries.csv"), read_numeric_csv(dir_a / "sim.csv"));
+  const auto cb =
+      compare(read_numeric_csv(dir_b / "timeseries.csv"), read_numeric_csv(dir_b / "sim.csv"));
+  EXPECT_EQ(ca.differing, 0u);
+  EXPECT_EQ(cb.differing, 0u);
+  EXPECT_GT(ca.compared, 1000u);
+}
+
+TEST(RunDistributed, SensorReplayOfTheChainsFloorGivesTheChainsOccupantResponse) {
+  // The chain's occupant is driven by floor acceleration (first-order hold), so replaying the
+  // chain's own floor acceleration, written with 17 digits, reproduces its responses to round-off.
+  const auto dir = fresh_dir("sensor");
+  const auto ref = simulate({}, dir);
+  std::string log;
+  ASSERT_EQ(run(with(with({"run"}, scenario_args),
+                     {"--floor-from-csv", (dir / "simulate.csv").string(), "--floor-seat", "row3",
+                      "--timeseries", "--out", dir.string()}),
+                dir, log),
+            0)
+      << log;
+  const auto got = read_numeric_csv(dir / "timeseries.csv");
+  const auto c =
+      compare(got, ref,
+              {"row3.floor.acc_z", "row3.seat.acc_z", "row3.pelvis.acc_z", "row3.chest.acc_z",
+               "row3.head.acc_z", "row3.seat.force_z", "front_passenger.head.acc_z"});
+  std::cout << "[ sensor ] " << c.compared << " values, " << c.differing
+            << " not bit-identical, max relative difference " << c.max_relative << "\n";
+  EXPECT_LE(c.max_relative, 1e-9);
+  // The sensor has no displacement: the series says 0 there, not the vehicle's value.
+  EXPECT_EQ(got.rows.back()[got.column("row3.floor.z")], 0.0);
+}
+
+TEST(RunDistributed, BadSensorCsvLineIsReportedWithFileLineColumn) {
+  const auto dir = fresh_dir("badcsv");
+  const auto csv = dir / "floor.csv";
+  {
+    std::ofstream out(csv);
+    out << "time_s,row3.floor.acc_z\n0,0\n0.001,0.1\n0.002,abc\n";
+  }
+  std::string log;
+  EXPECT_EQ(run(with(with({"run"}, scenario_args), {"--floor-from-csv", csv.string(),
+                                                    "--floor-seat", "row3", "--out", dir.string()}),
+                dir, log),
+            2);
+  EXPECT_NE(log.find("floor.csv:4:"), std::string::npos) << log;
+}
+
+// Kills one component with SIGKILL mid-run: the run must stop within 2 s naming the component
+// and its step, exit non-zero, and leave no process of the run behind.
+void kill_mid_run(const std::string& kind, const std::string& vendor) {
+  const std::string run_id = "kill-" + kind + "-" + std::to_string(::getpid());
+  const auto dir = fresh_dir(run_id);
+  std::vector<std::string> args =
+      with({"run"}, {"--seats", "front_passenger,row3", "--duration-s", "60", "--rate-hz", "1000",
+                     "--dds", vendor, "--run-id", run_id, "--out", dir.string()});
+  if (kind == "sensor") {
+    std::ofstream out(dir / "floor.csv");
+    out << "time_s,row3.floor.acc_z\n";
+    for (int i = 0; i <= 60000; ++i) out << i / 1000.0 << "," << std::sin(i * 0.01) << "\n";
+    args = with(args, {"--floor-from-csv", (dir / "floor.csv").string(), "--floor-seat", "row3"});
+  }
+  const auto orchestrator = start(args, dir / "log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (slurp(dir / "log.txt").find("components ready") == std::string::npos) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // well into the run
+  const pid_t victim = component_pid(run_id, kind);
+  ASSERT_GT(victim, 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  ::kill(victim, SIGKILL);
+  const int rc = wait_for(orchestrator, std::chrono::seconds(10));
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  const auto log = slurp(dir / "log.txt");
+  std::cout << "[ kill " << kind << " ] stopped in " << stop_s
+            << " s: " << log.substr(log.rfind("error"), 200);
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_LT(stop_s, 2.0);
+  const std::string id = kind == "sensor" ? "sensor-row3" : kind;
+  EXPECT_NE(log.find("'" + id + "' after step"), std::string::npos) << log;
+  EXPECT_TRUE(processes_with("--run " + run_id).empty()) << "orphans of " << run_id;
+}
+
+TEST(RunDistributed, KilledRoadStopsTheRun) {
+  kill_mid_run("road", "fast");
+}
+TEST(RunDistributed, KilledVehicleStopsTheRun) {
+  kill_mid_run("vehicle", "cyclone");
+}
+TEST(RunDistributed, KilledOccupantStopsTheRun) {
+  kill_mid_run("occupant", "fast");
+}
+TEST(RunDistributed, KilledEvaluatorStopsTheRun) {
+  kill_mid_run("evaluator", "cyclone");
+}
+TEST(RunDistributed, KilledSensorStopsTheRun) {
+  kill_mid_run("sensor", "fast");
+}
+
+TEST(RunDistributed, KilledOrchestratorLeavesNoOrphans) {
+  const std::string run_id = "kill-orch-" + std::to_string(::getpid());
+  const auto dir = fresh_dir(run_id);
+  const auto orchestrator = start(
+      {"run", "--duration-s", "60", "--run-id", run_id, "--out", dir.string()}, dir / "log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (slurp(dir / "log.txt").find("components ready") == std::string::npos) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(processes_with("--run " + run_id).empty());
+  // The components show up as what they are (not as "exe" through /proc/self/exe), so
+  // `pgrep -f "busride component"` finds every one of them.
+  const auto named = processes_with("busride component ");
+  for (pid_t p : processes_with("--run " + run_id)) {
+    EXPECT_EQ(slurp("/proc/" + std::to_string(p) + "/comm"), "busride\n") << "pid " << p;
+    EXPECT_NE(std::find(named.begin(), named.end(), p), named.end()) << "pid " << p;
+  }
+  ::kill(orchestrator.pid, SIGKILL);
+  wait_for(orchestrator, std::chrono::seconds(5));
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!processes_with("--run " + run_id).empty() && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(processes_with("--run " + run_id).empty());
+}
+
+}  // namespace
+}  // namespace busride::test
+
+namespace busride::test {
+namespace {
+
+// --connect: the orchestrator spawns nothing and joins components started elsewhere (a rig,
+// another host). A SIGKILLed component it did not spawn is noticed through its DDS lease.
+TEST(RunDistributed, ConnectModeNoticesALostComponentThroughItsLease) {
+  const std::string run_id = "connect-" + std::to_string(::getpid());
+  const auto dir = fresh_dir(run_id);
+  const std::string domain = "41";
+  std::map<std::string, child> parts;
+  for (const char* kind : {"road", "vehicle", "occupant", "evaluator"})
+    parts[kind] = start({"component", kind, "--run", run_id, "--domain", domain, "--dds", "fast"},
+                        dir / (std::string(kind) + ".log"));
+  const auto orchestrator = start({"run", "--connect", "--run-id", run_id, "--domain", domain,
+                                   "--dds", "fast", "--duration-s", "60", "--out", dir.string()},
+                                  dir / "log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (slurp(dir / "log.txt").find("components ready") == std::string::npos) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto killed_at = std::chrono::steady_clock::now();
+  ::kill(parts["vehicle"].pid, SIGKILL);
+  const int rc = wait_for(orchestrator, std::chrono::seconds(10));
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  const auto log = slurp(dir / "log.txt");
+  std::cout << "[ connect, lease ] stopped in " << stop_s << " s\n";
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_LT(stop_s, 2.0);  // lease 1 s plus the vendor's check period
+  EXPECT_NE(log.find("'vehicle' after step"), std::string::npos) << log;
+  EXPECT_NE(log.find("lease"), std::string::npos) << log;
+  // The others are told to abort and exit non-zero.
+  for (const char* kind : {"road", "occupant", "evaluator"})
+    EXPECT_EQ(wait_for(parts[kind], std::chrono::seconds(5)), 1) << kind;
+  wait_for(parts["vehicle"], std::chrono::seconds(1));
+}
+
+}  // namespace
+}  // namespace busride::test
