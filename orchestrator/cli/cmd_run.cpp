@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "busride/common/error.hpp"
 #include "busride/orchestration/distributed.hpp"
@@ -67,10 +68,11 @@ runner setup(CLI::App& app) {
     o.connect = c->connect;
     o.run_id = c->run_id;
     std::filesystem::create_directories(c->out);
-    const auto r = orchestration::run_distributed(o);
     const std::filesystem::path dir(c->out);
+    std::optional<orchestration::csv_sink> series;
+    if (c->timeseries) o.series = &series.emplace(dir / "timeseries.csv");
+    const auto r = orchestration::run_distributed(o);
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
-    if (r.series) orchestration::write_csv(*r.series, dir / "timeseries.csv");
     spdlog::info("run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step), {} metrics in {}",
                  r.run_id, r.domain, r.steps, r.wall_s,
                  r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0,

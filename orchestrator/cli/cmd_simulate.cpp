@@ -23,10 +23,9 @@ struct simulate_options {
 };
 
 // The seat responses at a glance: ISO 2631-1 figures (Wk, vertical) of every body point.
-void print_summary(const orchestration::timeseries& series) {
-  std::cout << fmt::format("{:<18} {:<8} {:>10} {:>12} {:>10} {:>8}\n", "seat", "point",
-                           "a_w m/s^2", "VDV m/s^1.75", "MTVV m/s^2", "crest");
-  const auto rows = orchestration::evaluate_series(series);
+void print_summary(std::ostream& os, const std::vector<orchestration::metric_row>& rows) {
+  os << fmt::format("{:<18} {:<8} {:>10} {:>12} {:>10} {:>8}\n", "seat", "point", "a_w m/s^2",
+                    "VDV m/s^1.75", "MTVV m/s^2", "crest");
   std::map<std::pair<std::string, std::string>, std::map<std::string, double>> table;
   std::vector<std::pair<std::string, std::string>> order;
   for (const auto& r : rows) {
@@ -36,23 +35,30 @@ void print_summary(const orchestration::timeseries& series) {
   }
   for (const auto& key : order) {
     auto& m = table[key];
-    std::cout << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
-                             key.second, m["a_w"], m["vdv"], m["mtvv"], m["crest_factor"]);
+    os << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
+                      key.second, m["a_w"], m["vdv"], m["mtvv"], m["crest_factor"]);
   }
 }
 
 runner setup(CLI::App& app) {
   auto o = std::make_shared<simulate_options>();
   add_scenario_options(app, o->scenario);
-  app.add_option("--out", o->out, "output CSV (time_s, <seat>.<point>.<quantity>...)")->required();
+  app.add_option("--out", o->out,
+                 "output CSV (time_s, <seat>.<point>.<quantity>...); - for standard output")
+      ->required();
   return [o] {
     const auto s = scenario_from_cli(o->scenario);
     const auto start = std::chrono::steady_clock::now();
-    const auto series = orchestration::run_in_process(s);
+    // Streamed to the CSV and the metrics as the chain computes: memory does not grow with the
+    // duration (an 8-hour exposure runs like a 5 s one).
+    orchestration::csv_sink csv(o->out);
+    orchestration::body_point_ratings ratings;
+    orchestration::timeseries_tee out({&csv, &ratings});
+    orchestration::run_in_process(s, out);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    orchestration::write_csv(series, o->out);
-    print_summary(series);
+    // With the CSV on standard output the table goes to standard error.
+    print_summary(o->out == "-" ? std::cerr : std::cout, ratings.rows());
     spdlog::info("simulated {} steps of {} seat(s) in {:.3f} s; wrote {}", s.steps(),
                  s.seats.size(), wall, o->out);
     return exit_ok;

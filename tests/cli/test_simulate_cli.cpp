@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -18,8 +19,8 @@ struct result {
   std::string output;  // stdout and stderr together
 };
 
-result run(const std::string& args) {
-  const std::string cmd = busride_bin + " " + args + " 2>&1";
+// A shell command line; its standard output is what the result holds.
+result run_shell(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return {-1, "popen failed"};
   std::string out;
@@ -27,6 +28,10 @@ result run(const std::string& args) {
   while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
   const int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+result run(const std::string& args) {
+  return run_shell(busride_bin + " " + args + " 2>&1");
 }
 
 // A scratch folder removed when the test ends.
@@ -84,11 +89,43 @@ TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
            {"--preset no_such_preset --duration-s 0.1", "no_such_preset"},
            {"--integrator euler --duration-s 0.1", "integrator"},
            {"--duration-s 0.0001", "shorter than one step"},
+           {"--duration-s 1e9", "longer than the longest run"},  // once: std::bad_alloc
+           {"--duration-s 1e12", "below 9.2e9 s"},
        }) {
     const auto r = run(base + c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
   }
+}
+
+// The CSV streams as the chain computes it: to a file or, with --out -, to standard output, with
+// the same bytes either way; a full disk is an error, not a success.
+TEST(simulate_cli, streams_the_same_csv_to_a_file_and_to_standard_output) {
+  const temp_dir dir;
+  const std::string scenario =
+      "simulate --road iso8608 --speed-kmh 60 --seats row3 --duration-s 1.5 --rate-hz 500 ";
+  const auto file = dir / "ts.csv";
+  const auto piped = dir / "piped.csv";
+  ASSERT_EQ(run(scenario + "--out " + file.string()).code, 0);
+  const auto r = run_shell(busride_bin + " " + scenario + "--out - 2>/dev/null >" + piped.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const auto a = slurp(file), b = slurp(piped);
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 1 + 751);  // header + t = 0 .. 1.5 s
+  EXPECT_EQ(a, b);
+  EXPECT_FALSE(std::filesystem::exists(file.string() + ".partial"));
+}
+
+TEST(simulate_cli, a_full_disk_fails_with_the_write_error) {
+  // Standard error into the pipe, standard output (the CSV) into the full device.
+  const auto r = run_shell(busride_bin +
+                           " simulate --road iso8608 --seats row3 --duration-s 2 --rate-hz 1000 "
+                           "--out - 2>&1 >/dev/full");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("standard output: write failed"), std::string::npos) << r.output;
 }
 
 TEST(modes_cli, json_lists_ascending_frequencies) {

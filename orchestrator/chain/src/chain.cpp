@@ -31,16 +31,15 @@ std::vector<std::string> signal_names(const scenario& s, const std::vector<std::
   return names;
 }
 
-void append_row(timeseries& out, common::time_ns t,
-                const std::vector<occupant::floor_motion>& floors,
-                const std::vector<occupant::body_response>& bodies) {
-  out.time.push_back(t);
+void fill_row(std::vector<double>& row, const std::vector<occupant::floor_motion>& floors,
+              const std::vector<occupant::body_response>& bodies) {
+  row.clear();
   for (std::size_t i = 0; i < floors.size(); ++i) {
-    out.values.push_back(floors[i].z_m);
-    out.values.push_back(floors[i].z_dot_mps);
-    out.values.push_back(floors[i].z_ddot_mps2);
-    for (double a : bodies[i].acc_mps2) out.values.push_back(a);
-    out.values.push_back(bodies[i].seat_force_n);
+    row.push_back(floors[i].z_m);
+    row.push_back(floors[i].z_dot_mps);
+    row.push_back(floors[i].z_ddot_mps2);
+    for (double a : bodies[i].acc_mps2) row.push_back(a);
+    row.push_back(bodies[i].seat_force_n);
   }
 }
 
@@ -53,7 +52,7 @@ occupant::floor_motion floor_at(const Eigen::VectorXd& vehicle_outputs, int seat
 
 }  // namespace
 
-timeseries run_in_process(const scenario& s) {
+void run_in_process(const scenario& s, timeseries_sink& out) {
   const auto models = load_chain_models(s);
   road::road_stage road(s, road_contacts(models.vehicle));
   vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts);
@@ -61,10 +60,8 @@ timeseries run_in_process(const scenario& s) {
   const int seats = static_cast<int>(models.mounts.size());
   const auto steps = s.steps();
 
-  timeseries out;
-  out.names = signal_names(s, occupants.point_names());
-  out.time.reserve(static_cast<std::size_t>(steps + 1));
-  out.values.reserve(static_cast<std::size_t>(steps + 1) * out.names.size());
+  out.begin(signal_names(s, occupants.point_names()));
+  std::vector<double> row;
 
   Eigen::VectorXd u_k, u_k1;
   road.sample(0, u_k);
@@ -77,7 +74,8 @@ timeseries run_in_process(const scenario& s) {
     bodies[i] = occupants.initial(i, floors[i]);
     forces(i) = bodies[i].seat_force_n;
   }
-  append_row(out, 0, floors, bodies);
+  fill_row(row, floors, bodies);
+  out.row(0, row);
   for (common::step_index k = 0; k < steps; ++k) {
     road.sample(k + 1, u_k1);
     y = vehicle.advance(u_k, u_k1, forces);
@@ -88,9 +86,16 @@ timeseries run_in_process(const scenario& s) {
     }
     std::swap(floors, next_floors);
     std::swap(u_k, u_k1);
-    append_row(out, common::step_time(k + 1, s.step_ns), floors, bodies);
+    fill_row(row, floors, bodies);
+    out.row(common::step_time(k + 1, s.step_ns), row);
   }
-  return out;
+  out.end();
+}
+
+timeseries run_in_process(const scenario& s) {
+  timeseries_collector out;
+  run_in_process(s, out);
+  return std::move(out.series());
 }
 
 }  // namespace busride::orchestration

@@ -1,7 +1,7 @@
 #include "busride/orchestration/timeseries.hpp"
 
-#include <cstdio>
-#include <memory>
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace busride::orchestration {
@@ -20,28 +20,79 @@ std::vector<double> timeseries::column(const std::string& name) const {
   return out;
 }
 
-void write_csv(const timeseries& series, const std::filesystem::path& path) {
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  // Written to a temporary name and renamed, so a crash never leaves a half file under the real
-  // name.
-  const auto partial = std::filesystem::path(path.string() + ".partial");
-  std::unique_ptr<FILE, int (*)(FILE*)> out(std::fopen(partial.c_str(), "w"), &std::fclose);
-  if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
-  std::fputs("time_s", out.get());
-  for (const auto& n : series.names) std::fprintf(out.get(), ",%s", n.c_str());
-  std::fputc('\n', out.get());
-  for (std::size_t r = 0; r < series.rows(); ++r) {
-    // Time is exact: k·h in integer ns printed as seconds with 9 decimals.
-    const auto t = series.time[r];
-    std::fprintf(out.get(), "%lld.%09lld", static_cast<long long>(t / common::ns_per_second),
-                 static_cast<long long>(t % common::ns_per_second));
-    for (std::size_t c = 0; c < series.columns(); ++c)
-      std::fprintf(out.get(), ",%.17g", series.at(r, c));
-    std::fputc('\n', out.get());
+void timeseries_collector::row(common::time_ns t, std::span<const double> values) {
+  series_.time.push_back(t);
+  series_.values.insert(series_.values.end(), values.begin(), values.end());
+}
+
+csv_sink::csv_sink(std::filesystem::path path)
+    : path_(std::move(path)), partial_(path_.string() + ".partial"), file_(nullptr, &std::fclose) {}
+
+void csv_sink::check(int rc) const {
+  if (rc < 0)
+    throw std::runtime_error(partial_.string() + ": write failed: " + std::strerror(errno));
+}
+
+bool csv_sink::to_stdout() const {
+  return path_ == "-";
+}
+
+void csv_sink::begin(const std::vector<std::string>& names) {
+  if (to_stdout()) {
+    partial_ = "standard output";
+    file_ = {stdout, [](FILE*) { return 0; }};  // flushed and checked by end(), never closed
+  } else {
+    if (path_.has_parent_path()) std::filesystem::create_directories(path_.parent_path());
+    file_.reset(std::fopen(partial_.c_str(), "w"));
   }
-  if (std::fflush(out.get()) != 0) throw std::runtime_error(path.string() + ": write failed");
-  out.reset();
-  std::filesystem::rename(partial, path);
+  if (!file_)
+    throw std::runtime_error(partial_.string() +
+                             ": cannot open for writing: " + std::strerror(errno));
+  check(std::fputs("time_s", file_.get()));
+  for (const auto& n : names) check(std::fprintf(file_.get(), ",%s", n.c_str()));
+  check(std::fputc('\n', file_.get()));
+}
+
+void csv_sink::row(common::time_ns t, std::span<const double> values) {
+  FILE* out = file_.get();
+  check(std::fprintf(out, "%lld.%09lld", static_cast<long long>(t / common::ns_per_second),
+                     static_cast<long long>(t % common::ns_per_second)));
+  for (double v : values) check(std::fprintf(out, ",%.17g", v));
+  check(std::fputc('\n', out));
+}
+
+void csv_sink::end() {
+  if (std::fflush(file_.get()) != 0)
+    throw std::runtime_error(partial_.string() + ": write failed: " + std::strerror(errno));
+  if (to_stdout()) {
+    if (std::ferror(stdout)) throw std::runtime_error("standard output: write failed");
+    file_.reset();
+    return;
+  }
+  // fclose reports a failed final write (e.g. on a network file system): checked, not dropped.
+  const int rc = std::fclose(file_.release());
+  if (rc != 0)
+    throw std::runtime_error(partial_.string() + ": close failed: " + std::strerror(errno));
+  std::filesystem::rename(partial_, path_);
+}
+
+void timeseries_tee::begin(const std::vector<std::string>& names) {
+  for (auto* s : sinks_) s->begin(names);
+}
+void timeseries_tee::row(common::time_ns t, std::span<const double> values) {
+  for (auto* s : sinks_) s->row(t, values);
+}
+void timeseries_tee::end() {
+  for (auto* s : sinks_) s->end();
+}
+
+void write_csv(const timeseries& series, const std::filesystem::path& path) {
+  csv_sink out(path);
+  out.begin(series.names);
+  for (std::size_t r = 0; r < series.rows(); ++r)
+    out.row(series.time[r],
+            std::span<const double>(series.values).subspan(r * series.columns(), series.columns()));
+  out.end();
 }
 
 }  // namespace busride::orchestration

@@ -80,6 +80,8 @@ run_result run_distributed(const run_options& o) {
     if (const auto note = sensor.note(); !note.empty()) spdlog::warn("{}", note);
   }
   const std::string executable = executable_path(o.executable);
+  if (d.timeseries && !o.series)
+    throw std::invalid_argument("run_distributed: a time series was asked for without a sink");
 
   run_result result;
   result.steps = steps;
@@ -110,6 +112,31 @@ run_result run_distributed(const run_options& o) {
     bodies.emplace(*p, dds::topic::body_response, result.run_id,
                    [](const dds::body_response& b) { return b.seat; });
   }
+  // The series streams out row by row once a step's floor and body samples of every seat are
+  // in; the inboxes keep only what is not written yet.
+  bool streaming = false;
+  common::step_index next_row = 0;
+  std::vector<double> row;
+  std::vector<occupant::floor_motion> fl(d.s.seats.size());
+  std::vector<occupant::body_response> bo(d.s.seats.size());
+  auto stream_rows = [&] {
+    for (; next_row <= steps; ++next_row) {
+      for (const auto& seat : d.s.seats)
+        if (!floors->inbox().has(seat, next_row) || !bodies->inbox().has(seat, next_row)) return;
+      for (std::size_t i = 0; i < d.s.seats.size(); ++i) {
+        const auto& f = floors->inbox().at(d.s.seats[i], next_row);
+        const auto& b = bodies->inbox().at(d.s.seats[i], next_row);
+        fl[i] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2};
+        bo[i].acc_mps2.clear();
+        for (const auto& pt : points) bo[i].acc_mps2.push_back(component::body_point(b, pt));
+        bo[i].seat_force_n = b.seat_force_n;
+      }
+      fill_row(row, fl, bo);
+      o.series->row(common::step_time(next_row, d.s.step_ns), row);
+      floors->inbox().release_before(next_row + 1);
+      bodies->inbox().release_before(next_row + 1);
+    }
+  };
   std::vector<dds::metric> batch;
   bool metric_synced = false;
   co.add_drain([&] {
@@ -124,6 +151,7 @@ run_result run_distributed(const run_options& o) {
     }
     if (floors) floors->drain();
     if (bodies) bodies->drain();
+    if (streaming) stream_rows();
   });
 
   dds::scenario_assignment a;
@@ -175,6 +203,10 @@ run_result run_distributed(const run_options& o) {
           return false;
       return floors->matched() >= common::expected_floor_writers(d) && bodies->matched() >= 1;
     });
+    if (d.timeseries) {
+      o.series->begin(signal_names(d.s, points));
+      streaming = true;
+    }
     spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
                  result.run_id, result.domain, ids.size(), steps, d.grant_window);
     const auto start = std::chrono::steady_clock::now();
@@ -204,29 +236,13 @@ run_result run_distributed(const run_options& o) {
     result.metrics = std::move(metrics);
 
     if (d.timeseries) {
-      auto complete = [&] {
-        for (const auto& seat : d.s.seats)
-          for (common::step_index k = 0; k <= steps; ++k)
-            if (!floors->inbox().has(seat, k) || !bodies->inbox().has(seat, k)) return false;
-        return true;
-      };
-      co.wait(complete, "the floor and body time series");
-      timeseries series;
-      series.names = signal_names(d.s, points);
-      std::vector<occupant::floor_motion> fl(d.s.seats.size());
-      std::vector<occupant::body_response> bo(d.s.seats.size());
-      for (common::step_index k = 0; k <= steps; ++k) {
-        for (std::size_t i = 0; i < d.s.seats.size(); ++i) {
-          const auto& f = floors->inbox().at(d.s.seats[i], k);
-          const auto& b = bodies->inbox().at(d.s.seats[i], k);
-          fl[i] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2};
-          bo[i].acc_mps2.clear();
-          for (const auto& pt : points) bo[i].acc_mps2.push_back(component::body_point(b, pt));
-          bo[i].seat_force_n = b.seat_force_n;
-        }
-        append_row(series, common::step_time(k, d.s.step_ns), fl, bo);
-      }
-      result.series = std::move(series);
+      co.wait(
+          [&] {
+            stream_rows();
+            return next_row > steps;
+          },
+          "the floor and body time series");
+      o.series->end();
     }
     co.shutdown();
     for (const auto& e : children.wait_all(std::chrono::seconds(5)))

@@ -47,21 +47,56 @@ double parse_number(const std::string& s, const std::string& where) {
 
 }  // namespace
 
-std::vector<metric_row> evaluate_series(const timeseries& series) {
-  std::vector<metric_row> rows;
-  if (series.rows() < 2) throw std::invalid_argument("a run needs at least two samples");
-  const double fs_hz = 1.0 / common::to_seconds(series.time[1] - series.time[0]);
-  for (const auto& name : series.names) {
+void body_point_ratings::begin(const std::vector<std::string>& names) {
+  channels_.clear();
+  rows_.clear();
+  rows_seen_ = 0;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const auto& name = names[c];
     // <seat>.<point>.acc_z: the point may not contain dots, the seat id neither.
     if (!name.ends_with(".acc_z")) continue;
     const auto dot = name.find('.');
     const std::string seat = name.substr(0, dot);
     const std::string point = name.substr(dot + 1, name.size() - dot - 1 - 6);
     if (point == "floor") continue;  // body points only, as the DDS evaluator reports them
-    const auto rated = evaluator::rate_body_point(seat, point, series.column(name), fs_hz);
-    rows.insert(rows.end(), rated.begin(), rated.end());
+    channels_.push_back({seat, point, c, std::nullopt});
   }
-  return rows;
+}
+
+void body_point_ratings::row(common::time_ns t, std::span<const double> values) {
+  if (rows_seen_++ == 0) {  // the rate follows from the second row's time
+    first_t_ = t;
+    first_row_.assign(values.begin(), values.end());
+    return;
+  }
+  if (rows_seen_ == 2) {
+    const double fs_hz = 1.0 / common::to_seconds(t - first_t_);
+    for (auto& ch : channels_) {
+      ch.acc.emplace(fs_hz, evaluator::weighting::wk);
+      ch.acc->add(first_row_[ch.column]);
+    }
+  }
+  for (auto& ch : channels_) ch.acc->add(values[ch.column]);
+}
+
+void body_point_ratings::end() {
+  if (rows_seen_ < 2) throw std::invalid_argument("a run needs at least two samples");
+  rows_.clear();
+  for (const auto& ch : channels_) {
+    const auto rated = evaluator::rate_body_point(ch.seat, ch.point, *ch.acc);
+    rows_.insert(rows_.end(), rated.begin(), rated.end());
+  }
+}
+
+std::vector<metric_row> evaluate_series(const timeseries& series) {
+  body_point_ratings ratings;
+  ratings.begin(series.names);
+  for (std::size_t r = 0; r < series.rows(); ++r)
+    ratings.row(
+        series.time[r],
+        std::span<const double>(series.values).subspan(r * series.columns(), series.columns()));
+  ratings.end();
+  return ratings.rows();
 }
 
 void write_file_atomically(const fs::path& path, const std::string& text) {

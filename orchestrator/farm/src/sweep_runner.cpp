@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <optional>
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -52,9 +53,14 @@ std::vector<std::size_t> shard_selection(std::size_t scenarios, shard part) {
 }
 
 void run_scenario_here(const study_scenario& cell, const fs::path& dir, bool timeseries) {
-  const auto series = run_in_process(cell.spec);
-  write_metrics_csv(evaluate_series(series), dir / "metrics.csv");
-  if (timeseries) write_csv(series, dir / "timeseries.csv");
+  // Streamed: metrics (and the series file) as the chain computes its rows.
+  body_point_ratings ratings;
+  std::optional<csv_sink> csv;
+  std::vector<timeseries_sink*> sinks{&ratings};
+  if (timeseries) sinks.push_back(&csv.emplace(dir / "timeseries.csv"));
+  timeseries_tee out(sinks);
+  run_in_process(cell.spec, out);
+  write_metrics_csv(ratings.rows(), dir / "metrics.csv");
   write_file_atomically(dir / "scenario.textproto", to_text(cell.spec));
 }
 

@@ -108,32 +108,78 @@ exposure_assessment assess_exposure(double k_a_w, double k_vdv, double measured_
   return e;
 }
 
-channel_metrics evaluate_weighted(std::span<const double> a_w, double fs_hz,
-                                  const evaluation_options& options) {
-  if (a_w.empty()) throw std::invalid_argument("cannot evaluate an empty signal");
+channel_accumulator::channel_accumulator(double fs_hz, weighting w,
+                                         const evaluation_options& options)
+    : fs_hz_(fs_hz), w_(w), options_(options) {
   if (!(fs_hz > 0.0) || !std::isfinite(fs_hz))
     throw std::invalid_argument("sample rate must be positive");
   if (!(options.tau_s > 0.0)) throw std::invalid_argument("tau must be positive");
+  if (w != weighting::none) filter_.emplace(w, fs_hz);
+  // The window and the smoothing factor of running_rms_linear / running_rms_exponential.
+  const auto window = static_cast<std::size_t>(std::llround(options.tau_s * fs_hz));
+  if (window == 0) throw std::invalid_argument("running r.m.s.: tau shorter than one sample");
+  prefix_ring_.assign(window, 0.0L);
+  alpha_ = std::exp(-1.0 / (options.tau_s * fs_hz));
+}
+
+void channel_accumulator::add(double acc) {
+  if (!std::isfinite(acc))
+    throw std::invalid_argument("sample " + std::to_string(count_) + " is not a finite number");
+  raw_sum2_ += static_cast<long double>(acc) * acc;
+  double a = acc;
+  if (filter_) {
+    if (count_ == 0 && options_.settle_on_first_sample) filter_->settle(acc);
+    a = filter_->process(acc);
+  }
+  ++count_;
+  const long double a2 = static_cast<long double>(a) * a;
+  sum2_ += a2;
+  sum4_ += a2 * a2;
+  peak_ = std::max(peak_, std::abs(a));
+  // prefix[i+1] - prefix[i+1-window]; the ring slot of i+1 holds prefix[i+1-window] (0 before).
+  prefix_ += a2;
+  long double& slot = prefix_ring_[count_ % prefix_ring_.size()];
+  const long double sum = prefix_ - slot;
+  slot = prefix_;
+  mtvv_ = std::max(mtvv_, std::sqrt(std::max(0.0, static_cast<double>(sum / prefix_ring_.size()))));
+  exp_mean_square_ = alpha_ * exp_mean_square_ + (1.0 - alpha_) * a * a;
+  mtvv_exponential_ = std::max(mtvv_exponential_, std::sqrt(exp_mean_square_));
+}
+
+double channel_accumulator::unweighted_rms() const {
+  if (count_ == 0) return 0.0;
+  return std::sqrt(static_cast<double>(raw_sum2_ / count_));
+}
+
+channel_metrics channel_accumulator::result() const {
+  if (count_ == 0) throw std::invalid_argument("cannot evaluate an empty signal");
   channel_metrics m;
-  m.fs_hz = fs_hz;
-  m.duration_s = static_cast<double>(a_w.size()) / fs_hz;
-  m.a_w = rms(a_w);
-  m.vdv = vdv(a_w, fs_hz);
-  for (double v : a_w) m.peak = std::max(m.peak, std::abs(v));
-  const auto lin = running_rms_linear(a_w, fs_hz, options.tau_s);
-  const auto ex = running_rms_exponential(a_w, fs_hz, options.tau_s);
-  m.mtvv = *std::max_element(lin.begin(), lin.end());
-  m.mtvv_exponential = *std::max_element(ex.begin(), ex.end());
+  m.w = w_;
+  m.fs_hz = fs_hz_;
+  m.duration_s = static_cast<double>(count_) / fs_hz_;
+  m.a_w = std::sqrt(static_cast<double>(sum2_ / count_));
+  m.vdv = std::pow(static_cast<double>(sum4_ / fs_hz_), 0.25);
+  m.peak = peak_;
+  m.mtvv = mtvv_;
+  m.mtvv_exponential = mtvv_exponential_;
   if (m.a_w > 0) {
     m.crest_factor = m.peak / m.a_w;
     m.mtvv_ratio = m.mtvv / m.a_w;
     m.vdv_ratio = m.vdv / (m.a_w * std::pow(m.duration_s, 0.25));
   }
   m.comfort_bands = comfort_bands(m.a_w);
-  if (options.exposure_h)
-    m.exposure = assess_exposure(options.health_k * m.a_w, options.health_k * m.vdv, m.duration_s,
-                                 *options.exposure_h);
+  if (options_.exposure_h)
+    m.exposure = assess_exposure(options_.health_k * m.a_w, options_.health_k * m.vdv, m.duration_s,
+                                 *options_.exposure_h);
   return m;
+}
+
+channel_metrics evaluate_weighted(std::span<const double> a_w, double fs_hz,
+                                  const evaluation_options& options) {
+  if (a_w.empty()) throw std::invalid_argument("cannot evaluate an empty signal");
+  channel_accumulator acc(fs_hz, weighting::none, options);
+  for (double v : a_w) acc.add(v);
+  return acc.result();
 }
 
 channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weighting w,
@@ -142,16 +188,9 @@ channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weig
   for (std::size_t i = 0; i < acc.size(); ++i)
     if (!std::isfinite(acc[i]))
       throw std::invalid_argument("sample " + std::to_string(i) + " is not a finite number");
-  std::vector<double> weighted;
-  if (w == weighting::none) {
-    if (!(fs_hz > 0.0)) throw std::invalid_argument("sample rate must be positive");
-    weighted.assign(acc.begin(), acc.end());
-  } else {
-    weighted = apply_weighting(acc, fs_hz, w, options.settle_on_first_sample);
-  }
-  channel_metrics m = evaluate_weighted(weighted, fs_hz, options);
-  m.w = w;
-  return m;
+  channel_accumulator channel(fs_hz, w, options);
+  for (double v : acc) channel.add(v);
+  return channel.result();
 }
 
 }  // namespace busride::evaluator

@@ -27,6 +27,10 @@ void validate(const scenario& s) {
   if (s.step_ns <= 0) throw input_error(where, "field step must be positive");
   if (s.duration_ns < s.step_ns)
     throw input_error(where, "field duration is shorter than one step");
+  if (s.duration_ns > max_duration_ns)
+    throw input_error(where, "field duration " + std::to_string(to_seconds(s.duration_ns)) +
+                                 " s is longer than the longest run (7 days = " +
+                                 std::to_string(max_duration_ns / ns_per_second) + " s)");
   if (s.seats.empty()) throw input_error(where, "field seats is empty");
 }
 

@@ -16,9 +16,9 @@ const std::vector<metric_def>& body_point_metrics() {
 }
 
 std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
-                                        std::span<const double> acc, double fs_hz) {
-  const auto m = evaluate_channel(acc, fs_hz, weighting::wk);
-  const double values[] = {m.a_w, m.vdv, m.mtvv, m.crest_factor, rms(acc)};
+                                        const channel_accumulator& channel) {
+  const auto m = channel.result();
+  const double values[] = {m.a_w, m.vdv, m.mtvv, m.crest_factor, channel.unweighted_rms()};
   const auto& defs = body_point_metrics();
   static_assert(std::size(values) == 5);
   if (defs.size() != std::size(values))
@@ -29,12 +29,34 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
   return rows;
 }
 
+std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
+                                        std::span<const double> acc, double fs_hz) {
+  if (acc.empty()) throw std::invalid_argument("cannot evaluate an empty signal");
+  channel_accumulator channel(fs_hz, weighting::wk);
+  for (double v : acc) channel.add(v);
+  return rate_body_point(seat, point, channel);
+}
+
 evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points,
                                  double fs_hz)
-    : seats_(std::move(seats)),
-      points_(std::move(points)),
-      fs_hz_(fs_hz),
-      series_(seats_.size() * points_.size()) {}
+    : seats_(std::move(seats)), points_(std::move(points)), fs_hz_(fs_hz) {
+  channels_.reserve(seats_.size() * points_.size());
+  try {
+    for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
+      channels_.emplace_back(fs_hz_, weighting::wk);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("cannot rate body points sampled at " + std::to_string(fs_hz_) +
+                             " Hz: " + e.what());
+  }
+}
+
+void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps2) {
+  try {
+    channels_[seat * points_.size() + point].add(acc_mps2);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(seats_[seat] + "." + points_[point] + ": " + e.what());
+  }
+}
 
 std::vector<metric_row> evaluator_stage::rate() const {
   std::vector<metric_row> rows;
@@ -42,7 +64,7 @@ std::vector<metric_row> evaluator_stage::rate() const {
     for (std::size_t j = 0; j < points_.size(); ++j) {
       std::vector<metric_row> rated;
       try {
-        rated = rate_body_point(seats_[i], points_[j], series_[i * points_.size() + j], fs_hz_);
+        rated = rate_body_point(seats_[i], points_[j], channels_[i * points_.size() + j]);
       } catch (const std::invalid_argument& e) {
         throw std::runtime_error(seats_[i] + "." + points_[j] + ": " + e.what());
       }

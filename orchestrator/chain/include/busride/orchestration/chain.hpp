@@ -34,12 +34,14 @@ std::vector<road::contact> road_contacts(const vehicle::vehicle_model& vehicle);
 // seat.force_z (the force of the seat on the floor, N, positive up).
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points);
 
-// Appends one row (time t_k) of every seat's floor motion and body response.
-void append_row(timeseries& out, common::time_ns t,
-                const std::vector<occupant::floor_motion>& floors,
-                const std::vector<occupant::body_response>& bodies);
+// One row (time t_k) of every seat's floor motion and body response, in signal_names() order.
+void fill_row(std::vector<double>& row, const std::vector<occupant::floor_motion>& floors,
+              const std::vector<occupant::body_response>& bodies);
 
-// The whole chain in this process: the reference for the distributed run.
+// The whole chain in this process: the reference for the distributed run. Rows go to `out` as
+// they are computed (memory does not grow with the duration); end() after the last step.
+void run_in_process(const scenario& s, timeseries_sink& out);
+// The same, collected in memory (short runs, tests).
 timeseries run_in_process(const scenario& s);
 
 }  // namespace busride::orchestration

@@ -31,14 +31,16 @@ struct run_options {
   bool connect = false;                       // wait for running components instead of spawning
   std::string executable = "/proc/self/exe";  // spawned as `<exe> component KIND ...`
   runtime::timeouts timeouts{};
+  // With setup.timeseries: where the floor and body rows go, step by step as they complete
+  // (memory does not grow with the duration). end() is called after the last step.
+  timeseries_sink* series = nullptr;
 };
 
 struct run_result {
   std::string run_id;
   int domain = 0;
   std::vector<dds::metric> metrics;  // seat × point × evaluator::body_point_metrics() order
-  std::optional<timeseries> series;
-  double wall_s = 0;  // from the first grant to the last report
+  double wall_s = 0;                 // from the first grant to the last report
   common::step_index steps = 0;
 };
 

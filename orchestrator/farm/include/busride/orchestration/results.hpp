@@ -2,6 +2,7 @@
 // Results of a sweep: per-scenario metrics files (what `busride run` and the in-process
 // executor write), the tidy results.csv of a whole study and its JSON summary.
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +21,28 @@ using evaluator::metric_row;
 // floor), through evaluator::rate_body_point: the set, order and units of the evaluator
 // component of `busride run`. Seats and points in column order.
 std::vector<metric_row> evaluate_series(const timeseries& series);
+
+// The same figures as evaluate_series, taken from rows as a run streams them (memory does not
+// depend on the run's duration). rows() is valid after end().
+class body_point_ratings final : public timeseries_sink {
+ public:
+  void begin(const std::vector<std::string>& names) override;
+  void row(common::time_ns t, std::span<const double> values) override;
+  void end() override;
+  const std::vector<metric_row>& rows() const { return rows_; }
+
+ private:
+  struct channel {
+    std::string seat, point;
+    std::size_t column;
+    std::optional<evaluator::channel_accumulator> acc;  // created once the rate is known
+  };
+  std::vector<channel> channels_;
+  common::time_ns first_t_ = 0;
+  std::vector<double> first_row_;
+  std::size_t rows_seen_ = 0;
+  std::vector<metric_row> rows_;
+};
 
 // seat,point,metric,value,unit with round-trip precision.
 void write_metrics_csv(const std::vector<metric_row>& rows, const std::filesystem::path& path);

@@ -13,9 +13,13 @@ using step_index = std::int64_t;
 inline constexpr time_ns ns_per_second = 1'000'000'000;
 
 // t_k = k·h, exact in integers.
-constexpr time_ns step_time(step_index k, time_ns step_ns) { return k * step_ns; }
+constexpr time_ns step_time(step_index k, time_ns step_ns) {
+  return k * step_ns;
+}
 
-constexpr double to_seconds(time_ns t) { return static_cast<double>(t) / 1e9; }
+constexpr double to_seconds(time_ns t) {
+  return static_cast<double>(t) / 1e9;
+}
 
 // Step length for a sample rate; the rate must divide 1 s into whole nanoseconds.
 inline time_ns step_from_rate_hz(double rate_hz) {
@@ -36,7 +40,7 @@ inline step_index steps_in(time_ns duration, time_ns step_ns) {
 
 inline time_ns seconds_to_ns(double s) {
   if (!(s >= 0.0) || s > 9.2e9)
-    throw std::invalid_argument("duration must be finite and non-negative, got " +
+    throw std::invalid_argument("duration must be finite, non-negative and below 9.2e9 s, got " +
                                 std::to_string(s) + " s");
   return static_cast<time_ns>(s * 1e9 + 0.5);
 }

@@ -65,6 +65,38 @@ struct channel_metrics {
 channel_metrics evaluate_channel(std::span<const double> acc, double fs_hz, weighting w,
                                  const evaluation_options& options = {});
 
+// The same figures accumulated sample by sample, in memory that does not depend on the record's
+// length (one τ-long window for the linear running r.m.s.): for an 8-hour exposure or a run that
+// streams its samples. evaluate_channel is this accumulator fed with the whole record, so both
+// give identical values.
+class channel_accumulator {
+ public:
+  // Throws std::invalid_argument for a sample rate the weighting does not support or tau <= 0.
+  channel_accumulator(double fs_hz, weighting w, const evaluation_options& options = {});
+  // Throws std::invalid_argument naming the sample's index when it is not a finite number.
+  void add(double acc);
+  std::size_t samples() const { return count_; }
+  // r.m.s. of the unweighted samples (rms() of the record).
+  double unweighted_rms() const;
+  // Throws std::invalid_argument when no sample was added.
+  channel_metrics result() const;
+
+ private:
+  double fs_hz_;
+  weighting w_;
+  evaluation_options options_;
+  std::optional<weighting_filter> filter_;  // none for weighting::none
+  std::size_t count_ = 0;
+  long double raw_sum2_ = 0, sum2_ = 0, sum4_ = 0;
+  double peak_ = 0;
+  // Linear running r.m.s.: prefix sums of a_w² with the last `window` of them kept in a ring.
+  std::vector<long double> prefix_ring_;
+  long double prefix_ = 0;
+  double mtvv_ = 0;
+  // Exponential running mean square.
+  double alpha_ = 0, exp_mean_square_ = 0, mtvv_exponential_ = 0;
+};
+
 // Metrics of an already weighted signal (same definitions, no filtering).
 channel_metrics evaluate_weighted(std::span<const double> a_w, double fs_hz,
                                   const evaluation_options& options = {});

@@ -30,6 +30,10 @@ struct scenario {
   double speed_mps() const { return speed_kmh / 3.6; }
 };
 
+// The longest run a scenario may ask for: a week of daily exposures. Runs stream their output,
+// so memory does not limit this; a typo such as 1e9 s (31 years) is caught here instead.
+inline constexpr time_ns max_duration_ns = 7 * 24 * 3600 * ns_per_second;
+
 // Throws input_error naming the field when a value is out of range.
 void validate(const scenario& s);
 

@@ -1,11 +1,14 @@
 #pragma once
-// The evaluator's work on a run: it records every seat's body-point accelerations step by step
-// and rates each point per ISO 2631-1 (Wk, vertical) at the end. The same figures, in the same
-// order and units, come from the in-process path (rate_body_point) and the evaluator process
-// (evaluator/component). No DDS.
+// The evaluator's work on a run: it takes every seat's body-point accelerations step by step
+// and rates each point per ISO 2631-1 (Wk, vertical) at the end, in memory that does not depend
+// on the run's length (each channel is accumulated as it arrives, see channel_accumulator). The
+// same figures, in the same order and units, come from the in-process path (rate_body_point) and
+// the evaluator process (evaluator/component). No DDS.
 #include <span>
 #include <string>
 #include <vector>
+
+#include "busride/evaluator/metrics.hpp"
 
 namespace busride::evaluator {
 
@@ -30,15 +33,17 @@ const std::vector<metric_def>& body_point_metrics();
 // (too short, non-finite, unsupported rate).
 std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
                                         std::span<const double> acc, double fs_hz);
+// The same from a channel accumulated sample by sample (Wk weighting, see channel_accumulator).
+std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
+                                        const channel_accumulator& channel);
 
 class evaluator_stage {
  public:
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz);
-  // Appends the acceleration of `point` (index into points) at `seat` (index into seats) for
-  // the next step of that channel.
-  void record(std::size_t seat, std::size_t point, double acc_mps2) {
-    series_[seat * points_.size() + point].push_back(acc_mps2);
-  }
+  // Takes the acceleration of `point` (index into points) at `seat` (index into seats) for the
+  // next step of that channel. Throws std::runtime_error naming the seat, point and sample for a
+  // non-finite value.
+  void record(std::size_t seat, std::size_t point, double acc_mps2);
   // Every seat × point × metric, in that order. Throws std::runtime_error naming the seat and
   // point when a channel cannot be rated.
   std::vector<metric_row> rate() const;
@@ -47,7 +52,7 @@ class evaluator_stage {
   std::vector<std::string> seats_;
   std::vector<std::string> points_;
   double fs_hz_;
-  std::vector<std::vector<double>> series_;  // seat-major, point-minor
+  std::vector<channel_accumulator> channels_;  // seat-major, point-minor
 };
 
 }  // namespace busride::evaluator
