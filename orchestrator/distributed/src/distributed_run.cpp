@@ -11,6 +11,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/component/body_points.hpp"
+#include "busride/component/component_host.hpp"
 #include "busride/evaluator/evaluator_component.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/orchestration/chain.hpp"
@@ -101,7 +102,7 @@ run_result run_distributed(const run_options& o) {
                             runtime::participant_name(runtime::orchestrator_id, result.run_id));
   runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
-  co.set_slack("evaluator", 64);  // a sink: off the critical path of a step
+  for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
   auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
   std::optional<runtime::subscription<dds::floor_motion>> floors;

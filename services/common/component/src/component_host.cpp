@@ -7,6 +7,21 @@
 
 namespace busride::component {
 
+runtime::pacing pacing_of(const std::string& kind) {
+  runtime::pacing p;
+  p.reads_grants = kind == "road" || kind == "sensor";
+  if (kind == "occupant") {
+    p.slack = 0;
+  } else if (kind == "evaluator") {
+    p.slack = 64;  // off the critical path of a strict step; bounded, so queues stay finite
+    p.report_every = 16;
+  } else {
+    p.slack = -1;  // road, vehicle, sensor: the occupant cannot be ahead of them
+    p.report_every = 64;
+  }
+  return p;
+}
+
 std::string component_id(const component_options& o) {
   if (!o.id.empty()) return o.id;
   return o.kind == "sensor" ? "sensor-" + o.seat : o.kind;
@@ -16,7 +31,7 @@ void host_component(const component_options& o, const component_body& body) {
   if (o.run.empty()) throw common::input_error("--run", "a run id is required");
   const std::string id = component_id(o);
   auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.run));
-  runtime::component_runtime rt(*p, id, o.kind, o.run, o.timeouts);
+  runtime::component_runtime rt(*p, id, o.kind, o.run, o.timeouts, pacing_of(o.kind));
   try {
     const auto a = rt.wait_assignment();
     const auto d =

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 
 namespace busride::runtime {
 namespace {
@@ -20,18 +21,25 @@ std::string seconds_text(std::chrono::milliseconds d) {
 // ---------------------------------------------------------------- component side
 
 component_runtime::component_runtime(dds::participant& p, std::string id, std::string kind,
-                                     std::string run, timeouts t)
+                                     std::string run, timeouts t, pacing pace)
     : p_(p),
       id_(std::move(id)),
       kind_(std::move(kind)),
       run_(std::move(run)),
       timeouts_(t),
-      grants_(p.create_reader<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control)),
+      pacing_(pace),
+      control_(p.create_reader<dds::step_grant>(dds::topic::run_control, dds::qos_kind::control)),
       reports_(p.create_writer<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
       announcements_(
           p.create_writer<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)),
       assignments_(p.create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
                                                              dds::qos_kind::state)) {
+  if (pacing_.reads_grants)
+    grants_.emplace(
+        p.create_reader<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control));
+  else
+    granted_ = std::numeric_limits<common::step_index>::max();  // its inputs pace it
+  grant_synced_ = !pacing_.reads_grants;
   announce("starting");
 }
 
@@ -83,7 +91,10 @@ void component_runtime::start(const std::function<bool()>& matched,
   policy_ = policy;
   probe_ = std::move(probe);
   const auto deadline = clock::now() + timeouts_.start;
-  auto all_matched = [&] { return matched() && grants_.matched() >= 1 && reports_.matched() >= 1; };
+  auto all_matched = [&] {
+    return matched() && control_.matched() >= 1 && (!grants_ || grants_->matched() >= 1) &&
+           reports_.matched() >= 1;
+  };
   while (!all_matched()) {
     if (clock::now() > deadline)
       throw run_failure(id_ + ": its peers did not all match within " +
@@ -94,12 +105,13 @@ void component_runtime::start(const std::function<bool()>& matched,
     pump(max_block);
     for (auto& d : drains_) d();
     probe_if_due();
-    if (grant_synced_ && inputs_synced()) break;
+    if (control_synced_ && grant_synced_ && inputs_synced()) break;
     if (clock::now() > deadline)
-      throw run_failure(
-          id_ + ": no probe came through on " +
-          (grant_synced_ ? std::string("its inputs") : std::string("the grant topic")) +
-          " within " + seconds_text(timeouts_.start));
+      throw run_failure(id_ + ": no probe came through on " +
+                        (!control_synced_ ? std::string("the run-control topic")
+                         : !grant_synced_ ? std::string("the grant topic")
+                                          : std::string("its inputs")) +
+                        " within " + seconds_text(timeouts_.start));
     p_.wait_for_data(max_block);
   }
   announce("ready");
@@ -113,20 +125,27 @@ void component_runtime::probe_if_due() {
   report(probe_step, dds::step_status::ok, "probe");
 }
 
-void component_runtime::pump(std::chrono::nanoseconds timeout) {
-  (void)timeout;
+void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen) {
   std::vector<dds::step_grant> batch;
-  grants_.take(batch);
+  reader.take(batch);
   for (const auto& g : batch) {
     if (g.run != run_) continue;
     if (g.up_to_step == grant_abort) throw run_failure(id_ + ": run aborted by the orchestrator");
     if (g.up_to_step == grant_shutdown)
       shutdown_ = true;
     else if (g.up_to_step == grant_probe)
-      grant_synced_ = true;
-    else
-      granted_ = std::max(granted_, g.up_to_step);
+      probe_seen = true;
+    else if (g.up_to_step >= 0) {
+      started_ = true;  // the first grant also goes to run control: the run is on
+      if (pacing_.reads_grants && &reader == &*grants_) granted_ = std::max(granted_, g.up_to_step);
+    }
   }
+}
+
+void component_runtime::pump(std::chrono::nanoseconds timeout) {
+  (void)timeout;
+  take_grants(control_, control_synced_);
+  if (grants_) take_grants(*grants_, grant_synced_);
   for (const auto& e : p_.take_peer_events()) {
     if (e.name != participant_name(orchestrator_id, run_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;
@@ -142,7 +161,7 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
     pump(max_block);
     for (auto& d : drains_) d();
     if (pred()) return;
-    if (granted_ < 0) probe_if_due();  // downstream may still wait for our probes
+    if (!started_) probe_if_due();  // downstream may still wait for our probes
     if (shutdown_)
       throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what);
     if (p_.wait_for_data(granted_ < 0 ? max_block : max_block * 4)) {
@@ -155,7 +174,14 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
 }
 
 void component_runtime::completed(common::step_index k) {
-  if (policy_ && policy_->should_report(k, granted_)) report(k, dds::step_status::ok, {});
+  if (!policy_) return;
+  // A component that bounds the grant reports as the policy says; one whose progress follows
+  // from a component downstream reports only now and then (status, failure messages).
+  const bool due = pacing_.slack == 0
+                       ? policy_->should_report(k, granted_)
+                       : k % std::max<common::step_index>(1, pacing_.report_every) == 0 ||
+                             k == policy_->last_step();
+  if (due) report(k, dds::step_status::ok, {});
 }
 
 void component_runtime::finish(const std::string& message) {
@@ -184,6 +210,7 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
       policy_(policy),
       timeouts_(t),
       grants_(p.create_writer<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control)),
+      control_(p.create_writer<dds::step_grant>(dds::topic::run_control, dds::qos_kind::control)),
       reports_(p.create_reader<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
       announcements_(
           p.create_reader<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)),
@@ -194,8 +221,8 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
   for (const auto& c : components_) members_[c];
 }
 
-void coordinator::set_slack(const std::string& component, common::step_index steps) {
-  members_.at(component).slack = std::max<common::step_index>(0, steps);
+void coordinator::set_pacing(const std::string& component, const pacing& pace) {
+  members_.at(component).pace = pace;
 }
 
 void coordinator::assign(const dds::scenario_assignment& a) {
@@ -275,12 +302,14 @@ void coordinator::pump(std::chrono::nanoseconds) {
 void coordinator::grant_if_due() {
   common::step_index min_done = policy_.last_step();
   for (const auto& [name, m] : members_)
-    min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done + m.slack);
+    if (m.pace.slack >= 0)  // the others' progress follows from these
+      min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done + m.pace.slack);
   if (const auto next = policy_.next_grant(min_done, granted_)) {
     dds::step_grant g;
     g.run = run_;
     g.up_to_step = *next;
     grants_.write(g);
+    if (granted_ < 0) control_.write(g);  // tells every component the run is on (no more probes)
     granted_ = *next;
   }
 }
@@ -307,6 +336,8 @@ void coordinator::wait(const std::function<bool()>& pred, const std::string& wha
 
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
   const auto n = static_cast<int>(members_.size());
+  const auto sources = static_cast<int>(std::count_if(
+      members_.begin(), members_.end(), [](const auto& m) { return m.second.pace.reads_grants; }));
   const auto deadline = clock::now() + timeouts_.start;
   auto all = [&](bool member::*flag) {
     return std::all_of(members_.begin(), members_.end(),
@@ -317,14 +348,19 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
     pump(max_block);
     for (auto& d : drains_) d();
     if (watchdog_) watchdog_();
-    if (all(&member::ready) && all(&member::synced) && grants_.matched() >= n &&
-        reports_.matched() >= n && own_matched())
+    if (all(&member::ready) && all(&member::synced) && grants_.matched() >= sources &&
+        control_.matched() >= n && reports_.matched() >= n && own_matched())
       return;
-    if (clock::now() - last_probe >= max_block && grants_.matched() >= 1) {
+    // A probe goes out on a topic only once every reader of it is matched: a reader that
+    // matches a writer while a probe is still unacknowledged by the others can strand that probe
+    // in Fast DDS 2.9's KEEP_ALL history for the whole run (issue 9; see fast_writer in
+    // services/common/dds/src/fastdds_backend.cpp).
+    if (clock::now() - last_probe >= max_block) {
       dds::step_grant g;
       g.run = run_;
       g.up_to_step = grant_probe;
-      grants_.write(g);
+      if (control_.matched() >= n) control_.write(g);
+      if (sources > 0 && grants_.matched() >= sources) grants_.write(g);
       last_probe = clock::now();
     }
     if (clock::now() > deadline) {
@@ -355,8 +391,8 @@ void coordinator::shutdown() {
   dds::step_grant g;
   g.run = run_;
   g.up_to_step = grant_shutdown;
-  grants_.write(g);
-  grants_.wait_for_acks(std::chrono::seconds(2));
+  control_.write(g);
+  control_.wait_for_acks(std::chrono::seconds(2));
 }
 
 void coordinator::abort() {
@@ -364,8 +400,8 @@ void coordinator::abort() {
     dds::step_grant g;
     g.run = run_;
     g.up_to_step = grant_abort;
-    grants_.write(g);
-    grants_.wait_for_acks(std::chrono::milliseconds(300));
+    control_.write(g);
+    control_.wait_for_acks(std::chrono::milliseconds(300));
   } catch (const std::exception&) {
     // Best effort: spawned components are also killed through their process group.
   }

@@ -29,6 +29,12 @@ struct component_options {
 using component_body = std::function<void(dds::participant&, runtime::component_runtime&,
                                           const common::distributed_setup&)>;
 
+// How a component of this kind takes part in the lockstep (runtime::pacing): the road and the
+// sensors read step grants (they have no step inputs); the occupant, the end of the chain,
+// bounds the grant; the evaluator, a sink, may lag 64 steps; the others follow their inputs.
+// The orchestrator and the component process both take it from here.
+runtime::pacing pacing_of(const std::string& kind);
+
 // The id a component of these options takes part under (also its participant name).
 std::string component_id(const component_options& options);
 

@@ -9,6 +9,14 @@
 //                      ...compute, publish step k...; rt.completed(k);
 //               rt.finish();
 //   orchestrator: co.assign(a); co.wait_ready(matched); co.run(); ...collect...; co.shutdown();
+//
+// Pacing (what a step costs in messages). Only sources — components without step inputs, such as
+// the road or a sensor — read step grants: every other component advances when its inputs for
+// the step are in, which is only after its sources were granted that step, so it never publishes
+// beyond the grant. Likewise only the components whose progress bounds everyone's — the end of
+// the chain — report every step; a component upstream of them reports at a coarse stride (for
+// status and failure messages) and never holds the grant back, because the component it feeds
+// cannot be ahead of it. Probes, shutdown and abort travel on a run-control topic everyone reads.
 #include <chrono>
 #include <functional>
 #include <map>
@@ -50,6 +58,16 @@ inline std::string participant_name(const std::string& component, const std::str
 }
 inline constexpr const char* orchestrator_id = "orchestrator";
 
+// How one component takes part in the lockstep (see "Pacing" above).
+struct pacing {
+  bool reads_grants = true;  // a source: waits for step grants (else paced by its inputs)
+  // How far its reported step may lag the grant before it holds the grant back; < 0: never (its
+  // progress is implied by a component downstream).
+  common::step_index slack = 0;
+  // Report every this many steps when it does not bound the grant (slack != 0).
+  common::step_index report_every = 64;
+};
+
 struct timeouts {
   std::chrono::milliseconds start{30000};  // assignment, matching, readiness
   std::chrono::milliseconds idle{30000};   // no progress at all while waiting for a step
@@ -89,7 +107,7 @@ class subscription {
 class component_runtime {
  public:
   component_runtime(dds::participant& p, std::string id, std::string kind, std::string run,
-                    timeouts t = {});
+                    timeouts t = {}, pacing pace = {});
   const std::string& id() const { return id_; }
   const std::string& run() const { return run_; }
 
@@ -107,6 +125,7 @@ class component_runtime {
   // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
   // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
   void wait(const std::function<bool()>& pred, const std::string& what);
+  // The last step granted; unbounded for a component paced by its inputs.
   common::step_index granted() const { return granted_; }
   // Step k is published: report it when the policy says so.
   void completed(common::step_index k);
@@ -120,10 +139,14 @@ class component_runtime {
   void report(common::step_index k, dds::step_status status, const std::string& message);
   void pump(std::chrono::nanoseconds timeout);
 
+  void take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen);
+
   dds::participant& p_;
   std::string id_, kind_, run_;
   timeouts timeouts_;
-  dds::reader<dds::step_grant> grants_;
+  pacing pacing_;
+  dds::reader<dds::step_grant> control_;
+  std::optional<dds::reader<dds::step_grant>> grants_;
   dds::writer<dds::step_report> reports_;
   dds::writer<dds::announcement> announcements_;
   dds::reader<dds::scenario_assignment> assignments_;
@@ -133,9 +156,11 @@ class component_runtime {
   std::optional<grant_policy> policy_;
   std::function<void()> probe_;
   std::chrono::steady_clock::time_point last_probe_{};
-  bool grant_synced_ = false;
+  bool control_synced_ = false;  // a probe came through on the run-control topic
+  bool grant_synced_ = false;    // ... and on the step-grant topic (sources only)
   common::step_index granted_ = -1;
   common::step_index last_reported_ = -1;
+  bool started_ = false;  // the first grant of the run arrived (on either topic)
   bool shutdown_ = false;
   bool orchestrator_seen_ = false;
 };
@@ -146,10 +171,11 @@ class coordinator {
               grant_policy policy, timeouts t = {});
 
   void assign(const dds::scenario_assignment& a);
-  // A pure sink (it publishes no step data, e.g. an evaluator) may lag this many steps behind
-  // the grant without holding it back: it is off the critical path of a strict lockstep step,
-  // and the bound keeps the transport's queues finite.
-  void set_slack(const std::string& component, common::step_index steps);
+  // How `component` takes part (as its own runtime was told): whether it reads step grants and
+  // how far it may lag before it holds the grant back (a pure sink such as an evaluator: off the
+  // critical path, with a bound that keeps the transport's queues finite; a component upstream
+  // of the chain's end: never).
+  void set_pacing(const std::string& component, const pacing& pace);
   void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
   // Called on every wake-up; may throw run_failure (e.g. a child process exited).
   void set_watchdog(std::function<void()> watchdog) { watchdog_ = std::move(watchdog); }
@@ -173,7 +199,7 @@ class coordinator {
  private:
   struct member {
     common::step_index done = -1;
-    common::step_index slack = 0;
+    pacing pace;
     bool ready = false;
     bool synced = false;  // its probe report arrived
     bool finished = false;
@@ -188,7 +214,8 @@ class coordinator {
   std::vector<std::string> components_;
   grant_policy policy_;
   timeouts timeouts_;
-  dds::writer<dds::step_grant> grants_;
+  dds::writer<dds::step_grant> grants_;   // step grants, to the sources
+  dds::writer<dds::step_grant> control_;  // probe, shutdown, abort, to everyone
   dds::reader<dds::step_report> reports_;
   dds::reader<dds::announcement> announcements_;
   dds::writer<dds::scenario_assignment> assignments_;
