@@ -162,10 +162,23 @@ fdds::Topic* topic_for(core& c, const std::string& name) {
   return t;
 }
 
+// A reader that matches a Fast DDS 2.9 volatile KEEP_ALL writer while a sample is still
+// unacknowledged by the earlier readers can strand that sample in the writer's history for good
+// (issue 9): the new reader's proxy starts with an empty change list below the sample, so once
+// the others acknowledge, StatefulWriter::check_acked_status finds every list empty, moves its
+// "acked by all" mark past the sample and never offers it for removal again. The history then
+// keeps a hole from that sample to the newest one, every periodic heartbeat carries a GAP over
+// it (add_gaps_for_holes_in_history_), and each Fast DDS reader walks that GAP one sequence
+// number at a time (StatefulReader::processGapMsg; Debian's build makes a gettid syscall per
+// number), so its CPU cost grows with every step of the run.
+// The writer therefore notes a match that arrives after its first write and, at a later write
+// when every reader has acknowledged everything (nothing in a volatile history is then needed by
+// anyone), clears the history, which drops the stranded sample.
 template <class N>
 class fast_writer final : public writer_impl {
  public:
-  fast_writer(std::shared_ptr<core> c, const std::string& topic, qos_kind q) : c_(std::move(c)) {
+  fast_writer(std::shared_ptr<core> c, const std::string& topic, qos_kind q)
+      : c_(std::move(c)), volatile_keep_all_(q != qos_kind::state) {
     fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
     apply_qos(q, wq.reliability(), wq.history(), wq.durability(), wq.liveliness(),
               wq.resource_limits());
@@ -181,10 +194,12 @@ class fast_writer final : public writer_impl {
   }
   ~fast_writer() override { c_->pub->delete_datawriter(w_); }
   void write(const void* sample) override {
+    if (volatile_keep_all_) release_stranded();
     to_vendor(*static_cast<const N*>(sample), s_);
     if (!w_->write(&s_))
       throw std::runtime_error("Fast DDS: write on '" + w_->get_topic()->get_name() +
                                "' failed (history full or no resources)");
+    written_ = true;
   }
   int matched() const override {
     fdds::PublicationMatchedStatus st;
@@ -196,9 +211,30 @@ class fast_writer final : public writer_impl {
   }
 
  private:
+  // See the comment above the class. Runs before each write, on the writing thread (a writer is
+  // never written from two threads), so no sample can enter the history between the check that
+  // everything is acknowledged and the clearing.
+  void release_stranded() {
+    fdds::PublicationMatchedStatus st;
+    w_->get_publication_matched_status(st);
+    if (st.total_count != matches_seen_) {
+      if (written_) stranded_possible_ = true;  // a match after samples entered the history
+      matches_seen_ = st.total_count;
+    }
+    if (!stranded_possible_) return;
+    if (w_->wait_for_acknowledgments(Duration_t(0, 0)) != ReturnCode_t::RETCODE_OK) return;
+    size_t removed = 0;
+    w_->clear_history(&removed);  // RETCODE_ERROR when nothing was left to remove: also done
+    stranded_possible_ = false;
+  }
+
   std::shared_ptr<core> c_;
   fdds::DataWriter* w_ = nullptr;
   typename fast_type<N>::sample s_;
+  const bool volatile_keep_all_;
+  bool written_ = false;
+  bool stranded_possible_ = false;
+  int32_t matches_seen_ = 0;
 };
 
 template <class N>

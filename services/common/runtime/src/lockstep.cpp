@@ -320,7 +320,11 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
     if (all(&member::ready) && all(&member::synced) && grants_.matched() >= n &&
         reports_.matched() >= n && own_matched())
       return;
-    if (clock::now() - last_probe >= max_block && grants_.matched() >= 1) {
+    // The first probe grant waits until every component's grant reader is matched: a reader
+    // that matches the grant writer while a probe is still unacknowledged by the others can
+    // strand that probe in Fast DDS 2.9's KEEP_ALL history for the whole run (issue 9; see
+    // fast_writer in services/common/dds/src/fastdds_backend.cpp).
+    if (clock::now() - last_probe >= max_block && grants_.matched() >= n) {
       dds::step_grant g;
       g.run = run_;
       g.up_to_step = grant_probe;

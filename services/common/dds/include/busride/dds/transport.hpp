@@ -217,6 +217,13 @@ class participant {
 // starts after it). Volatile data must therefore not be relied on until an echo has proven the
 // path in sync: e.g. the orchestrator repeats a probe grant until each component reports it.
 // (Same-vendor pairs and Cyclone -> Fast were not seen to lose samples.)
+//
+// KNOWN VENDOR LIMIT (measured, Fast DDS 2.9 volatile KEEP_ALL writer, issue 9): a reader that
+// matches while a sample is not yet acknowledged by the earlier readers can leave that sample in
+// the writer's history for the whole run, and every Fast DDS reader then pays per heartbeat for
+// the growing GAP behind it (the run slows down the longer it runs). Write to a topic with
+// several readers only once all of them are matched; the Fast DDS writer also clears such a
+// sample itself once everything is acknowledged (fastdds_backend.cpp).
 
 // Creates a participant of the chosen vendor on `domain_id` (validated) with the loopback profile
 // (see participant_options). Throws common::input_error for a bad domain id or profile path and
