@@ -77,6 +77,10 @@ runner setup(CLI::App& app) {
                  r.run_id, r.domain, r.steps, r.wall_s,
                  r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0,
                  r.metrics.size(), (dir / "metrics.csv").string());
+    spdlog::info(
+        "grant-to-completion latency over {} grants: p50 {:.0f} us, p99 {:.0f} us, max "
+        "{:.0f} us",
+        r.grants, r.latency_p50_us, r.latency_p99_us, r.latency_max_us);
     return exit_ok;
   };
 }

@@ -1,8 +1,10 @@
 // Per-step wall time of the distributed chain (road, vehicle, two occupants in one process,
-// evaluator, orchestrator) for W = 1 and W = 16 on each vendor, beside the round trip of a
-// `busride dds-ping` ping-pong between two of the project's processes on the same vendor and
-// beside the same scenario in one process, all measured in this run. Figures, not pass/fail.
-// Aim (DESIGN §3): strict lockstep within 2 round trips per step; W = 16 below 1 per step.
+// evaluator, orchestrator): strict lockstep one-way and two-way and a pipelined one-way run
+// (W = 16), for Fast DDS, Cyclone DDS and both mixed pairings (the vehicle on the other vendor),
+// beside the round trip of a `busride dds-ping` ping-pong between two of the project's processes
+// of the same pairing and beside the same scenario in one process, all measured in this run.
+// Prints mean, p50/p99/max grant-to-completion latency and the ratio to the round trip.
+// Figures, not pass/fail. Aims (issue 9): strict ≤ 2 RTT per step, pipelined ≤ 0.5 RTT.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -42,11 +44,12 @@ pid_t spawn(std::vector<std::string> args, const std::string& out_file) {
 }
 
 // Median round trip (µs) of a reliable ping-pong between two busride processes.
-double ping_median_us(const std::string& vendor, int domain) {
+double ping_median_us(const std::string& ping_vendor, const std::string& pong_vendor, int domain) {
   const std::string out = "/tmp/busride-bench-ping-" + std::to_string(::getpid()) + ".txt";
   const auto d = std::to_string(domain);
-  const pid_t pong = spawn({exe, "dds-ping", "--role", "pong", "--dds", vendor, "--domain", d}, "");
-  const pid_t ping = spawn({exe, "dds-ping", "--role", "ping", "--dds", vendor, "--domain", d,
+  const pid_t pong =
+      spawn({exe, "dds-ping", "--role", "pong", "--dds", pong_vendor, "--domain", d}, "");
+  const pid_t ping = spawn({exe, "dds-ping", "--role", "ping", "--dds", ping_vendor, "--domain", d,
                             "--count", "2000", "--warmup", "200"},
                            out);
   int status = 0;
@@ -71,17 +74,23 @@ busride::common::scenario bench_scenario() {
   s.road.mutable_sine()->set_wavelength_m(5.0);
   s.speed_kmh = 40;
   s.seats = {"front_passenger", "row3"};
-  s.duration_ns = 2 * busride::common::ns_per_second;
+  s.duration_ns = 3 * busride::common::ns_per_second;
   s.step_ns = 1'000'000;
   return s;
 }
+
+struct pairing {
+  const char* name;
+  const char* rest;     // every process but the vehicle
+  const char* vehicle;  // the vehicle
+};
 
 }  // namespace
 
 int main() {
   using namespace busride;
   use_loopback_profiles();
-  const auto s = bench_scenario();
+  auto s = bench_scenario();
   const auto steps = static_cast<double>(s.steps());
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -93,26 +102,41 @@ int main() {
       "chain: road, vehicle, occupant (2 seats), evaluator, orchestrator; %.0f steps of "
       "1 ms\nin-process: %.2f us/step (%zu rows)\n\n",
       steps, inproc_us, series.rows());
-  std::printf("%-8s %4s %12s %12s %14s %14s\n", "vendor", "W", "us/step", "ping rtt us", "step/rtt",
-              "step/in-proc");
+  std::printf("%-14s %-8s %3s %9s %8s %8s %9s %8s %9s %10s\n", "vendors", "coupling", "W",
+              "us/step", "p50 us", "p99 us", "max us", "rtt us", "step/rtt", "step/inproc");
   int domain_seed = ::getpid();
-  for (const char* vendor : {"fast", "cyclone"}) {
-    const double rtt = ping_median_us(vendor, dds::pick_domain_id(domain_seed++));
-    for (int w : {1, 16}) {
+  const pairing pairings[] = {{"fast", "fast", "fast"},
+                              {"cyclone", "cyclone", "cyclone"},
+                              {"fast+cyc-veh", "fast", "cyclone"},
+                              {"cyc+fast-veh", "cyclone", "fast"}};
+  struct mode {
+    common::coupling coupling;
+    int window;
+  };
+  const mode modes[] = {{common::coupling::one_way, 1},
+                        {common::coupling::two_way, 1},
+                        {common::coupling::one_way, 16}};
+  for (const auto& pr : pairings) {
+    const double rtt = ping_median_us(pr.rest, pr.vehicle, dds::pick_domain_id(domain_seed++));
+    for (const auto& m : modes) {
       orchestration::run_options o;
+      s.coupling_mode = m.coupling;
       o.setup.s = s;
-      o.setup.grant_window = w;
-      o.default_vendor = dds::parse_vendor(vendor);
+      o.setup.grant_window = m.window;
+      o.default_vendor = dds::parse_vendor(pr.rest);
+      o.vendor["vehicle"] = dds::parse_vendor(pr.vehicle);
       o.executable = exe;
       o.domain = dds::pick_domain_id(domain_seed++);
-      o.run_id = std::string("bench-") + vendor + "-" + std::to_string(w);
+      o.run_id = std::string("bench-") + pr.name + "-" + std::to_string(m.window);
       try {
         const auto r = orchestration::run_distributed(o);
         const double us = 1e6 * r.wall_s / steps;
-        std::printf("%-8s %4d %12.1f %12.1f %14.2f %14.1f\n", vendor, w, us, rtt, us / rtt,
-                    us / inproc_us);
+        std::printf("%-14s %-8s %3d %9.1f %8.0f %8.0f %9.0f %8.1f %9.2f %10.1f\n", pr.name,
+                    common::to_string(m.coupling).c_str(), m.window, us, r.latency_p50_us,
+                    r.latency_p99_us, r.latency_max_us, rtt, us / rtt, us / inproc_us);
       } catch (const std::exception& e) {
-        std::printf("%-8s %4d failed: %s\n", vendor, w, e.what());
+        std::printf("%-14s %-8s %3d failed: %s\n", pr.name, common::to_string(m.coupling).c_str(),
+                    m.window, e.what());
       }
       std::fflush(stdout);
     }

@@ -213,6 +213,10 @@ run_result run_distributed(const run_options& o) {
     const auto start = std::chrono::steady_clock::now();
     co.run();
     result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.latency_p50_us = co.latency().quantile_us(0.50);
+    result.latency_p99_us = co.latency().quantile_us(0.99);
+    result.latency_max_us = co.latency().max_us();
+    result.grants = co.latency().count();
 
     const auto& count_text = co.finish_message("evaluator");
     const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);

@@ -11,6 +11,8 @@ namespace {
 using clock = std::chrono::steady_clock;
 // Upper bound of one blocking wait: bounds how late a watchdog (child exit) is looked at.
 constexpr auto max_block = std::chrono::milliseconds(50);
+// How often the orchestrator's watchdog runs while samples keep arriving.
+constexpr auto watchdog_period = std::chrono::milliseconds(5);
 
 std::string seconds_text(std::chrono::milliseconds d) {
   return std::to_string(d.count() / 1000.0).substr(0, 4) + " s";
@@ -301,9 +303,22 @@ void coordinator::pump(std::chrono::nanoseconds) {
 
 void coordinator::grant_if_due() {
   common::step_index min_done = policy_.last_step();
+  common::step_index completed = policy_.last_step();  // reached by every bounding component
   for (const auto& [name, m] : members_)
-    if (m.pace.slack >= 0)  // the others' progress follows from these
+    if (m.pace.slack >= 0) {  // the others' progress follows from these
       min_done = std::min(min_done, m.finished ? policy_.last_step() : m.done + m.pace.slack);
+      if (m.pace.slack == 0)
+        completed = std::min(completed, m.finished ? policy_.last_step() : m.done);
+    }
+  const auto now = clock::now();
+  std::size_t retired = 0;
+  while (retired < in_flight_.size() && in_flight_[retired].first <= completed) {
+    latency_.add(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(now - in_flight_[retired].second)
+            .count());
+    ++retired;
+  }
+  in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));
   if (const auto next = policy_.next_grant(min_done, granted_)) {
     dds::step_grant g;
     g.run = run_;
@@ -311,15 +326,22 @@ void coordinator::grant_if_due() {
     grants_.write(g);
     if (granted_ < 0) control_.write(g);  // tells every component the run is on (no more probes)
     granted_ = *next;
+    in_flight_.emplace_back(*next, clock::now());
   }
 }
 
 void coordinator::wait(const std::function<bool()>& pred, const std::string& what) {
   auto idle_deadline = clock::now() + timeouts_.idle;
+  auto last_watchdog = clock::now() - watchdog_period;
   for (;;) {
     pump(max_block);
     for (auto& d : drains_) d();
-    if (watchdog_) watchdog_();
+    // The watchdog (child exits, signals) costs system calls: at most every
+    // watchdog_period while steps flow, and whenever nothing arrived.
+    if (watchdog_ && clock::now() - last_watchdog >= watchdog_period) {
+      watchdog_();
+      last_watchdog = clock::now();
+    }
     if (running_) grant_if_due();
     if (pred()) return;
     if (p_.wait_for_data(max_block)) {

@@ -42,6 +42,9 @@ struct run_result {
   std::vector<dds::metric> metrics;  // seat × point × evaluator::body_point_metrics() order
   double wall_s = 0;                 // from the first grant to the last report
   common::step_index steps = 0;
+  // Grant-to-completion latency (one sample per grant: every step in strict lockstep).
+  double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;
+  std::uint64_t grants = 0;
 };
 
 // Runs the scenario as processes. Throws common::input_error for bad input (before anything is

@@ -30,6 +30,7 @@
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/grant_policy.hpp"
 #include "busride/runtime/step_inbox.hpp"
+#include "busride/runtime/step_latency.hpp"
 
 namespace busride::runtime {
 
@@ -195,6 +196,8 @@ class coordinator {
   std::string where(const std::string& component) const;
   const std::vector<std::string>& components() const { return components_; }
   common::step_index granted() const { return granted_; }
+  // Grant-to-completion latency of every grant of the run (see step_latency.hpp).
+  const step_latency& latency() const { return latency_; }
 
  private:
   struct member {
@@ -224,6 +227,9 @@ class coordinator {
   std::vector<std::function<void()>> drains_;
   std::function<void()> watchdog_;
   common::step_index granted_ = -1;
+  // Grants written and not yet completed by the components that bound the grant: (step, when).
+  std::vector<std::pair<common::step_index, std::chrono::steady_clock::time_point>> in_flight_;
+  step_latency latency_;
   bool running_ = false;
 };
 
