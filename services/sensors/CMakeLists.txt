@@ -1,6 +1,9 @@
-# busride_sensors: replaying recorded sensor signals (no DDS inside). The replay process itself is
-# `busride component sensor` (component/src/sensor_component.cpp), a thin adapter on this.
-add_library(busride_sensors STATIC src/floor_replay.cpp)
+# busride_sensors: replaying recorded sensor signals and reading live device streams (file,
+# serial, UDP, stdin), the device sinks and the device emulator (no DDS inside). The replay
+# process itself is `busride component sensor` (component/src/sensor_component.cpp), a thin
+# adapter on this.
+add_library(busride_sensors STATIC src/floor_replay.cpp src/sensor_source.cpp src/csv_line.cpp
+  src/posix_fd.cpp src/sample_stream.cpp src/device_sink.cpp src/device_emulator.cpp)
 target_include_directories(busride_sensors PUBLIC include)
 target_link_libraries(busride_sensors PUBLIC busride_common busride_evaluator)
 busride_warnings(busride_sensors)
