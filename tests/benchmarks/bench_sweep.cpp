@@ -5,8 +5,8 @@
 //   - in process (fork per scenario, the baseline), 1 and 2 workers;
 //   - through DDS (`busride run` per scenario, its component processes in the worker's own
 //     domain, loopback-only profiles), 1 and 2 workers;
-// then the whole default study through DDS with 2 workers (must stay under 5 minutes on this
-// 2-core machine). DDS rows are skipped while this build lacks `busride run`.
+// then the whole default study in process and through DDS, 2 workers each (aim, issue 9: through
+// DDS in 30 s on this 2-core machine). DDS rows are skipped while this build lacks `busride run`.
 // BUSRIDE_BENCH_QUICK=1 skips the whole default study.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -109,6 +109,18 @@ void BM_DefaultStudyThroughDds(benchmark::State& state) {
   g_results["default study, dds x2"] = m;
 }
 
+void BM_DefaultStudyInProcess(benchmark::State& state) {
+  if (std::getenv("BUSRIDE_BENCH_QUICK")) {
+    state.SkipWithError("BUSRIDE_BENCH_QUICK set");
+    return;
+  }
+  const auto st = orch::load_study(orch::default_study_path());
+  measurement m;
+  for (auto _ : state) m = run(st, "in-process", 2, true);
+  state.counters["wall_s"] = m.wall_s;
+  g_results["default study, in-process x2"] = m;
+}
+
 BENCHMARK_CAPTURE(BM_Sweep, in_process_1, std::string("in-process"), 1)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
@@ -125,6 +137,7 @@ BENCHMARK_CAPTURE(BM_Sweep, dds_2, std::string("dds"), 2)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
+BENCHMARK(BM_DefaultStudyInProcess)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_DefaultStudyThroughDds)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
@@ -142,9 +155,13 @@ int main(int argc, char** argv) {
         "  {:<26} {:>10} {:>12.2f} {:>16.1f}{}\n", name, m.scenarios, m.wall_s,
         m.wall_s > 0 ? 60.0 * static_cast<double>(m.scenarios) / m.wall_s : 0.0,
         m.failed ? fmt::format("  ({} failed)", m.failed) : "");
-  if (g_results.count("default study, dds x2"))
-    std::cout << fmt::format("Default study through DDS (2 workers): {:.1f} s ({} 5 min)\n",
-                             g_results["default study, dds x2"].wall_s,
-                             g_results["default study, dds x2"].wall_s < 300 ? "under" : "OVER");
+  if (g_results.count("default study, dds x2") && g_results.count("default study, in-process x2")) {
+    const double dds = g_results["default study, dds x2"].wall_s;
+    const double inproc = g_results["default study, in-process x2"].wall_s;
+    std::cout << fmt::format(
+        "Default study, 2 workers: through DDS {:.1f} s, in process {:.1f} s (ratio {:.1f}; aim "
+        "30 s through DDS: {})\n",
+        dds, inproc, inproc > 0 ? dds / inproc : 0.0, dds <= 30.0 ? "met" : "not met");
+  }
   return 0;
 }
