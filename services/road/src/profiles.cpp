@@ -92,7 +92,11 @@ double cosine_sum_profile::variance() const {
 
 namespace {
 constexpr std::int64_t nodes_per_chunk = 4096;  // intervals per chunk; nodes 0..4096 inclusive
-constexpr std::size_t max_cached_chunks = 1024;
+// A run moves along the road: its contacts need two or three chunks at a time (front and rear
+// axle a wheelbase apart). The cache is cleared when it holds this many, so memory stays bounded
+// (16 × 64 KiB per profile) however long the run; a chunk built again is bitwise the same
+// (exact at its start, then the same rotations), so results do not depend on the cache.
+constexpr std::size_t max_cached_chunks = 16;
 }  // namespace
 
 struct tabulated_profile::cache {
