@@ -18,16 +18,12 @@
 #include "busride/orchestration/chain.hpp"
 #include "busride/orchestration/distributed.hpp"
 
+#include "bench_util.hpp"
+
 namespace {
 
-const std::string exe = BUSRIDE_BINARY_DIR "/orchestrator/busride";
-
-void use_loopback_profiles() {
-  const std::string cfg = BUSRIDE_CONFIG_DIR "/dds/";
-  ::setenv("CYCLONEDDS_URI", ("file://" + cfg + "cyclonedds-loopback.xml").c_str(), 1);
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-  ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-}
+const std::string& exe = busride::bench::busride_exe;
+using busride::bench::use_loopback_profiles;
 
 pid_t spawn(std::vector<std::string> args, const std::string& out_file) {
   std::vector<char*> argv;

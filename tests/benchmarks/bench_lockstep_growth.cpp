@@ -13,16 +13,12 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
+
 namespace {
 
-const std::string exe = BUSRIDE_BINARY_DIR "/orchestrator/busride";
-
-void use_loopback_profiles() {
-  const std::string cfg = BUSRIDE_CONFIG_DIR "/dds/";
-  ::setenv("CYCLONEDDS_URI", ("file://" + cfg + "cyclonedds-loopback.xml").c_str(), 1);
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-  ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-}
+const std::string& exe = busride::bench::busride_exe;
+using busride::bench::use_loopback_profiles;
 
 // us/step and p99 latency from `busride run`'s log (standard error); negative on failure.
 std::pair<double, double> run_us_per_step(const std::vector<std::string>& args) {

@@ -14,16 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
+
 namespace {
 
-const std::string exe = BUSRIDE_BINARY_DIR "/orchestrator/busride";
-
-void use_loopback_profiles() {
-  const std::string cfg = BUSRIDE_CONFIG_DIR "/dds/";
-  ::setenv("CYCLONEDDS_URI", ("file://" + cfg + "cyclonedds-loopback.xml").c_str(), 1);
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-  ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", (cfg + "fastdds-loopback.xml").c_str(), 1);
-}
+const std::string& exe = busride::bench::busride_exe;
+using busride::bench::use_loopback_profiles;
 
 struct measured {
   int status = -1;
