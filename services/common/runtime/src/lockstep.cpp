@@ -127,7 +127,8 @@ void component_runtime::probe_if_due() {
   report(probe_step, dds::step_status::ok, "probe");
 }
 
-void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen) {
+void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen,
+                                    bool step_grants) {
   std::vector<dds::step_grant> batch;
   reader.take(batch);
   for (const auto& g : batch) {
@@ -139,15 +140,15 @@ void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, bool& 
       probe_seen = true;
     else if (g.up_to_step >= 0) {
       started_ = true;  // the first grant also goes to run control: the run is on
-      if (pacing_.reads_grants && &reader == &*grants_) granted_ = std::max(granted_, g.up_to_step);
+      if (step_grants) granted_ = std::max(granted_, g.up_to_step);
     }
   }
 }
 
 void component_runtime::pump(std::chrono::nanoseconds timeout) {
   (void)timeout;
-  take_grants(control_, control_synced_);
-  if (grants_) take_grants(*grants_, grant_synced_);
+  take_grants(control_, control_synced_, false);
+  if (grants_) take_grants(*grants_, grant_synced_, true);
   for (const auto& e : p_.take_peer_events()) {
     if (e.name != participant_name(orchestrator_id, run_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;

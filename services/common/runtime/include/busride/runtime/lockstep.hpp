@@ -140,7 +140,8 @@ class component_runtime {
   void report(common::step_index k, dds::step_status status, const std::string& message);
   void pump(std::chrono::nanoseconds timeout);
 
-  void take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen);
+  // Files the samples of one grant topic; `step_grants`: this topic carries the step grants.
+  void take_grants(dds::reader<dds::step_grant>& reader, bool& probe_seen, bool step_grants);
 
   dds::participant& p_;
   std::string id_, kind_, run_;
