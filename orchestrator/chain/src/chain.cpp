@@ -13,12 +13,6 @@ chain_models load_chain_models(const scenario& s) {
   return m;
 }
 
-std::vector<road::contact> road_contacts(const vehicle::vehicle_model& vehicle) {
-  std::vector<road::contact> contacts;
-  for (const auto& c : vehicle.contacts()) contacts.push_back({c.name, c.x_m, c.y_m});
-  return contacts;
-}
-
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points) {
   std::vector<std::string> names;
   for (const auto& seat : s.seats) {
@@ -54,7 +48,7 @@ occupant::floor_motion floor_at(const Eigen::VectorXd& vehicle_outputs, int seat
 
 void run_in_process(const scenario& s, timeseries_sink& out) {
   const auto models = load_chain_models(s);
-  road::road_stage road(s, road_contacts(models.vehicle));
+  road::road_stage road(s, road::contacts_of(models.vehicle.contacts()));
   vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts);
   occupant::occupant_stage occupants(s, *models.occupant);
   const int seats = static_cast<int>(models.mounts.size());

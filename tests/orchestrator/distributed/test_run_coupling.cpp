@@ -82,7 +82,7 @@ TEST(TwoWayCoupling, ErrorAgainstTheMonolithicSystemIsBelowOnePercentAtOneMillis
   const auto stepper = linear::make_exact_stepper(linear::to_state_space(j.sys), s.step_ns);
   const auto ss = linear::to_state_space(j.sys);
   stepper->reset(Eigen::VectorXd::Zero(2 * j.sys.dofs()));
-  road::road_stage road(s, orchestration::road_contacts(models.vehicle));
+  road::road_stage road(s, road::contacts_of(models.vehicle.contacts()));
   const auto& oo = models.occupant->absolute_outputs();
   const int seat_point = occupant::point_index(*models.occupant, "seat");
   const int nv = j.vehicle_dofs, no = models.occupant->absolute_system().dofs(), n = j.sys.dofs();

@@ -9,10 +9,7 @@ namespace busride::road {
 void run_road_component(dds::participant& p, runtime::component_runtime& rt,
                         const common::distributed_setup& d) {
   // The road samples the profile under the vehicle's tyres: their positions come from it.
-  const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
-  std::vector<contact> contacts;
-  for (const auto& c : vehicle.contacts()) contacts.push_back({c.name, c.x_m, c.y_m});
-  road_stage stage(d.s, std::move(contacts));
+  road_stage stage(d.s, contacts_of(vehicle::vehicle_model::load(d.s.vehicle).contacts()));
   const auto steps = d.s.steps();
   auto out = p.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data);
   dds::wheel_input sample;

@@ -10,7 +10,6 @@
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
 #include "busride/orchestration/timeseries.hpp"
-#include "busride/road/road.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::orchestration {
@@ -26,9 +25,6 @@ struct chain_models {
 };
 // Throws common::input_error naming the scenario field for an unknown preset, seat or model.
 chain_models load_chain_models(const scenario& s);
-
-// The vehicle's tyre contacts as the road stage samples them (name, x, y relative to the CG).
-std::vector<road::contact> road_contacts(const vehicle::vehicle_model& vehicle);
 
 // Column names of a run: per seat floor.{z,vel_z,acc_z}, then every body point's acc_z, then
 // seat.force_z (the force of the seat on the floor, N, positive up).

@@ -12,6 +12,16 @@
 
 namespace busride::road {
 
+// The road contacts of a vehicle's tyre contacts (anything with name, x_m and y_m), in their
+// order: the one conversion the in-process chain and the road process share, without the road
+// depending on the vehicle library.
+template <class TyreContacts>
+std::vector<contact> contacts_of(const TyreContacts& tyres) {
+  std::vector<contact> contacts;
+  for (const auto& t : tyres) contacts.push_back({t.name, t.x_m, t.y_m});
+  return contacts;
+}
+
 class road_stage {
  public:
   // `contacts`: the vehicle's tyre contacts relative to its CG, in the vehicle's contact order.
