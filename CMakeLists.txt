@@ -39,6 +39,23 @@ function(busride_warnings target)
   target_compile_options(${target} PRIVATE ${BUSRIDE_WARNINGS})
 endfunction()
 
+# busride_service_parts(NAME STAGE src... [STAGE_LINKS ...] COMPONENT src... [COMPONENT_LINKS ...])
+# in services/<name>/: the stage library busride_NAME_stage (stage/: the component's step
+# function; no DDS) and the process adapter busride_NAME_component (component/: that stage on DDS,
+# run inside the component host). The LINKS lists take PUBLIC/PRIVATE keywords.
+function(busride_service_parts name)
+  cmake_parse_arguments(P "" "" "STAGE;STAGE_LINKS;COMPONENT;COMPONENT_LINKS" ${ARGN})
+  add_library(busride_${name}_stage STATIC ${P_STAGE})
+  target_include_directories(busride_${name}_stage PUBLIC stage/include)
+  target_link_libraries(busride_${name}_stage ${P_STAGE_LINKS})
+  busride_warnings(busride_${name}_stage)
+  add_library(busride_${name}_component STATIC ${P_COMPONENT})
+  target_include_directories(busride_${name}_component PUBLIC component/include)
+  target_link_libraries(busride_${name}_component
+    PUBLIC busride_${name}_stage busride_component_host ${P_COMPONENT_LINKS})
+  busride_warnings(busride_${name}_component)
+endfunction()
+
 add_subdirectory(configs)
 add_subdirectory(services)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)

@@ -8,14 +8,6 @@ target_include_directories(busride_sensors PUBLIC include)
 target_link_libraries(busride_sensors PUBLIC busride_common busride_evaluator)
 busride_warnings(busride_sensors)
 
-# The stage (stage/): the step function that `busride simulate` and the process both call.
-add_library(busride_sensors_stage STATIC stage/src/floor_sensor_stage.cpp)
-target_include_directories(busride_sensors_stage PUBLIC stage/include)
-target_link_libraries(busride_sensors_stage PUBLIC busride_sensors busride_scenario PRIVATE fmt::fmt)
-busride_warnings(busride_sensors_stage)
-
-# The process adapter (component/): `busride component sensor`, the stage on DDS.
-add_library(busride_sensors_component STATIC component/src/sensor_component.cpp)
-target_include_directories(busride_sensors_component PUBLIC component/include)
-target_link_libraries(busride_sensors_component PUBLIC busride_sensors_stage busride_component_host PRIVATE spdlog::spdlog fmt::fmt)
-busride_warnings(busride_sensors_component)
+busride_service_parts(sensors
+  STAGE stage/src/floor_sensor_stage.cpp STAGE_LINKS PUBLIC busride_sensors busride_scenario PRIVATE fmt::fmt
+  COMPONENT component/src/sensor_component.cpp COMPONENT_LINKS PRIVATE spdlog::spdlog fmt::fmt)

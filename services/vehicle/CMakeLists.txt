@@ -13,14 +13,6 @@ target_link_libraries(busride_vehicle PUBLIC busride_linear busride_common busri
 target_compile_definitions(busride_vehicle PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
 busride_warnings(busride_vehicle)
 
-# The stage (stage/): the step function that `busride simulate` and the process both call.
-add_library(busride_vehicle_stage STATIC stage/src/vehicle_stage.cpp)
-target_include_directories(busride_vehicle_stage PUBLIC stage/include)
-target_link_libraries(busride_vehicle_stage PUBLIC busride_vehicle busride_scenario Eigen3::Eigen)
-busride_warnings(busride_vehicle_stage)
-
-# The process adapter (component/): `busride component vehicle`, the stage on DDS.
-add_library(busride_vehicle_component STATIC component/src/vehicle_component.cpp)
-target_include_directories(busride_vehicle_component PUBLIC component/include)
-target_link_libraries(busride_vehicle_component PUBLIC busride_vehicle_stage busride_component_host)
-busride_warnings(busride_vehicle_component)
+busride_service_parts(vehicle
+  STAGE stage/src/vehicle_stage.cpp STAGE_LINKS PUBLIC busride_vehicle busride_scenario Eigen3::Eigen
+  COMPONENT component/src/vehicle_component.cpp)
