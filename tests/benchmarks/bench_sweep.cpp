@@ -91,34 +91,22 @@ void BM_Sweep(benchmark::State& state, std::string executor, int workers) {
   g_results[fmt::format("{} x{}", executor, workers)] = m;
 }
 
-void BM_DefaultStudyThroughDds(benchmark::State& state) {
+// The whole default study with 2 workers on one executor (the in-process run is the baseline).
+void BM_DefaultStudy(benchmark::State& state, std::string executor) {
   if (std::getenv("BUSRIDE_BENCH_QUICK")) {
     state.SkipWithError("BUSRIDE_BENCH_QUICK set");
     return;
   }
-  if (!has_run_command()) {
+  if (executor == "dds" && !has_run_command()) {
     state.SkipWithError("this build has no `busride run`");
     return;
   }
   const auto st = orch::load_study(orch::default_study_path());
   measurement m;
-  for (auto _ : state) m = run(st, "dds", 2, true);
+  for (auto _ : state) m = run(st, executor, 2, true);
   state.counters["wall_s"] = m.wall_s;
   state.counters["scenarios"] = static_cast<double>(m.scenarios);
-  state.counters["under_5_min"] = m.wall_s < 300.0 ? 1 : 0;
-  g_results["default study, dds x2"] = m;
-}
-
-void BM_DefaultStudyInProcess(benchmark::State& state) {
-  if (std::getenv("BUSRIDE_BENCH_QUICK")) {
-    state.SkipWithError("BUSRIDE_BENCH_QUICK set");
-    return;
-  }
-  const auto st = orch::load_study(orch::default_study_path());
-  measurement m;
-  for (auto _ : state) m = run(st, "in-process", 2, true);
-  state.counters["wall_s"] = m.wall_s;
-  g_results["default study, in-process x2"] = m;
+  g_results["default study, " + executor + " x2"] = m;
 }
 
 BENCHMARK_CAPTURE(BM_Sweep, in_process_1, std::string("in-process"), 1)
@@ -137,8 +125,14 @@ BENCHMARK_CAPTURE(BM_Sweep, dds_2, std::string("dds"), 2)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
-BENCHMARK(BM_DefaultStudyInProcess)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
-BENCHMARK(BM_DefaultStudyThroughDds)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_DefaultStudy, in_process, std::string("in-process"))
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_DefaultStudy, dds, std::string("dds"))
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 
