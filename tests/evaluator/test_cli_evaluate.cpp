@@ -1,6 +1,7 @@
 // `busride evaluate` end to end: runs the built binary on CSV files written here.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -23,11 +24,25 @@ struct run_result {
   std::string out, err;
 };
 
+// One folder per test process: ctest runs the tests of this file in parallel, and a shared
+// stdout.txt let one test read another's output.
 fs::path scratch() {
-  const fs::path dir = fs::path(BUSRIDE_BINARY_DIR) / "tests" / "evaluator_cli_scratch";
-  fs::create_directories(dir);
+  static const fs::path dir = [] {
+    const fs::path d = fs::path(BUSRIDE_BINARY_DIR) / "tests" / "evaluator_cli_scratch" /
+                       std::to_string(::getpid());
+    fs::create_directories(d);
+    return d;
+  }();
   return dir;
 }
+
+struct scratch_cleanup : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(scratch(), ec);
+  }
+};
+[[maybe_unused]] const auto* const cleanup = ::testing::AddGlobalTestEnvironment(new scratch_cleanup);
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
