@@ -4,9 +4,12 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <cmath>
 
 #include "busride/common/error.hpp"
 #include "busride/orchestration/distributed.hpp"
+#include "busride/orchestration/results.hpp"
+#include "busride/sensors/sensor_source.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"
 
@@ -24,7 +27,35 @@ struct run_cli {
   bool timeseries = false;
   std::string out;
   std::string run_id;
+  std::vector<std::string> sensors;
+  std::vector<std::string> realtime;  // [FACTOR]
+  std::string deadline = "soft";
+  double tolerance_ms = 1.0;
+  std::string late_input = "wait";
+  double input_timeout_s = 5.0;
+  std::int64_t max_garbled = -1;
 };
+
+// KIND:TARGET=SOURCE
+common::sensor_spec parse_sensor_option(const std::string& text, const std::string& column) {
+  const std::string option = "--sensor " + text;
+  const auto colon = text.find(':'), eq = text.find('=');
+  if (colon == std::string::npos || eq == std::string::npos || eq < colon)
+    throw common::input_error(option, "expected KIND:TARGET=SOURCE, e.g. floor:row3=udp:127.0.0.1:9000");
+  common::sensor_spec l;
+  l.kind = text.substr(0, colon);
+  l.target = text.substr(colon + 1, eq - colon - 1);
+  l.source = text.substr(eq + 1);
+  if (l.kind == "road")
+    throw common::input_error(option, "road sensors are not supported yet: use floor or body");
+  if (l.kind != "floor" && l.kind != "body")
+    throw common::input_error(option, "KIND must be floor or body, got '" + l.kind + "'");
+  auto uri = sensors::parse_sensor_source(l.source, option);
+  if (uri.kind == sensors::device_kind::file)  // the component may run in another directory
+    l.source = "file:" + std::filesystem::absolute(uri.path).string();
+  if (l.kind == "floor") l.column = column;
+  return l;
+}
 
 runner setup(CLI::App& app) {
   auto c = std::make_shared<run_cli>();
@@ -49,8 +80,34 @@ runner setup(CLI::App& app) {
                "do not spawn components: wait for already running `busride component` processes");
   app.add_flag("--timeseries", c->timeseries,
                "also collect floor motion and body responses into timeseries.csv");
-  app.add_option("--out", c->out, "output directory (metrics.csv, timeseries.csv)")->required();
-  return [c] {
+  app.add_option("--out", c->out, "output directory (metrics.csv, timeseries.csv, summary.json)")
+      ->required();
+  app.add_option("--sensor", c->sensors,
+                 "KIND:TARGET=SOURCE: a live sensor in place of a component; KIND floor (for the "
+                 "vehicle) or body (for the occupant model) at seat TARGET; SOURCE file:PATH, "
+                 "serial:DEVICE[@BAUD], udp:HOST:PORT or stdin (repeatable)");
+  auto* realtime = app.add_option("--realtime", c->realtime,
+                                  "pace the run on the wall clock, FACTOR times real time "
+                                  "(default 1)")
+                       ->expected(0, 1);
+  app.add_option("--deadline", c->deadline,
+                 "soft: count overruns and go on; hard: stop at the first step later than its "
+                 "deadline + tolerance")
+      ->check(CLI::IsMember({"soft", "hard"}))
+      ->capture_default_str();
+  app.add_option("--deadline-tolerance-ms", c->tolerance_ms,
+                 "how late a step may complete before it is an overrun")
+      ->capture_default_str();
+  app.add_option("--late-input", c->late_input,
+                 "a live input missing at its step: wait (and count), hold the last sample, or fail")
+      ->check(CLI::IsMember({"wait", "hold", "fail"}))
+      ->capture_default_str();
+  app.add_option("--input-timeout-s", c->input_timeout_s,
+                 "a live source silent this long (or without a first sample) ends the run")
+      ->capture_default_str();
+  app.add_option("--max-garbled", c->max_garbled,
+                 "more garbled lines than this from one source end the run (default: no limit)");
+  return [c, realtime] {
     orchestration::run_options o;
     o.setup.s = scenario_from_cli(c->scenario);
     o.setup.grant_window = c->window;
@@ -61,6 +118,33 @@ runner setup(CLI::App& app) {
       o.setup.sensor_csv[c->floor_seat] = std::filesystem::absolute(c->floor_csv).string();
       o.setup.sensor_column = c->floor_column;
     }
+    for (const auto& text : c->sensors)
+      o.setup.sensors.push_back(parse_sensor_option(text, c->floor_column));
+    auto& rt = o.setup.realtime;
+    if (realtime->count() > 0) {
+      rt.factor = 1.0;
+      if (!c->realtime.empty()) {
+        std::size_t used = 0;
+        try {
+          rt.factor = std::stod(c->realtime.front(), &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != c->realtime.front().size() || !(rt.factor > 0) || !std::isfinite(rt.factor))
+          throw common::input_error("--realtime", "FACTOR must be a positive number, got '" +
+                                                      c->realtime.front() + "'");
+      }
+    }
+    rt.hard = c->deadline == "hard";
+    if (!(c->tolerance_ms >= 0) || !std::isfinite(c->tolerance_ms))
+      throw common::input_error("--deadline-tolerance-ms", "must be a non-negative number");
+    rt.tolerance_ns = static_cast<common::time_ns>(c->tolerance_ms * 1e6 + 0.5);
+    rt.late = common::parse_late_input(c->late_input);
+    if (!(c->input_timeout_s > 0) || !std::isfinite(c->input_timeout_s) || c->input_timeout_s > 86400)
+      throw common::input_error("--input-timeout-s", "must be a positive number of seconds (at most 86400)");
+    rt.input_timeout_ns = common::seconds_to_ns(c->input_timeout_s);
+    rt.max_garbled = c->max_garbled;
+    if (c->max_garbled < -1) throw common::input_error("--max-garbled", "must be 0 or more");
     o.default_vendor = dds::parse_vendor(c->vendor);
     for (const auto& [kind, text] : c->vendor_override)
       if (!text.empty()) o.vendor[kind] = dds::parse_vendor(text);
@@ -71,8 +155,20 @@ runner setup(CLI::App& app) {
     const std::filesystem::path dir(c->out);
     std::optional<orchestration::csv_sink> series;
     if (c->timeseries) o.series = &series.emplace(dir / "timeseries.csv");
-    const auto r = orchestration::run_distributed(o);
+    config::RunSummary summary;
+    o.summary = &summary;
+    orchestration::run_result r;
+    try {
+      r = orchestration::run_distributed(o);
+    } catch (const std::exception&) {
+      // What the run did before it failed is kept: summary.json says how far it got and why,
+      // and timeseries.csv.partial holds the rows already streamed.
+      if (summary.status() == "failed") orchestration::write_summary_json(summary, dir / "summary.json");
+      throw;
+    }
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
+    summary.set_metrics_csv((dir / "metrics.csv").string());
+    orchestration::write_summary_json(summary, dir / "summary.json");
     spdlog::info("run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step), {} metrics in {}",
                  r.run_id, r.domain, r.steps, r.wall_s,
                  r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0,
@@ -81,6 +177,15 @@ runner setup(CLI::App& app) {
         "grant-to-completion latency over {} grants: p50 {:.0f} us, p99 {:.0f} us, max "
         "{:.0f} us",
         r.grants, r.latency_p50_us, r.latency_p99_us, r.latency_max_us);
+    if (o.setup.realtime.factor > 0)
+      spdlog::info("real time x{}: {} overruns (tolerance {} ms), worst lateness {:.3f} ms",
+                   o.setup.realtime.factor, r.overruns, c->tolerance_ms, summary.max_lateness_ms());
+    for (const auto& s : summary.sensors())
+      spdlog::info("{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "
+                   "p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+                   s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
+                   s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
+                   s.input_age().p99_us(), s.input_age().max_us());
     return exit_ok;
   };
 }

@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "busride/orchestration/process.hpp"
 #include "busride/orchestration/results.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
+#include "busride/sensors/sensor_source.hpp"
 
 namespace busride::orchestration {
 namespace {
@@ -80,6 +82,7 @@ run_result run_distributed(const run_options& o) {
     const sensors::floor_sensor_stage sensor(d.s, seat, csv, d.sensor_column);
     if (const auto note = sensor.note(); !note.empty()) spdlog::warn("{}", note);
   }
+  for (const auto& l : d.sensors) sensors::parse_sensor_source(l.source, l.option());
   const std::string executable = executable_path(o.executable);
   if (d.timeseries && !o.series)
     throw std::invalid_argument("run_distributed: a time series was asked for without a sink");
@@ -103,6 +106,31 @@ run_result run_distributed(const run_options& o) {
   runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
   for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
+  if (d.realtime.factor > 0)
+    co.set_realtime({d.realtime.factor, d.s.step_ns, d.realtime.hard, d.realtime.tolerance_ns});
+  common::step_index next_row = 0;  // the next time-series row to write
+  config::RunSummary scratch_summary;
+  config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
+  summary.set_run(result.run_id);
+  summary.set_scenario(d.s.id);
+  summary.set_status("running");
+  summary.set_steps(steps);
+  summary.set_realtime_factor(d.realtime.factor);
+  summary.set_deadline(d.realtime.hard ? "hard" : "soft");
+  summary.set_deadline_tolerance_ms(static_cast<double>(d.realtime.tolerance_ns) / 1e6);
+  summary.set_late_input(common::to_string(d.realtime.late));
+  auto fill_progress = [&] {
+    summary.set_steps_granted(co.granted() + 1);
+    auto& l = *summary.mutable_step_latency();
+    l.set_p50_us(co.latency().quantile_us(0.50));
+    l.set_p99_us(co.latency().quantile_us(0.99));
+    l.set_max_us(co.latency().max_us());
+    l.set_count(co.latency().count());
+    summary.set_overruns(co.overruns());
+    if (d.realtime.factor > 0 && co.latency().count() > 0)
+      summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
+    summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
+  };
   auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
   std::optional<runtime::subscription<dds::floor_motion>> floors;
@@ -116,7 +144,6 @@ run_result run_distributed(const run_options& o) {
   // The series streams out row by row once a step's floor and body samples of every seat are
   // in; the inboxes keep only what is not written yet.
   bool streaming = false;
-  common::step_index next_row = 0;
   std::vector<double> row;
   std::vector<occupant::floor_motion> fl(d.s.seats.size());
   std::vector<occupant::body_response> bo(d.s.seats.size());
@@ -185,7 +212,7 @@ run_result run_distributed(const run_options& o) {
                                       dds::to_string(vendor_of(c.kind)),
                                       "--id",
                                       c.id};
-        if (c.kind == "sensor") {
+        if (c.kind == "sensor" && !common::find_sensor(d, c.id)) {  // a recorded floor CSV
           argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
           if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});
         }
@@ -202,7 +229,8 @@ run_result run_distributed(const run_options& o) {
         if (!floors->inbox().has(seat, runtime::probe_step) ||
             !bodies->inbox().has(seat, runtime::probe_step))
           return false;
-      return floors->matched() >= common::expected_floor_writers(d) && bodies->matched() >= 1;
+      return floors->matched() >= common::expected_floor_writers(d) &&
+             bodies->matched() >= common::expected_body_writers(d);
     });
     if (d.timeseries) {
       o.series->begin(signal_names(d.s, points));
@@ -217,6 +245,14 @@ run_result run_distributed(const run_options& o) {
     result.latency_p99_us = co.latency().quantile_us(0.99);
     result.latency_max_us = co.latency().max_us();
     result.grants = co.latency().count();
+    result.overruns = co.overruns();
+    summary.set_wall_s(result.wall_s);
+    fill_progress();
+    for (const auto& l : d.sensors) {
+      auto* part = summary.add_sensors();
+      if (!google::protobuf::TextFormat::ParseFromString(co.finish_message(l.id()), part))
+        spdlog::warn("{}: its summary could not be read", l.id());
+    }
 
     const auto& count_text = co.finish_message("evaluator");
     const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
@@ -253,7 +289,11 @@ run_result run_distributed(const run_options& o) {
     for (const auto& e : children.wait_all(std::chrono::seconds(5)))
       if (!e.clean()) spdlog::warn("component '{}' {} after the run", e.name, e.describe());
     children.terminate_all();
-  } catch (...) {
+    summary.set_status("complete");
+  } catch (const std::exception& e) {
+    fill_progress();
+    summary.set_status("failed");
+    summary.set_error(e.what());
     co.abort();
     children.terminate_all();
     throw;

@@ -237,7 +237,7 @@ void write_results_csv(const config::Results& results, const fs::path& path) {
   write_file_atomically(path, text);
 }
 
-void write_summary_json(const config::Results& results, const fs::path& path) {
+void write_summary_json(const google::protobuf::Message& results, const fs::path& path) {
   std::string json;
   google::protobuf::util::JsonPrintOptions options;
   options.add_whitespace = true;

@@ -1,8 +1,11 @@
 #include "busride/runtime/lockstep.hpp"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
 #include <limits>
 
 namespace busride::runtime {
@@ -13,6 +16,18 @@ using clock = std::chrono::steady_clock;
 constexpr auto max_block = std::chrono::milliseconds(50);
 // How often the orchestrator's watchdog runs while samples keep arriving.
 constexpr auto watchdog_period = std::chrono::milliseconds(5);
+
+common::time_ns monotonic_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<common::time_ns>(ts.tv_sec) * common::ns_per_second + ts.tv_nsec;
+}
+
+std::string milliseconds_text(common::time_ns t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f ms", static_cast<double>(t) / 1e6);
+  return buf;
+}
 
 std::string seconds_text(std::chrono::milliseconds d) {
   return std::to_string(d.count() / 1000.0).substr(0, 4) + " s";
@@ -302,6 +317,20 @@ void coordinator::pump(std::chrono::nanoseconds) {
   }
 }
 
+void coordinator::set_realtime(const realtime_pacing& pacing) {
+  if (!(pacing.factor > 0) || pacing.step_ns <= 0)
+    throw std::invalid_argument("realtime pacing needs a positive factor and step");
+  realtime_ = pacing;
+}
+
+common::time_ns coordinator::due(common::step_index k) const {
+  // k·h in integers, then scaled: exact for factor 1.
+  const auto t = common::step_time(k, realtime_->step_ns);
+  return *t0_ + (realtime_->factor == 1.0
+                     ? t
+                     : static_cast<common::time_ns>(static_cast<long double>(t) / realtime_->factor));
+}
+
 void coordinator::grant_if_due() {
   common::step_index min_done = policy_.last_step();
   common::step_index completed = policy_.last_step();  // reached by every bounding component
@@ -312,15 +341,38 @@ void coordinator::grant_if_due() {
         completed = std::min(completed, m.finished ? policy_.last_step() : m.done);
     }
   const auto now = clock::now();
+  const auto now_ns = realtime_ ? monotonic_ns() : 0;
   std::size_t retired = 0;
   while (retired < in_flight_.size() && in_flight_[retired].first <= completed) {
+    const auto step = in_flight_[retired].first;
     latency_.add(
         std::chrono::duration_cast<std::chrono::nanoseconds>(now - in_flight_[retired].second)
             .count());
     ++retired;
+    if (!realtime_) continue;
+    const auto late = now_ns - due(step + 1);  // the step's deadline: the next step's grant
+    max_lateness_ns_ = std::max(max_lateness_ns_, late);
+    if (late > realtime_->tolerance_ns) {
+      ++overruns_;
+      if (realtime_->hard)
+        throw run_failure("step " + std::to_string(step) + " completed " +
+                          milliseconds_text(late) + " after its deadline (--deadline hard, " +
+                          "tolerance " + milliseconds_text(realtime_->tolerance_ns) + ")");
+    }
   }
   in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));
-  if (const auto next = policy_.next_grant(min_done, granted_)) {
+  std::optional<common::step_index> next;
+  if (realtime_) {
+    if (!t0_) t0_ = now_ns;  // the clock starts with the first grant
+    // The newest step whose time has come, within the window.
+    const auto elapsed = static_cast<long double>(now_ns - *t0_) * realtime_->factor;
+    const auto by_clock = static_cast<common::step_index>(elapsed / realtime_->step_ns);
+    const auto target = std::min({min_done + policy_.window(), policy_.last_step(), by_clock});
+    if (target > granted_) next = target;
+  } else {
+    next = policy_.next_grant(min_done, granted_);
+  }
+  if (next) {
     dds::step_grant g;
     g.run = run_;
     g.up_to_step = *next;
@@ -329,6 +381,26 @@ void coordinator::grant_if_due() {
     granted_ = *next;
     in_flight_.emplace_back(*next, clock::now());
   }
+}
+
+bool coordinator::idle_wait(std::chrono::nanoseconds timeout) {
+  if (realtime_ && t0_ && running_ && granted_ < policy_.last_step()) {
+    const auto next = due(granted_ + 1);
+    const auto now = monotonic_ns();
+    if (in_flight_.empty()) {
+      // Everything granted is done: nothing is expected until the next step's time, so sleep to
+      // it on the absolute clock (bounded, for the watchdog).
+      const auto until = std::min<common::time_ns>(next, now + timeout.count());
+      timespec ts{static_cast<time_t>(until / common::ns_per_second),
+                  static_cast<long>(until % common::ns_per_second)};
+      while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      return true;  // a clock tick is progress
+    }
+    timeout = std::min<std::chrono::nanoseconds>(
+        timeout, std::chrono::nanoseconds(std::max<common::time_ns>(0, next - now)));
+  }
+  return static_cast<bool>(p_.wait_for_data(timeout));
 }
 
 void coordinator::wait(const std::function<bool()>& pred, const std::string& what) {
@@ -345,7 +417,7 @@ void coordinator::wait(const std::function<bool()>& pred, const std::string& wha
     }
     if (running_) grant_if_due();
     if (pred()) return;
-    if (p_.wait_for_data(max_block)) {
+    if (idle_wait(max_block)) {
       idle_deadline = clock::now() + timeouts_.idle;
     } else if (clock::now() > idle_deadline) {
       std::string status;

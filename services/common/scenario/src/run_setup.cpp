@@ -2,6 +2,7 @@
 #include <google/protobuf/text_format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cinttypes>
 #include <cstdio>
 #include <sstream>
@@ -54,6 +55,15 @@ std::string to_config_text(const distributed_setup& d) {
   line("timeseries", d.timeseries ? "1" : "0");
   for (const auto& [seat, csv] : d.sensor_csv) line("sensor", seat + "=" + csv);
   line("sensor_column", d.sensor_column);
+  // The source goes last: a URI may hold any character but a line end.
+  for (const auto& l : d.sensors) line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" + l.source);
+  const auto& r = d.realtime;
+  line("realtime_factor", exact(r.factor));
+  line("deadline", r.hard ? "hard" : "soft");
+  line("deadline_tolerance_ns", std::to_string(r.tolerance_ns));
+  line("late_input", to_string(r.late));
+  line("input_timeout_ns", std::to_string(r.input_timeout_ns));
+  line("max_garbled", std::to_string(r.max_garbled));
   std::string road;
   google::protobuf::TextFormat::Printer printer;
   printer.PrintToString(s.road, &road);
@@ -110,6 +120,31 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
         d.timeseries = value == "1";
       else if (key == "sensor_column")
         d.sensor_column = value;
+      else if (key == "live_sensor") {
+        sensor_spec l;
+        std::size_t at = 0;
+        auto field = [&](std::string& out) {
+          const auto bar = value.find('|', at);
+          if (bar == std::string::npos) throw std::invalid_argument("expected kind|seat|column|source");
+          out = value.substr(at, bar - at);
+          at = bar + 1;
+        };
+        field(l.kind), field(l.target), field(l.column);
+        l.source = value.substr(at);
+        d.sensors.push_back(std::move(l));
+      } else if (key == "realtime_factor")
+        d.realtime.factor = std::stod(value, &used), whole(used);
+      else if (key == "deadline") {
+        if (value != "soft" && value != "hard") throw std::invalid_argument("expected soft or hard");
+        d.realtime.hard = value == "hard";
+      } else if (key == "deadline_tolerance_ns")
+        d.realtime.tolerance_ns = std::stoll(value, &used), whole(used);
+      else if (key == "late_input")
+        d.realtime.late = parse_late_input(value);
+      else if (key == "input_timeout_ns")
+        d.realtime.input_timeout_ns = std::stoll(value, &used), whole(used);
+      else if (key == "max_garbled")
+        d.realtime.max_garbled = std::stoll(value, &used), whole(used);
       else if (key == "sensor") {
         const auto eq = value.find('=');
         if (eq == std::string::npos) throw std::invalid_argument("expected seat=file");
@@ -145,12 +180,80 @@ void validate(const distributed_setup& d) {
                         "a recorded floor cannot take the seat force back: use "
                         "--coupling one-way with a floor sensor");
   }
+  std::vector<std::string> ids;
+  for (const auto& l : d.sensors) {
+    const std::string option = l.option();
+    if (l.kind != "floor" && l.kind != "body")
+      throw input_error(option, "KIND must be floor or body, got '" + l.kind + "'");
+    if (std::find(d.s.seats.begin(), d.s.seats.end(), l.target) == d.s.seats.end())
+      throw input_error(option, "seat '" + l.target + "' is not among --seats " + join(d.s.seats));
+    if (std::find(ids.begin(), ids.end(), l.id()) != ids.end() ||
+        (l.kind == "floor" && d.sensor_csv.count(l.target)))
+      throw input_error(option, "a second " + l.kind + " sensor for seat '" + l.target + "'");
+    ids.push_back(l.id());
+    if (d.s.coupling_mode == coupling::two_way)
+      throw input_error(option, "a measured " + l.kind +
+                                    " cannot take the seat force back: use --coupling one-way");
+  }
+  const auto& r = d.realtime;
+  if (!(r.factor >= 0) || !std::isfinite(r.factor))
+    throw input_error("--realtime", "factor must be a positive number, got " + exact(r.factor));
+  if (r.tolerance_ns < 0)
+    throw input_error("--deadline-tolerance-ms", "must not be negative");
+  if (r.input_timeout_ns <= 0) throw input_error("--input-timeout-s", "must be positive");
+}
+
+const char* to_string(late_input l) {
+  switch (l) {
+    case late_input::hold:
+      return "hold";
+    case late_input::fail:
+      return "fail";
+    default:
+      return "wait";
+  }
+}
+
+late_input parse_late_input(const std::string& text) {
+  if (text == "wait") return late_input::wait;
+  if (text == "hold") return late_input::hold;
+  if (text == "fail") return late_input::fail;
+  throw input_error("--late-input", "expected wait, hold or fail, got '" + text + "'");
+}
+
+bool floor_from_sensor(const distributed_setup& d, const std::string& seat) {
+  return d.sensor_csv.count(seat) > 0 ||
+         std::any_of(d.sensors.begin(), d.sensors.end(),
+                     [&](const sensor_spec& l) { return l.kind == "floor" && l.target == seat; });
+}
+
+bool body_from_sensor(const distributed_setup& d, const std::string& seat) {
+  return std::any_of(d.sensors.begin(), d.sensors.end(),
+                     [&](const sensor_spec& l) { return l.kind == "body" && l.target == seat; });
+}
+
+std::vector<std::string> occupant_seats(const distributed_setup& d) {
+  std::vector<std::string> out;
+  for (const auto& seat : d.s.seats)
+    if (!body_from_sensor(d, seat)) out.push_back(seat);
+  return out;
+}
+
+const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id) {
+  for (const auto& l : d.sensors)
+    if (l.id() == id) return &l;
+  return nullptr;
 }
 
 std::vector<component_spec> components_of(const distributed_setup& d) {
-  std::vector<component_spec> out{
-      {"road", "road", ""}, {"vehicle", "vehicle", ""}, {"occupant", "occupant", ""}};
+  // The road and vehicle feed the occupant model and the floor columns of the time series: with a
+  // body sensor at every seat and no series, nobody needs them.
+  const bool modelled = !occupant_seats(d).empty();
+  std::vector<component_spec> out;
+  if (modelled || d.timeseries) out = {{"road", "road", ""}, {"vehicle", "vehicle", ""}};
+  if (modelled) out.push_back({"occupant", "occupant", ""});
   for (const auto& [seat, csv] : d.sensor_csv) out.push_back({"sensor-" + seat, "sensor", seat});
+  for (const auto& l : d.sensors) out.push_back({l.id(), "sensor", l.target});
   out.push_back({"evaluator", "evaluator", ""});
   return out;
 }
@@ -159,13 +262,20 @@ int expected_wheel_readers(const distributed_setup&) {
   return 1;
 }
 int expected_floor_readers(const distributed_setup& d) {
-  return 1 + (d.timeseries ? 1 : 0);
+  return (occupant_seats(d).empty() ? 0 : 1) + (d.timeseries ? 1 : 0);
 }
 int expected_body_readers(const distributed_setup& d) {
   return 1 + (d.timeseries ? 1 : 0);
 }
 int expected_floor_writers(const distributed_setup& d) {
-  return 1 + static_cast<int>(d.sensor_csv.size());
+  return 1 + static_cast<int>(d.sensor_csv.size()) +
+         static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(),
+                                        [](const sensor_spec& l) { return l.kind == "floor"; }));
+}
+int expected_body_writers(const distributed_setup& d) {
+  return (occupant_seats(d).empty() ? 0 : 1) +
+         static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(),
+                                        [](const sensor_spec& l) { return l.kind == "body"; }));
 }
 
 }  // namespace busride::common

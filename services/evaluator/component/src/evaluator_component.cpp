@@ -20,7 +20,7 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
       p, dds::topic::body_response, rt.run(), [](const dds::body_response& b) { return b.seat; });
   auto out = p.create_writer<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   rt.add_drain([&] { bodies.drain(); });
-  rt.start([&] { return out.matched() >= 1 && bodies.matched() >= 1; },
+  rt.start([&] { return out.matched() >= 1 && bodies.matched() >= common::expected_body_writers(d); },
            [&] {
              for (const auto& seat : seats)
                if (!bodies.inbox().has(seat, runtime::probe_step)) return false;

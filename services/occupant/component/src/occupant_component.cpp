@@ -24,7 +24,10 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
   const auto steps = d.s.steps();
   const bool two_way = d.s.coupling_mode == common::coupling::two_way;
   const auto& seats = d.s.seats;
-  const int n_seats = static_cast<int>(seats.size());
+  // Seat indices the model integrates: a body sensor stands in for the others.
+  std::vector<int> modelled;
+  for (int i = 0; i < static_cast<int>(seats.size()); ++i)
+    if (!common::body_from_sensor(d, seats[i])) modelled.push_back(i);
 
   runtime::subscription<dds::floor_motion> floors(
       p, dds::topic::floor_motion, rt.run(), [](const dds::floor_motion& f) { return f.seat; });
@@ -40,12 +43,13 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
                (!forces || forces->matched() >= 1);
       },
       [&] {
-        for (const auto& seat : seats)
-          if (!floors.inbox().has(seat, runtime::probe_step)) return false;
+        for (int i : modelled)
+          if (!floors.inbox().has(seats[i], runtime::probe_step)) return false;
         return true;
       },
       [&] {
-        for (const auto& seat : seats) {
+        for (int i : modelled) {
+          const auto& seat = seats[i];
           dds::body_response b;
           b.seat = seat;
           b.run = rt.run();
@@ -82,19 +86,19 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     }
   };
   auto floors_at = [&](common::step_index k) {
-    for (const auto& seat : seats)
-      if (!floors.inbox().has(seat, k)) return false;
+    for (int i : modelled)
+      if (!floors.inbox().has(seats[i], k)) return false;
     return true;
   };
 
   rt.wait([&] { return rt.granted() >= 0 && floors_at(0); }, "floor motion 0 of every seat");
-  for (int i = 0; i < n_seats; ++i)
+  for (int i : modelled)
     publish(0, i, stage.initial(i, floor_value(floors.inbox().at(seats[i], 0))));
   rt.completed(0);
   for (common::step_index k = 0; k < steps; ++k) {
     rt.wait([&] { return rt.granted() >= k + 1 && floors_at(k + 1); },
             "floor motion " + std::to_string(k + 1) + " of every seat");
-    for (int i = 0; i < n_seats; ++i)
+    for (int i : modelled)
       publish(k + 1, i,
               stage.advance(i, floor_value(floors.inbox().at(seats[i], k)),
                             floor_value(floors.inbox().at(seats[i], k + 1))));

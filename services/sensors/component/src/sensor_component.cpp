@@ -1,11 +1,23 @@
-// Sensor-reader process: replays a recorded floor acceleration for one seat in place of the
-// vehicle (acceleration only: displacement_valid = false), one sample per granted step.
+// Sensor-reader processes of a distributed run, each publishing the topic of the component it
+// stands in for, one sample per granted step:
+//  - a recorded floor acceleration CSV (--floor-from-csv) in place of the vehicle at one seat;
+//  - a live sensor (--sensor floor|body:SEAT=SOURCE): a file, serial line, UDP socket or
+//    standard input, read on its own thread (live_input), put on the step grid (step_resampler)
+//    and published as FloorMotion in place of the vehicle or BodyResponse in place of the
+//    occupant model. It reports what it saw (SensorSummary) when it finishes.
 #include "busride/sensors/sensor_component.hpp"
 
+#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
 #include "busride/common/error.hpp"
+#include "busride/component/body_points.hpp"
+#include "busride/occupant/occupant_model.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
+#include "busride/sensors/live_input.hpp"
+#include "busride/sensors/sensor_channels.hpp"
+#include "busride/sensors/step_resampler.hpp"
+#include "run_summary.pb.h"
 
 namespace busride::sensors {
 namespace {
@@ -39,13 +51,278 @@ void run_floor_sensor(dds::participant& p, runtime::component_runtime& rt,
   rt.finish();
 }
 
+std::string seconds_text(common::time_ns t) {
+  return fmt::format("{:g} s", common::to_seconds(t));
+}
+
+void fill(config::LatencySummary& out, const runtime::step_latency& l) {
+  out.set_p50_us(l.quantile_us(0.50));
+  out.set_p99_us(l.quantile_us(0.99));
+  out.set_max_us(l.max_us());
+  out.set_count(l.count());
+}
+
+// The live sensor: what it publishes is all that differs between kinds.
+class live_sensor {
+ public:
+  live_sensor(dds::participant& p, runtime::component_runtime& rt,
+              const common::distributed_setup& d, const common::sensor_spec& spec)
+      : p_(p), rt_(rt), d_(d), spec_(spec), realtime_(d.realtime), resampler_(d.s.step_ns) {
+    const auto uri = parse_sensor_source(spec.source, spec.option());
+    input_.emplace(open_sample_stream(uri));
+    if (spec.kind == "body") points_ = occupant::load_occupant_model(d.s.occupant)->point_names();
+    component::check_body_points(points_, "occupant model '" + d.s.occupant + "'");
+  }
+
+  void run() {
+    const auto steps = d_.s.steps();
+    spdlog::info("{}: waiting for the header and first sample from {} (at most {})", rt_.id(),
+                 spec_.source, seconds_text(realtime_.input_timeout_ns));
+    const auto give_up = monotonic_now() + realtime_.input_timeout_ns;
+    std::optional<dds::writer<dds::floor_motion>> floors;
+    std::optional<dds::writer<dds::body_response>> bodies;
+    if (spec_.kind == "floor")
+      floors.emplace(p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
+    else
+      bodies.emplace(p_.create_writer<dds::body_response>(dds::topic::body_response, dds::qos_kind::data));
+    floor_.seat = body_.seat = spec_.target;
+    floor_.run = body_.run = rt_.run();
+    floor_.source = "sensor:" + spec_.source;
+    // The clock of a run with live sources starts once each has delivered its first sample.
+    auto first_in = [&] {
+      if (!resampler_.empty()) return true;
+      sample_line s;
+      switch (input_->next(0, s)) {
+        case live_input::outcome::sample:
+          pick_channels();
+          push(s);
+          spdlog::info("{}: {} delivers {} ({})", rt_.id(), spec_.source,
+                       fmt::format("{}", fmt::join(pick_.names, ", ")),
+                       header_.has_time ? "device time" : "arrival time");
+          return true;
+        case live_input::outcome::ended:
+          throw common::input_error(rt_.id() + " (" + spec_.source + ")",
+                                    input_->status().end_message + " before its first sample");
+        default:
+          if (monotonic_now() > give_up)
+            throw runtime::run_failure(rt_.id() + ": no sample from " + spec_.source + " within " +
+                                       seconds_text(realtime_.input_timeout_ns) +
+                                       " (--input-timeout-s)");
+          return false;
+      }
+    };
+    rt_.start(
+        [&] {
+          return floors ? floors->matched() >= common::expected_floor_readers(d_)
+                        : bodies->matched() >= common::expected_body_readers(d_);
+        },
+        first_in,
+        [&] {
+          if (floors) {
+            dds::floor_motion probe = floor_;
+            probe.k = runtime::probe_step;
+            floors->write(probe);
+          } else {
+            dds::body_response probe = body_;
+            probe.k = runtime::probe_step;
+            bodies->write(probe);
+          }
+        },
+        runtime::grant_policy(d_.grant_window, steps));
+
+    for (common::step_index k = 0; k <= steps; ++k) {
+      rt_.wait([&] { return rt_.granted() >= k; }, "the grant of step " + std::to_string(k));
+      const auto granted_at = monotonic_now();
+      step_values(k, granted_at);
+      const auto t = common::step_time(k, d_.s.step_ns);
+      if (floors) {
+        floor_.k = k;
+        floor_.time_ns = t;
+        floor_.z_ddot_mps2 = values_[0];
+        floor_.displacement_valid = pick_.displacement;
+        if (pick_.displacement) floor_.z_m = values_[1], floor_.z_dot_mps = values_[2];
+        floors->write(floor_);
+      } else {
+        body_.k = k;
+        body_.time_ns = t;
+        for (std::size_t j = 0; j < points_.size(); ++j)
+          component::body_point(body_, points_[j]) = values_[j];
+        body_.seat_force_n = force_channel_ ? values_[points_.size()] : 0.0;
+        bodies->write(body_);
+      }
+      const auto published = monotonic_now();
+      step_latency_.add(published - granted_at);
+      input_age_.add(published - newest_arrival_);
+      rt_.completed(k);
+    }
+    rt_.finish(summary_text());
+  }
+
+ private:
+  void pick_channels() {
+    const auto status = input_->status();
+    header_ = *status.header;
+    const std::string where = rt_.id() + " (" + spec_.source + ")";
+    if (spec_.kind == "floor") {
+      pick_ = pick_floor_channels(header_, spec_.target, spec_.column, where);
+    } else {
+      pick_ = pick_body_channels(header_, spec_.target, points_, where);
+      const auto& ch = header_.channels;
+      for (const auto& name : {spec_.target + ".seat.force_z", std::string("seat.force_z")})
+        if (const auto it = std::find(ch.begin(), ch.end(), name); it != ch.end()) {
+          pick_.index.push_back(static_cast<std::size_t>(it - ch.begin()));
+          pick_.names.push_back(name);
+          force_channel_ = true;
+          break;
+        }
+    }
+    picked_.resize(pick_.index.size());
+  }
+
+  void push(const sample_line& s) {
+    for (std::size_t i = 0; i < pick_.index.size(); ++i) picked_[i] = s.values[pick_.index[i]];
+    resampler_.push(s.time, picked_);
+    newest_arrival_ = s.arrival;
+    ++samples_;
+  }
+
+  std::string at_step(common::step_index k) const {
+    return rt_.id() + " at step " + std::to_string(k) + " (t = " +
+           seconds_text(common::step_time(k, d_.s.step_ns)) + ")";
+  }
+
+  // Pulls samples until step k is covered or `deadline` passes; false on a timeout.
+  bool fill_until(common::step_index k, common::time_ns deadline) {
+    sample_line s;
+    while (!resampler_.ready(k)) {
+      switch (input_->next(deadline, s)) {
+        case live_input::outcome::sample:
+          push(s);
+          break;
+        case live_input::outcome::ended:
+          throw runtime::run_failure(at_step(k) + ": " + input_->status().end_message +
+                                     " before the run's end");
+        default:
+          return false;
+      }
+    }
+    return true;
+  }
+
+  void check_problems(common::step_index k) {
+    const auto status = input_->status();
+    const auto& c = status.counters;
+    if (c.garbled + c.dropped == problems_seen_) return;
+    for (std::size_t i = reported_; i < status.problems.size(); ++i) {
+      const auto& pr = status.problems[i];
+      spdlog::warn("{}: {} {} {}: {} ('{}')", rt_.id(), spec_.source, pr.where.to_string(),
+                   pr.kind == problem_kind::garbled ? "garbled" : "dropped", pr.reason, pr.text);
+    }
+    reported_ = status.problems.size();
+    problems_seen_ = c.garbled + c.dropped;
+    if (realtime_.max_garbled >= 0 && c.garbled > realtime_.max_garbled)
+      throw runtime::run_failure(
+          at_step(k) + ": " + std::to_string(c.garbled) + " garbled lines from " + spec_.source +
+          ", more than --max-garbled " + std::to_string(realtime_.max_garbled) +
+          (status.problems.empty() ? std::string()
+                                   : " (first at " + status.problems.front().where.to_string() +
+                                         ": " + status.problems.front().reason + ")"));
+  }
+
+  void step_values(common::step_index k, common::time_ns granted_at) {
+    check_problems(k);
+    if (!fill_until(k, granted_at)) {
+      // Not in when the step was granted: late.
+      ++late_;
+      const auto tolerance = granted_at + realtime_.tolerance_ns;
+      switch (realtime_.late) {
+        case common::late_input::hold:
+          if (!fill_until(k, tolerance)) {
+            ++held_;
+            values_ = resampler_.newest();
+            return;
+          }
+          break;
+        case common::late_input::fail:
+          if (!fill_until(k, tolerance))
+            throw runtime::run_failure(at_step(k) + ": no sample from " + spec_.source +
+                                       " by the step's deadline (--late-input fail)");
+          break;
+        default:
+          if (!fill_until(k, granted_at + realtime_.input_timeout_ns))
+            throw runtime::run_failure(at_step(k) + ": " + spec_.source + " was silent for " +
+                                       seconds_text(realtime_.input_timeout_ns) +
+                                       " (--input-timeout-s)");
+      }
+    }
+    resampler_.at(k, values_);
+  }
+
+  std::string summary_text() const {
+    const auto status = input_->status();
+    config::SensorSummary s;
+    s.set_component(rt_.id());
+    s.set_kind(spec_.kind);
+    s.set_target(spec_.target);
+    s.set_source(spec_.source);
+    for (const auto& n : pick_.names) s.add_channels(n);
+    s.set_device_time(header_.has_time);
+    fill(*s.mutable_step_latency(), step_latency_);
+    fill(*s.mutable_input_age(), input_age_);
+    s.set_lines_received(status.counters.received);
+    s.set_lines_garbled(status.counters.garbled);
+    s.set_lines_dropped(status.counters.dropped);
+    s.set_datagrams(status.counters.datagrams);
+    s.set_late_steps(late_);
+    s.set_held_steps(held_);
+    s.set_measured_rate_hz(status.measured_rate_hz);
+    s.set_resampled(resampler_.resampled());
+    for (const auto& pr : status.problems)
+      s.add_problems(pr.where.to_string() + ": " + pr.reason);
+    std::string text;
+    google::protobuf::TextFormat::Printer printer;
+    printer.SetSingleLineMode(true);
+    printer.PrintToString(s, &text);
+    return text;
+  }
+
+  dds::participant& p_;
+  runtime::component_runtime& rt_;
+  const common::distributed_setup& d_;
+  const common::sensor_spec& spec_;
+  const common::realtime_setup& realtime_;
+  std::optional<live_input> input_;
+  std::vector<std::string> points_;
+  stream_header header_;
+  channel_pick pick_;
+  bool force_channel_ = false;
+  std::vector<double> picked_, values_;
+  step_resampler resampler_;
+  common::time_ns newest_arrival_ = 0;
+  std::int64_t samples_ = 0, late_ = 0, held_ = 0, problems_seen_ = 0;
+  std::size_t reported_ = 0;
+  runtime::step_latency step_latency_, input_age_;
+  dds::floor_motion floor_;
+  dds::body_response body_;
+};
+
 }  // namespace
 
 component::component_body sensor_component(const component::component_options& o) {
-  if (o.csv.empty() || o.seat.empty())
-    throw common::input_error("component sensor", "needs --csv FILE and --seat ID");
+  if (!o.csv.empty()) {
+    if (o.seat.empty()) throw common::input_error("component sensor", "--csv needs --seat ID");
+    return [o](dds::participant& p, runtime::component_runtime& rt,
+               const common::distributed_setup& d) { run_floor_sensor(p, rt, d, o); };
+  }
   return [o](dds::participant& p, runtime::component_runtime& rt,
-             const common::distributed_setup& d) { run_floor_sensor(p, rt, d, o); };
+             const common::distributed_setup& d) {
+    const auto* spec = common::find_sensor(d, rt.id());
+    if (!spec)
+      throw common::input_error("component sensor",
+                                "the run has no sensor '" + rt.id() +
+                                    "': give --csv FILE --seat ID, or the id of a --sensor");
+    live_sensor(p, rt, d, *spec).run();
+  };
 }
 
 }  // namespace busride::sensors

@@ -63,14 +63,14 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
         dds::floor_motion probe = sample;
         probe.k = runtime::probe_step;
         for (const auto& seat : seats)
-          if (!d.sensor_csv.count(seat)) probe.seat = seat, out.write(probe);
+          if (!common::floor_from_sensor(d, seat)) probe.seat = seat, out.write(probe);
       },
       runtime::grant_policy(d.grant_window, steps));
   auto publish = [&](common::step_index k, const Eigen::VectorXd& y) {
     sample.k = k;
     sample.time_ns = common::step_time(k, d.s.step_ns);
     for (int i = 0; i < n_seats; ++i) {
-      if (d.sensor_csv.count(seats[i])) continue;  // a floor sensor stands in for this seat
+      if (common::floor_from_sensor(d, seats[i])) continue;  // a floor sensor stands in for this seat
       const auto f = floor_of(y, i);
       sample.seat = seats[i];
       sample.z_m = f.z_m;

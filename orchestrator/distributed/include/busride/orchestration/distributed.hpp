@@ -14,6 +14,7 @@
 #include "busride/dds/transport.hpp"
 #include "busride/orchestration/timeseries.hpp"
 #include "busride/runtime/lockstep.hpp"
+#include "run_summary.pb.h"
 
 namespace busride::orchestration {
 
@@ -34,6 +35,8 @@ struct run_options {
   // With setup.timeseries: where the floor and body rows go, step by step as they complete
   // (memory does not grow with the duration). end() is called after the last step.
   timeseries_sink* series = nullptr;
+  // Filled as the run goes, also when it fails (status, error, what was done): summary.json.
+  config::RunSummary* summary = nullptr;
 };
 
 struct run_result {
@@ -45,6 +48,7 @@ struct run_result {
   // Grant-to-completion latency (one sample per grant: every step in strict lockstep).
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;
   std::uint64_t grants = 0;
+  std::int64_t overruns = 0;  // real time only
 };
 
 // Runs the scenario as processes. Throws common::input_error for bad input (before anything is

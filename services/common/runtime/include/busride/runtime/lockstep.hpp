@@ -19,6 +19,7 @@
 // cannot be ahead of it. Probes, shutdown and abort travel on a run-control topic everyone reads.
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -67,6 +68,17 @@ struct pacing {
   common::step_index slack = 0;
   // Report every this many steps when it does not bound the grant (slack != 0).
   common::step_index report_every = 64;
+};
+
+// Wall-clock pacing of the grants (issue 10, DCP's soft / hard real-time classes): step k is
+// granted no earlier than t0 + k·h / factor on CLOCK_MONOTONIC, t0 being the first grant; its
+// deadline is the grant time of step k + 1. A step completed later than its deadline plus the
+// tolerance is an overrun: counted (soft) or the end of the run (hard).
+struct realtime_pacing {
+  double factor = 0;  // > 0: on; 0: as fast as the components go
+  common::time_ns step_ns = 0;
+  bool hard = false;
+  common::time_ns tolerance_ns = 0;
 };
 
 struct timeouts {
@@ -181,6 +193,13 @@ class coordinator {
   void add_drain(std::function<void()> drain) { drains_.push_back(std::move(drain)); }
   // Called on every wake-up; may throw run_failure (e.g. a child process exited).
   void set_watchdog(std::function<void()> watchdog) { watchdog_ = std::move(watchdog); }
+  // Grants on the wall clock (see realtime_pacing); throws std::invalid_argument for a factor
+  // that is not positive or a step that is not.
+  void set_realtime(const realtime_pacing& pacing);
+  // Steps completed later than deadline + tolerance, and the worst lateness (ns; negative: every
+  // step completed before its deadline). Only with set_realtime().
+  std::int64_t overruns() const { return overruns_; }
+  common::time_ns max_lateness_ns() const { return max_lateness_ns_; }
   // Waits until every component announced "ready" for this run and own_matched() holds.
   void wait_ready(const std::function<bool()>& own_matched);
   // Grants steps until every component reported `finished`. Throws run_failure naming the
@@ -212,6 +231,10 @@ class coordinator {
   };
   void pump(std::chrono::nanoseconds timeout);
   void grant_if_due();
+  // Realtime: when step k may be granted (CLOCK_MONOTONIC ns); requires t0_ set.
+  common::time_ns due(common::step_index k) const;
+  // Blocks until data arrives or `timeout` passes; in real time not past the next grant's time.
+  bool idle_wait(std::chrono::nanoseconds timeout);
 
   dds::participant& p_;
   std::string run_;
@@ -232,6 +255,10 @@ class coordinator {
   std::vector<std::pair<common::step_index, std::chrono::steady_clock::time_point>> in_flight_;
   step_latency latency_;
   bool running_ = false;
+  std::optional<realtime_pacing> realtime_;
+  std::optional<common::time_ns> t0_;
+  std::int64_t overruns_ = 0;
+  common::time_ns max_lateness_ns_ = std::numeric_limits<common::time_ns>::min();
 };
 
 }  // namespace busride::runtime

@@ -12,6 +12,30 @@
 
 namespace busride::common {
 
+// A live sensor standing in for a component (issue 10): `--sensor KIND:TARGET=SOURCE`.
+struct sensor_spec {
+  std::string kind;    // "floor" (in place of the vehicle) or "body" (in place of the occupant)
+  std::string target;  // the seat
+  std::string source;  // the source URI (sensors/sensor_source.hpp), file paths absolute
+  std::string column;  // floor: the acceleration channel (empty: per-seat default)
+  std::string id() const { return "sensor-" + kind + "-" + target; }
+  std::string option() const { return "--sensor " + kind + ":" + target + "=" + source; }
+};
+
+enum class late_input { wait, hold, fail };
+const char* to_string(late_input l);
+late_input parse_late_input(const std::string& text);  // throws input_error naming --late-input
+
+// Wall-clock pacing and what a run does when it cannot keep it (DCP's SRT / HRT classes).
+struct realtime_setup {
+  double factor = 0;  // > 0: step k is granted no earlier than t0 + k·h / factor; 0: off
+  bool hard = false;  // a step later than its deadline + tolerance ends the run
+  time_ns tolerance_ns = 1'000'000;
+  late_input late = late_input::wait;
+  time_ns input_timeout_ns = 5 * ns_per_second;  // silence of a live source that ends the run
+  std::int64_t max_garbled = -1;                 // >= 0: more garbled lines end the run
+};
+
 // A scenario plus how the distributed run is laid out.
 struct distributed_setup {
   scenario s;
@@ -19,7 +43,16 @@ struct distributed_setup {
   bool timeseries = false;  // the orchestrator also collects floor + body series
   std::map<std::string, std::string> sensor_csv;  // seat → recorded floor acceleration CSV
   std::string sensor_column;                      // CSV column to replay (empty: per-seat default)
+  std::vector<sensor_spec> sensors;               // live sensors (--sensor)
+  realtime_setup realtime;
 };
+
+// Whether a sensor stands in for the vehicle's floor / the occupant's body response at `seat`.
+bool floor_from_sensor(const distributed_setup& d, const std::string& seat);
+bool body_from_sensor(const distributed_setup& d, const std::string& seat);
+// The seats the occupant model integrates (those without a body sensor).
+std::vector<std::string> occupant_seats(const distributed_setup& d);
+const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
 
 // Exact text form (doubles as %.17g, times as int64 ns, the road as text-format protobuf).
 std::string to_config_text(const distributed_setup& d);
@@ -34,12 +67,15 @@ struct component_spec {
   std::string kind;  // "road", "vehicle", "occupant", "evaluator", "sensor"
   std::string seat;  // sensors only
 };
+// In start order; a live sensor's id is sensor_spec::id(). The occupant is left out when every
+// seat has a body sensor, and then the road and vehicle too unless the time series needs floors.
 std::vector<component_spec> components_of(const distributed_setup& d);
 
 // Remote readers each writer must match before the run starts.
 int expected_wheel_readers(const distributed_setup& d);  // vehicle
-int expected_floor_readers(const distributed_setup& d);  // occupant (+ orchestrator series)
+int expected_floor_readers(const distributed_setup& d);  // occupant if any (+ orchestrator series)
 int expected_body_readers(const distributed_setup& d);   // evaluator (+ orchestrator series)
 int expected_floor_writers(const distributed_setup& d);  // vehicle + one per sensor seat
+int expected_body_writers(const distributed_setup& d);   // occupant + one per body sensor
 
 }  // namespace busride::common

@@ -1,0 +1,29 @@
+#pragma once
+// Which columns of a live stream a sensor publishes (issue 10). The names follow busride's own
+// time series (`<seat>.floor.acc_z`, `<seat>.head.acc_z`, ...), so a run's timeseries.csv can be
+// replayed as a measurement; a stream of one seat may drop the seat prefix.
+#include <string>
+#include <vector>
+
+#include "busride/sensors/csv_line.hpp"
+
+namespace busride::sensors {
+
+struct channel_pick {
+  std::vector<std::size_t> index;  // into stream_header::channels, in publishing order
+  std::vector<std::string> names;
+  bool displacement = false;  // floor: z and vel_z are measured too (index 1, 2)
+};
+
+// Floor: the acceleration (`column`, else `<seat>.floor.acc_z`, `floor.acc_z`, the only `*acc_z`
+// channel or the only channel), then — when the stream has both — `<seat>.floor.z` and
+// `<seat>.floor.vel_z`. Throws common::input_error at `where` listing the stream's channels.
+channel_pick pick_floor_channels(const stream_header& h, const std::string& seat,
+                                 const std::string& column, const std::string& where);
+
+// Body: one acceleration per point of the occupant model: `<seat>.<point>.acc_z`,
+// `<point>.acc_z` or `<point>`. Throws common::input_error at `where` naming the missing point.
+channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
+                                const std::vector<std::string>& points, const std::string& where);
+
+}  // namespace busride::sensors
