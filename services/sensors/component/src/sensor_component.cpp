@@ -238,6 +238,10 @@ class live_sensor {
       switch (realtime_.late) {
         case common::late_input::hold:
           if (!fill_until(k, tolerance)) {
+            if (monotonic_now() - newest_arrival_ > realtime_.input_timeout_ns)
+              throw runtime::run_failure(at_step(k) + ": " + spec_.source + " was silent for " +
+                                         seconds_text(realtime_.input_timeout_ns) +
+                                         " (--input-timeout-s)");
             ++held_;
             values_ = resampler_.newest();
             return;

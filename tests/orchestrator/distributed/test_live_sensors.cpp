@@ -1,0 +1,359 @@
+// Live sensors in a distributed run (issue 10): the emulator plays a recording into a pty pair
+// (socat) or a UDP socket on loopback, `busride run --sensor ... --realtime` reads it in real
+// time, and the metrics are compared with the offline replay of the same file. Faults end as
+// specified, with the named message, and keep what was already written.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+
+#include "test_run_helpers.hpp"
+
+namespace fs = std::filesystem;
+using namespace busride::test;
+
+namespace {
+
+// A floor acceleration at 1 kHz: 0.8 m/s² at 4 Hz plus 0.3 m/s² at 11 Hz, times exact to 1 ms.
+void write_recording(const fs::path& path, double seconds, bool with_time) {
+  std::ofstream out(path);
+  out << (with_time ? "time_s,row3.floor.acc_z\n" : "row3.floor.acc_z\n");
+  const int n = static_cast<int>(seconds * 1000 + 0.5);
+  char line[96];
+  for (int i = 0; i <= n; ++i) {
+    const double t = i / 1000.0;
+    const double a = 0.8 * std::sin(2 * M_PI * 4 * t) + 0.3 * std::sin(2 * M_PI * 11 * t + 0.4);
+    if (with_time)
+      std::snprintf(line, sizeof line, "%d.%03d,%.9f\n", i / 1000, i % 1000, a);
+    else
+      std::snprintf(line, sizeof line, "%.9f\n", a);
+    out << line;
+  }
+}
+
+// A linked pair of pseudo-terminals (socat), raw and without echo: the emulator writes one end,
+// the sensor reads the other. Stopped by its pid.
+struct pty_link {
+  pid_t pid = -1;
+  fs::path a, b;
+  explicit pty_link(const fs::path& dir) : a(dir / "pty-emulator"), b(dir / "pty-sensor") {
+    pid = ::fork();
+    if (pid == 0) {
+      const std::string left = "pty,raw,echo=0,link=" + a.string();
+      const std::string right = "pty,raw,echo=0,link=" + b.string();
+      ::execlp("socat", "socat", left.c_str(), right.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    for (int i = 0; i < 200 && !(fs::exists(a) && fs::exists(b)); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ~pty_link() { stop(); }
+  void stop() {
+    if (pid <= 0) return;
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pid = -1;
+  }
+};
+
+// Waits until `text` shows up in the log (the sensor is listening), at most `timeout`.
+bool wait_for_log(const fs::path& log, const std::string& text,
+                  std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (slurp(log).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// The busride run of the test plus the emulator feeding it, started once the sensor listens;
+// both are waited for (killed on a timeout) before the test looks at the results.
+// `after_emulator` runs once the emulator is done (e.g. to pull the cable).
+struct live_run {
+  int run_rc = -1, emulator_rc = -1;
+  std::string log, emulator_log;
+
+  live_run(const fs::path& dir, const std::vector<std::string>& run_args,
+           const std::vector<std::string>& emulator_args,
+           const std::function<void()>& after_emulator = {}) {
+    // A log of its own per run: a reused file could show the last run's lines.
+    static int runs = 0;
+    const std::string tag = std::to_string(++runs);
+    const auto run = start(run_args, dir / ("run-" + tag + ".log"));
+    std::optional<child> emu;
+    if (!emulator_args.empty() && wait_for_log(run.log, "waiting for the header"))
+      emu = start(emulator_args, dir / ("emulator-" + tag + ".log"));
+    if (emu) emulator_rc = wait_for(*emu, std::chrono::seconds(60));
+    if (after_emulator) after_emulator();
+    run_rc = wait_for(run, std::chrono::seconds(90));
+    log = slurp(run.log);
+    if (emu) emulator_log = slurp(emu->log);
+  }
+};
+
+std::vector<std::string> scenario(double seconds) {
+  return {"run", "--seats", "row3", "--duration-s", std::to_string(seconds)};
+}
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// metrics.csv as (seat.point.metric → value).
+std::map<std::string, double> metrics(const fs::path& path) {
+  std::map<std::string, double> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string seat, point, name, value;
+    std::getline(s, seat, ','), std::getline(s, point, ','), std::getline(s, name, ',');
+    std::getline(s, value, ',');
+    out[seat + "." + point + "." + name] = std::stod(value);
+  }
+  return out;
+}
+
+fs::path offline_replay(const fs::path& dir, const fs::path& rec, double seconds) {
+  std::string log;
+  const auto out = dir / "offline";
+  EXPECT_EQ(run(with(scenario(seconds), {"--floor-from-csv", rec.string(), "--floor-seat", "row3",
+                                         "--out", out.string()}),
+                dir, log),
+            0)
+      << log;
+  return out;
+}
+
+int udp_port(int offset) {
+  return 41000 + static_cast<int>(::getpid() % 2000) * 4 + offset;
+}
+
+}  // namespace
+
+TEST(LiveSensors, RealTimeThroughAPtyEqualsTheOfflineReplay) {
+  const auto dir = fresh_dir("pty");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 10, true);
+  const auto offline = offline_replay(dir, rec, 10);
+  pty_link pty(dir);
+  ASSERT_TRUE(fs::exists(pty.b)) << "socat made no pty pair";
+  const live_run r(dir,
+                   with(scenario(10), {"--sensor", "floor:row3=serial:" + pty.b.string() + "@921600",
+                                       "--realtime", "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to",
+                    "serial:" + pty.a.string() + "@921600"});
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  EXPECT_EQ(r.emulator_rc, 0) << r.emulator_log;
+  EXPECT_EQ(slurp(dir / "live" / "metrics.csv"), slurp(offline / "metrics.csv"));
+  const auto summary = slurp(dir / "live" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"complete\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"realtime_factor\": 1"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"lines_received\": \"10001\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"lines_garbled\": \"0\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"device_time\": true"), std::string::npos) << summary;
+}
+
+TEST(LiveSensors, RealTimeThroughUdpEqualsTheOfflineReplay) {
+  const auto dir = fresh_dir("udp");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 10, true);
+  const auto offline = offline_replay(dir, rec, 10);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(0));
+  const live_run r(dir,
+                   with(scenario(10), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                       "--dds", "cyclone", "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address});
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  EXPECT_EQ(r.emulator_rc, 0) << r.emulator_log;
+  EXPECT_EQ(slurp(dir / "live" / "metrics.csv"), slurp(offline / "metrics.csv"));
+  const auto summary = slurp(dir / "live" / "summary.json");
+  EXPECT_NE(summary.find("\"lines_received\": \"10001\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"datagrams\": \"10002\""), std::string::npos) << summary;
+}
+
+// Without a time column the samples carry their arrival time: the run's grid then falls between
+// them by the delivery jitter, so the figures agree within a tolerance, not exactly.
+TEST(LiveSensors, ArrivalTimeAgreesWithTheOfflineReplayWithinOnePercent) {
+  const auto dir = fresh_dir("arrival");
+  const auto rec = dir / "floor.csv", untimed = dir / "untimed.csv";
+  write_recording(rec, 5, true);
+  write_recording(untimed, 5.2, false);  // a little longer: the arrival grid may run slow
+  const auto offline = offline_replay(dir, rec, 5);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(1));
+  const live_run r(dir,
+                   with(scenario(5), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                      "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", untimed.string(), "--to", "udp:" + address,
+                    "--rate-hz", "1000"});
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  const auto live = metrics(dir / "live" / "metrics.csv"), want = metrics(offline / "metrics.csv");
+  ASSERT_EQ(live.size(), want.size());
+  for (const auto& [name, value] : want)
+    if (name.ends_with(".a_w")) {
+      EXPECT_NEAR(live.at(name), value, 0.01 * std::abs(value)) << name;
+    }
+  EXPECT_NE(slurp(dir / "live" / "summary.json").find("\"device_time\": false"), std::string::npos);
+}
+
+TEST(LiveSensors, GarbledLinesAreCountedUnderSoftAndMaxGarbledFailsTheRun) {
+  const auto dir = fresh_dir("garbled");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 2, true);
+  {
+    pty_link pty(dir);
+    const live_run r(dir,
+                     with(scenario(2), {"--sensor", "floor:row3=serial:" + pty.b.string(),
+                                        "--realtime", "--out", (dir / "soft").string()}),
+                     {"emulate-device", "--from", rec.string(), "--to",
+                      "serial:" + pty.a.string(), "--garble-every", "400"});
+    ASSERT_EQ(r.run_rc, 0) << r.log;
+    const auto summary = slurp(dir / "soft" / "summary.json");
+    EXPECT_NE(summary.find("\"lines_garbled\": \"5\""), std::string::npos) << summary;
+    // Data line 400 is line 401 of the stream (the header is line 1).
+    EXPECT_NE(r.log.find("line 401 garbled"), std::string::npos) << r.log;
+  }
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(2));
+  const live_run r(dir,
+                   with(scenario(2), {"--sensor", "floor:row3=udp:" + address, "--max-garbled",
+                                      "2", "--timeseries", "--out", (dir / "hard").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
+                    "--garble-every", "400"});
+  EXPECT_NE(r.run_rc, 0);
+  EXPECT_NE(r.log.find("3 garbled lines from udp:" + address + ", more than --max-garbled 2"),
+            std::string::npos)
+      << r.log;
+  EXPECT_NE(r.log.find("sensor-floor-row3 at step"), std::string::npos) << r.log;
+  const auto summary = slurp(dir / "hard" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  // The rows streamed before the failure are kept.
+  EXPECT_GT(read_numeric_csv(dir / "hard" / "timeseries.csv.partial").rows.size(), 1000u);
+}
+
+TEST(LiveSensors, AnUnpluggedPtyStopsTheRunNamingTheSensorAndKeepsTheRows) {
+  const auto dir = fresh_dir("unplugged");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 5, true);
+  pty_link pty(dir);
+  const live_run r(dir,
+                   with(scenario(5), {"--sensor", "floor:row3=serial:" + pty.b.string(),
+                                      "--realtime", "--timeseries", "--out",
+                                      (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "serial:" + pty.a.string(),
+                    "--stop-after", "1500"},
+                   [&] { pty.stop(); });  // the cable is pulled: the sensor's pty hangs up
+  EXPECT_NE(r.run_rc, 0);
+  EXPECT_NE(r.log.find("sensor-floor-row3 at step"), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("hung up"), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("before the run's end"), std::string::npos) << r.log;
+  const auto summary = slurp(dir / "live" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  EXPECT_GE(read_numeric_csv(dir / "live" / "timeseries.csv.partial").rows.size(), 1000u);
+}
+
+TEST(LiveSensors, ASilentUdpSourceEndsTheRunAfterTheInputTimeout) {
+  const auto dir = fresh_dir("silent");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 3, true);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(3));
+  const live_run r(dir,
+                   with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                      "--input-timeout-s", "1", "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
+                    "--stop-after", "800"});
+  EXPECT_NE(r.run_rc, 0);
+  EXPECT_NE(r.log.find("udp:" + address + " was silent for 1 s (--input-timeout-s)"),
+            std::string::npos)
+      << r.log;
+  EXPECT_NE(r.log.find("sensor-floor-row3 at step 80"), std::string::npos) << r.log;
+  // No sample at all: the run does not start.
+  const live_run none(dir,
+                      with(scenario(3), {"--sensor", "floor:row3=udp:" + address,
+                                         "--input-timeout-s", "1", "--out",
+                                         (dir / "none").string()}),
+                      {});
+  EXPECT_NE(none.run_rc, 0);
+  EXPECT_NE(none.log.find("no sample from udp:" + address + " within 1 s"), std::string::npos)
+      << none.log;
+}
+
+TEST(LiveSensors, LateInputFailStopsAtTheFirstMissingSample) {
+  const auto dir = fresh_dir("late");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 3, true);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(3));
+  const live_run r(dir,
+                   with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                      "--late-input", "fail", "--deadline-tolerance-ms", "50",
+                                      "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
+                    "--stop-after", "1000"});
+  EXPECT_NE(r.run_rc, 0);
+  EXPECT_NE(r.log.find("by the step's deadline (--late-input fail)"), std::string::npos) << r.log;
+}
+
+// 50 times real time gives 20 µs per step, far below one DDS round trip: the first step misses
+// its deadline, and a hard deadline ends the run there.
+TEST(LiveSensors, AHardDeadlineOverrunEndsTheRunWithANamedError) {
+  const auto dir = fresh_dir("hard");
+  std::string log;
+  const int rc = run(with(scenario(2), {"--realtime", "50", "--deadline", "hard",
+                                        "--deadline-tolerance-ms", "0", "--out",
+                                        (dir / "live").string()}),
+                     dir, log);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(log.find("after its deadline (--deadline hard, tolerance 0.000 ms)"), std::string::npos)
+      << log;
+  const auto summary = slurp(dir / "live" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"overruns\": \"1\""), std::string::npos) << summary;
+}
+
+// A body sensor replaying the occupant model's own output is rated by the same evaluator: the
+// model's metrics and time series come back exactly.
+TEST(LiveSensors, ABodySensorReplayingTheModelGivesTheModelsMetrics) {
+  const auto dir = fresh_dir("body");
+  std::string log;
+  ASSERT_EQ(run(with(scenario(2), {"--timeseries", "--out", (dir / "model").string()}), dir, log),
+            0)
+      << log;
+  ASSERT_EQ(run(with(scenario(2), {"--sensor",
+                                   "body:row3=file:" + (dir / "model" / "timeseries.csv").string(),
+                                   "--timeseries", "--out", (dir / "sensor").string()}),
+                dir, log),
+            0)
+      << log;
+  EXPECT_EQ(slurp(dir / "sensor" / "metrics.csv"), slurp(dir / "model" / "metrics.csv"));
+  EXPECT_EQ(slurp(dir / "sensor" / "timeseries.csv"), slurp(dir / "model" / "timeseries.csv"));
+}
+
+TEST(LiveSensors, BadSensorOptionsAreNamed) {
+  const auto dir = fresh_dir("bad");
+  std::string log;
+  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row9=stdin", "--out", dir.string()}), dir,
+                log),
+            2);
+  EXPECT_NE(log.find("--sensor floor:row9=stdin: seat 'row9' is not among --seats row3"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row3=ftp:x", "--out", dir.string()}), dir,
+                log),
+            2);
+  EXPECT_NE(log.find("--sensor floor:row3=ftp:x"), std::string::npos) << log;
+  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row3=stdin", "--coupling", "two-way",
+                                   "--out", dir.string()}),
+                dir, log),
+            2);
+  EXPECT_NE(log.find("cannot take the seat force back"), std::string::npos) << log;
+}
