@@ -350,6 +350,12 @@ void coordinator::grant_if_due() {
             .count());
     ++retired;
     if (!realtime_) continue;
+    if (!t0_) {
+      // Step 0 (the initial state, with every component's first-touch costs: discretisations,
+      // first writes on each path) is done: the clock starts now, with step 1 due at once.
+      t0_ = now_ns - static_cast<common::time_ns>(realtime_->step_ns / realtime_->factor);
+      continue;
+    }
     const auto late = now_ns - due(step + 1);  // the step's deadline: the next step's grant
     max_lateness_ns_ = std::max(max_lateness_ns_, late);
     if (late > realtime_->tolerance_ns) {
@@ -363,12 +369,15 @@ void coordinator::grant_if_due() {
   in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));
   std::optional<common::step_index> next;
   if (realtime_) {
-    if (!t0_) t0_ = now_ns;  // the clock starts with the first grant
-    // The newest step whose time has come, within the window.
-    const auto elapsed = static_cast<long double>(now_ns - *t0_) * realtime_->factor;
-    const auto by_clock = static_cast<common::step_index>(elapsed / realtime_->step_ns);
-    const auto target = std::min({min_done + policy_.window(), policy_.last_step(), by_clock});
-    if (target > granted_) next = target;
+    if (!t0_) {
+      if (granted_ < 0) next = 0;
+    } else {
+      // The newest step whose time has come, within the window.
+      const auto elapsed = static_cast<long double>(now_ns - *t0_) * realtime_->factor;
+      const auto by_clock = static_cast<common::step_index>(elapsed / realtime_->step_ns);
+      const auto target = std::min({min_done + policy_.window(), policy_.last_step(), by_clock});
+      if (target > granted_) next = target;
+    }
   } else {
     next = policy_.next_grant(min_done, granted_);
   }

@@ -71,8 +71,10 @@ struct pacing {
 };
 
 // Wall-clock pacing of the grants (issue 10, DCP's soft / hard real-time classes): step k is
-// granted no earlier than t0 + k·h / factor on CLOCK_MONOTONIC, t0 being the first grant; its
-// deadline is the grant time of step k + 1. A step completed later than its deadline plus the
+// granted no earlier than t0 + k·h / factor on CLOCK_MONOTONIC; its deadline is the grant time of
+// step k + 1. Step 0, the initial state, is granted at once and carries the components' first-
+// touch costs (discretisations, the first sample on every path): t0 is set so that step 1 is due
+// when step 0 has completed. A step completed later than its deadline plus the
 // tolerance is an overrun: counted (soft) or the end of the run (hard).
 struct realtime_pacing {
   double factor = 0;  // > 0: on; 0: as fast as the components go
