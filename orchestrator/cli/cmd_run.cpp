@@ -34,6 +34,7 @@ struct run_cli {
   std::string late_input = "wait";
   double input_timeout_s = 5.0;
   std::int64_t max_garbled = -1;
+  bool side_by_side = false;
 };
 
 // KIND:TARGET=SOURCE
@@ -105,6 +106,10 @@ runner setup(CLI::App& app) {
   app.add_option("--input-timeout-s", c->input_timeout_s,
                  "a live source silent this long (or without a first sample) ends the run")
       ->capture_default_str();
+  app.add_flag("--side-by-side", c->side_by_side,
+               "body sensors run beside the occupant model instead of in its place: metrics.csv "
+               "also rates the measurement (measured_*) and compares the two (mae, mse, rmse, "
+               "mape, r)");
   app.add_option("--max-garbled", c->max_garbled,
                  "more garbled lines than this from one source end the run (default: no limit)");
   return [c, realtime] {
@@ -118,8 +123,10 @@ runner setup(CLI::App& app) {
       o.setup.sensor_csv[c->floor_seat] = std::filesystem::absolute(c->floor_csv).string();
       o.setup.sensor_column = c->floor_column;
     }
-    for (const auto& text : c->sensors)
+    for (const auto& text : c->sensors) {
       o.setup.sensors.push_back(parse_sensor_option(text, c->floor_column));
+      o.setup.sensors.back().beside_model = c->side_by_side && o.setup.sensors.back().kind == "body";
+    }
     auto& rt = o.setup.realtime;
     if (realtime->count() > 0) {
       rt.factor = 1.0;

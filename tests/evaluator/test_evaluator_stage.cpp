@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/evaluator/weighting.hpp"
@@ -55,3 +56,35 @@ TEST(EvaluatorStage, AChannelItCannotRateIsNamedBySeatAndPoint) {
 
 }  // namespace
 }  // namespace busride::evaluator
+
+// Model = measurement + 0.1, and 3 · measurement − 1: the errors and the correlation follow in
+// closed form.
+TEST(EvaluatorStage, ComparisonOfModelAndMeasurementFollowsTheClosedForm) {
+  const int n = 10000;  // a whole number of periods of both sines
+  std::vector<double> measured(n), model(n), scaled(n);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / 1000.0;
+    measured[i] = 2.0 * std::sin(2 * M_PI * 3 * t);
+    model[i] = measured[i] + 0.1;
+    scaled[i] = 3.0 * measured[i] - 1.0;
+  }
+  const auto offset = busride::evaluator::comparison_rows("row3", "head", model, measured);
+  ASSERT_EQ(offset.size(), 5u);
+  EXPECT_EQ(offset[0].metric, "mae");
+  EXPECT_NEAR(offset[0].value, 0.1, 1e-12);
+  EXPECT_NEAR(offset[1].value, 0.01, 1e-12);  // mse
+  EXPECT_NEAR(offset[2].value, 0.1, 1e-12);   // rmse
+  EXPECT_EQ(offset[3].metric, "mape");
+  EXPECT_EQ(offset[3].unit, "%");
+  EXPECT_GT(offset[3].value, 0.0);
+  EXPECT_EQ(offset[4].metric, "r");
+  EXPECT_NEAR(offset[4].value, 1.0, 1e-12);  // an offset does not change the correlation
+  // A linear map: r = 1 still; the error 2 · measured − 1 = 4 sin − 1.
+  const auto linear = busride::evaluator::comparison_rows("row3", "head", scaled, measured);
+  EXPECT_NEAR(linear[4].value, 1.0, 1e-12);
+  EXPECT_NEAR(linear[1].value, 4.0 * 2.0 + 1.0, 1e-9);  // mse = E[(4 sin − 1)²] = 16/2 + 1
+  // A constant measurement has no correlation: r is left out, not NaN.
+  const std::vector<double> flat(n, 1.0);
+  const auto rows = busride::evaluator::comparison_rows("row3", "head", model, flat);
+  for (const auto& r : rows) EXPECT_NE(r.metric, "r");
+}

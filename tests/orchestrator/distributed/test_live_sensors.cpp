@@ -14,6 +14,7 @@
 #include <map>
 #include <optional>
 
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "test_run_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -356,4 +357,45 @@ TEST(LiveSensors, BadSensorOptionsAreNamed) {
                 dir, log),
             2);
   EXPECT_NE(log.find("cannot take the seat force back"), std::string::npos) << log;
+}
+
+// A body sensor beside the model (--side-by-side): the measurement is rated by the same evaluator
+// (measured_*, equal to the figures of the run that produced it) and compared with the model; the
+// comparison equals the one computed offline from the two time series.
+TEST(LiveSensors, SideBySideComparisonEqualsTheOfflineComparisonOfTheTwoSeries) {
+  const auto dir = fresh_dir("side");
+  std::string log;
+  // The "measurement": the model on another random road.
+  ASSERT_EQ(run(with(scenario(2), {"--road", "random", "--seed", "2", "--timeseries", "--out",
+                                   (dir / "measured").string()}),
+                dir, log),
+            0)
+      << log;
+  const auto measurement = dir / "measured" / "timeseries.csv";
+  ASSERT_EQ(run(with(scenario(2), {"--road", "random", "--seed", "1", "--timeseries", "--sensor",
+                                   "body:row3=file:" + measurement.string(), "--side-by-side",
+                                   "--out", (dir / "both").string()}),
+                dir, log),
+            0)
+      << log;
+  const auto got = metrics(dir / "both" / "metrics.csv");
+  const auto own = metrics(dir / "measured" / "metrics.csv");
+  for (const auto& [name, value] : own) {
+    const auto dot = name.rfind('.');
+    EXPECT_EQ(got.at(name.substr(0, dot + 1) + "measured_" + name.substr(dot + 1)), value) << name;
+  }
+  const auto model = read_numeric_csv(dir / "both" / "timeseries.csv");
+  const auto meas = read_numeric_csv(measurement);
+  int compared = 0;
+  for (const std::string point : {"seat", "pelvis", "chest", "head"}) {
+    const std::string column = "row3." + point + ".acc_z";
+    std::vector<double> m, x;
+    for (const auto& row : model.rows) m.push_back(row[model.column(column)]);
+    for (const auto& row : meas.rows) x.push_back(row[meas.column(column)]);
+    for (const auto& r : busride::evaluator::comparison_rows("row3", point, m, x)) {
+      EXPECT_EQ(got.at("row3." + point + "." + r.metric), r.value) << point << " " << r.metric;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 4 * 5);  // mae, mse, rmse, mape, r at every point
 }

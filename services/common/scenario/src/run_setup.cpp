@@ -56,7 +56,9 @@ std::string to_config_text(const distributed_setup& d) {
   for (const auto& [seat, csv] : d.sensor_csv) line("sensor", seat + "=" + csv);
   line("sensor_column", d.sensor_column);
   // The source goes last: a URI may hold any character but a line end.
-  for (const auto& l : d.sensors) line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" + l.source);
+  for (const auto& l : d.sensors)
+    line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" +
+                            (l.beside_model ? "beside" : "instead") + "|" + l.source);
   const auto& r = d.realtime;
   line("realtime_factor", exact(r.factor));
   line("deadline", r.hard ? "hard" : "soft");
@@ -129,7 +131,10 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
           out = value.substr(at, bar - at);
           at = bar + 1;
         };
-        field(l.kind), field(l.target), field(l.column);
+        std::string mode;
+        field(l.kind), field(l.target), field(l.column), field(mode);
+        if (mode != "beside" && mode != "instead") throw std::invalid_argument("bad sensor mode");
+        l.beside_model = mode == "beside";
         l.source = value.substr(at);
         d.sensors.push_back(std::move(l));
       } else if (key == "realtime_factor")
@@ -191,6 +196,8 @@ void validate(const distributed_setup& d) {
         (l.kind == "floor" && d.sensor_csv.count(l.target)))
       throw input_error(option, "a second " + l.kind + " sensor for seat '" + l.target + "'");
     ids.push_back(l.id());
+    if (l.beside_model && l.kind != "body")
+      throw input_error(option, "only a body sensor runs beside a model (--side-by-side)");
     if (d.s.coupling_mode == coupling::two_way)
       throw input_error(option, "a measured " + l.kind +
                                     " cannot take the seat force back: use --coupling one-way");
@@ -228,8 +235,17 @@ bool floor_from_sensor(const distributed_setup& d, const std::string& seat) {
 }
 
 bool body_from_sensor(const distributed_setup& d, const std::string& seat) {
-  return std::any_of(d.sensors.begin(), d.sensors.end(),
-                     [&](const sensor_spec& l) { return l.kind == "body" && l.target == seat; });
+  return std::any_of(d.sensors.begin(), d.sensors.end(), [&](const sensor_spec& l) {
+    return l.kind == "body" && !l.beside_model && l.target == seat;
+  });
+}
+
+std::vector<std::string> measured_seats(const distributed_setup& d) {
+  std::vector<std::string> out;
+  for (const auto& seat : d.s.seats)
+    for (const auto& l : d.sensors)
+      if (l.kind == "body" && l.beside_model && l.target == seat) out.push_back(seat);
+  return out;
 }
 
 std::vector<std::string> occupant_seats(const distributed_setup& d) {
@@ -274,8 +290,9 @@ int expected_floor_writers(const distributed_setup& d) {
 }
 int expected_body_writers(const distributed_setup& d) {
   return (occupant_seats(d).empty() ? 0 : 1) +
-         static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(),
-                                        [](const sensor_spec& l) { return l.kind == "body"; }));
+         static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(), [](const sensor_spec& l) {
+           return l.kind == "body" && !l.beside_model;
+         }));
 }
 
 }  // namespace busride::common

@@ -1,6 +1,10 @@
 // Evaluator process: collects every seat's body response of every step, then rates each body
-// point per ISO 2631-1 (the evaluator stage) and publishes the metrics.
+// point per ISO 2631-1 (the evaluator stage) and publishes the metrics. Where a body sensor runs
+// beside the model (--side-by-side) it also rates the measurement (metrics "measured_<name>")
+// and compares model and measurement point by point (mae, mse, rmse, mape, r).
 #include "busride/evaluator/evaluator_component.hpp"
+
+#include <spdlog/spdlog.h>
 
 #include "busride/component/body_points.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
@@ -19,13 +23,28 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
   runtime::subscription<dds::body_response> bodies(
       p, dds::topic::body_response, rt.run(), [](const dds::body_response& b) { return b.seat; });
   auto out = p.create_writer<dds::metric>(dds::topic::metric, dds::qos_kind::control);
-  rt.add_drain([&] { bodies.drain(); });
-  rt.start([&] { return out.matched() >= 1 && bodies.matched() >= common::expected_body_writers(d); },
-           [&] {
-             for (const auto& seat : seats)
-               if (!bodies.inbox().has(seat, runtime::probe_step)) return false;
-             return true;
-           },
+  const auto beside = common::measured_seats(d);
+  std::optional<runtime::subscription<dds::body_response>> measured;
+  if (!beside.empty())
+    measured.emplace(p, dds::topic::measured_body, rt.run(),
+                     [](const dds::body_response& b) { return b.seat; });
+  rt.add_drain([&] {
+    bodies.drain();
+    if (measured) measured->drain();
+  });
+  auto all_in = [&](common::step_index k) {
+    for (const auto& seat : seats)
+      if (!bodies.inbox().has(seat, k)) return false;
+    for (const auto& seat : beside)
+      if (!measured->inbox().has(seat, k)) return false;
+    return true;
+  };
+  rt.start(
+      [&] {
+        return out.matched() >= 1 && bodies.matched() >= common::expected_body_writers(d) &&
+               (!measured || measured->matched() >= static_cast<int>(beside.size()));
+      },
+      [&] { return all_in(runtime::probe_step); },
            [&] {
              dds::metric probe;
              probe.run = rt.run();
@@ -34,28 +53,62 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
            },
            runtime::grant_policy(d.grant_window, steps));
 
-  evaluator_stage stage(seats, points, 1e9 / static_cast<double>(d.s.step_ns));
+  const double fs_hz = 1e9 / static_cast<double>(d.s.step_ns);
+  evaluator_stage stage(seats, points, fs_hz);
+  evaluator_stage measured_stage(beside, points, fs_hz);
+  // Beside the model, both series of every compared point are kept for the comparison (16 bytes
+  // per step and point): [seat][point] model, measured.
+  std::vector<std::vector<std::vector<double>>> model_series(beside.size()),
+      measured_series(beside.size());
+  std::vector<std::size_t> beside_index;  // index of each compared seat in `seats`
+  for (std::size_t i = 0; i < beside.size(); ++i) {
+    beside_index.push_back(static_cast<std::size_t>(
+        std::find(seats.begin(), seats.end(), beside[i]) - seats.begin()));
+    model_series[i].resize(points.size());
+    measured_series[i].resize(points.size());
+  }
   for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait(
-        [&] {
-          for (const auto& seat : seats)
-            if (!bodies.inbox().has(seat, k)) return false;
-          return true;
-        },
-        "body responses " + std::to_string(k) + " of every seat");
+    rt.wait([&] { return all_in(k); },
+            "body responses " + std::to_string(k) + " of every seat" +
+                (beside.empty() ? "" : " and the measured ones"));
     for (std::size_t i = 0; i < seats.size(); ++i) {
       const auto& b = bodies.inbox().at(seats[i], k);
       for (std::size_t j = 0; j < points.size(); ++j)
         stage.record(i, j, component::body_point(b, points[j]));
     }
+    for (std::size_t i = 0; i < beside.size(); ++i) {
+      const auto& m = measured->inbox().at(beside[i], k);
+      const auto& b = bodies.inbox().at(beside[i], k);
+      for (std::size_t j = 0; j < points.size(); ++j) {
+        const double x = component::body_point(m, points[j]);
+        measured_stage.record(i, j, x);
+        measured_series[i][j].push_back(x);
+        model_series[i][j].push_back(component::body_point(b, points[j]));
+      }
+    }
     bodies.inbox().release_before(k + 1);
+    if (measured) measured->inbox().release_before(k + 1);
     rt.completed(k);
   }
 
   std::vector<metric_row> rated;
   try {
     rated = stage.rate();
-  } catch (const std::runtime_error& e) {
+    for (auto& r : measured_stage.rate()) {
+      r.metric = "measured_" + r.metric;
+      rated.push_back(std::move(r));
+    }
+    for (std::size_t i = 0; i < beside.size(); ++i)
+      for (std::size_t j = 0; j < points.size(); ++j) {
+        const auto rows =
+            comparison_rows(beside[i], points[j], model_series[i][j], measured_series[i][j]);
+        if (rows.size() < 5)
+          spdlog::warn("evaluator: {}.{}: MAPE or r is undefined (no sample above the MAPE floor, "
+                       "or a constant series) and left out",
+                       beside[i], points[j]);
+        rated.insert(rated.end(), rows.begin(), rows.end());
+      }
+  } catch (const std::exception& e) {
     throw runtime::run_failure(std::string("evaluator: ") + e.what());
   }
   dds::metric m;

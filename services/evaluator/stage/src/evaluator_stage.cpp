@@ -1,8 +1,10 @@
 #include "busride/evaluator/evaluator_stage.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/statistics.hpp"
 
 namespace busride::evaluator {
 
@@ -71,6 +73,19 @@ std::vector<metric_row> evaluator_stage::rate() const {
       rows.insert(rows.end(), rated.begin(), rated.end());
     }
   return rows;
+}
+
+std::vector<metric_row> comparison_rows(const std::string& seat, const std::string& point,
+                                        std::span<const double> model,
+                                        std::span<const double> measured) {
+  const auto e = compare_series(model, measured);
+  std::vector<metric_row> out{{seat, point, "mae", e.mae, "m/s^2"},
+                              {seat, point, "mse", e.mse, "m^2/s^4"},
+                              {seat, point, "rmse", e.rmse, "m/s^2"}};
+  // Undefined figures (no sample above the MAPE floor, a constant series) are left out, never NaN.
+  if (std::isfinite(e.mape_percent)) out.push_back({seat, point, "mape", e.mape_percent, "%"});
+  if (std::isfinite(e.correlation)) out.push_back({seat, point, "r", e.correlation, "1"});
+  return out;
 }
 
 }  // namespace busride::evaluator

@@ -84,7 +84,9 @@ class live_sensor {
     if (spec_.kind == "floor")
       floors.emplace(p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
     else
-      bodies.emplace(p_.create_writer<dds::body_response>(dds::topic::body_response, dds::qos_kind::data));
+      bodies.emplace(p_.create_writer<dds::body_response>(
+          spec_.beside_model ? dds::topic::measured_body : dds::topic::body_response,
+          dds::qos_kind::data));
     floor_.seat = body_.seat = spec_.target;
     floor_.run = body_.run = rt_.run();
     floor_.source = "sensor:" + spec_.source;
@@ -113,8 +115,9 @@ class live_sensor {
     };
     rt_.start(
         [&] {
-          return floors ? floors->matched() >= common::expected_floor_readers(d_)
-                        : bodies->matched() >= common::expected_body_readers(d_);
+          if (floors) return floors->matched() >= common::expected_floor_readers(d_);
+          // Beside the model only the evaluator reads the measurement.
+          return bodies->matched() >= (spec_.beside_model ? 1 : common::expected_body_readers(d_));
         },
         first_in,
         [&] {
@@ -260,6 +263,14 @@ class live_sensor {
       }
     }
     resampler_.at(k, values_);
+    if (resampler_.resampled() && !resample_noted_) {
+      resample_noted_ = true;
+      spdlog::warn("{}: {} delivers at {:.3f} Hz ({}), the run steps at {:g} Hz: its samples are "
+                   "interpolated linearly onto the run's steps",
+                   rt_.id(), spec_.source, input_->status().measured_rate_hz,
+                   header_.has_time ? "device time" : "arrival time",
+                   1e9 / static_cast<double>(d_.s.step_ns));
+    }
   }
 
   std::string summary_text() const {
@@ -300,6 +311,7 @@ class live_sensor {
   stream_header header_;
   channel_pick pick_;
   bool force_channel_ = false;
+  bool resample_noted_ = false;
   std::vector<double> picked_, values_;
   step_resampler resampler_;
   common::time_ns newest_arrival_ = 0;

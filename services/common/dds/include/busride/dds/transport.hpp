@@ -237,6 +237,8 @@ inline constexpr const char* wheel_input = "busride_wheel_input";
 inline constexpr const char* floor_motion = "busride_floor_motion";
 inline constexpr const char* seat_force = "busride_seat_force";
 inline constexpr const char* body_response = "busride_body_response";
+// BodyResponse of a body sensor beside the occupant model (--side-by-side), for the evaluator.
+inline constexpr const char* measured_body = "busride_measured_body";
 inline constexpr const char* metric = "busride_metric";
 inline constexpr const char* step_grant = "busride_step_grant";    // sources only
 inline constexpr const char* run_control = "busride_run_control";  // StepGrant: probe/end/abort

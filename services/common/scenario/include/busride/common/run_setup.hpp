@@ -18,6 +18,7 @@ struct sensor_spec {
   std::string target;  // the seat
   std::string source;  // the source URI (sensors/sensor_source.hpp), file paths absolute
   std::string column;  // floor: the acceleration channel (empty: per-seat default)
+  bool beside_model = false;  // body: measured beside the occupant model, not in its place
   std::string id() const { return "sensor-" + kind + "-" + target; }
   std::string option() const { return "--sensor " + kind + ":" + target + "=" + source; }
 };
@@ -50,8 +51,11 @@ struct distributed_setup {
 // Whether a sensor stands in for the vehicle's floor / the occupant's body response at `seat`.
 bool floor_from_sensor(const distributed_setup& d, const std::string& seat);
 bool body_from_sensor(const distributed_setup& d, const std::string& seat);
-// The seats the occupant model integrates (those without a body sensor).
+// The seats the occupant model integrates (those without a body sensor in its place).
 std::vector<std::string> occupant_seats(const distributed_setup& d);
+// The seats whose body sensor runs beside the model (--side-by-side): the evaluator compares the
+// two there. Their measurements travel on topic::measured_body.
+std::vector<std::string> measured_seats(const distributed_setup& d);
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
 
 // Exact text form (doubles as %.17g, times as int64 ns, the road as text-format protobuf).

@@ -37,6 +37,14 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
 std::vector<metric_row> rate_body_point(const std::string& seat, const std::string& point,
                                         const channel_accumulator& channel);
 
+// Model against measurement at one body point (a body sensor beside the model): mae, mse, rmse
+// (statistics.hpp compare_series), mape (denominator: the measurement, samples above 5 % of its
+// peak) and Pearson r — mape and r only where defined. Throws std::invalid_argument for series of
+// different lengths or shorter than two.
+std::vector<metric_row> comparison_rows(const std::string& seat, const std::string& point,
+                                        std::span<const double> model,
+                                        std::span<const double> measured);
+
 class evaluator_stage {
  public:
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz);
