@@ -6,6 +6,7 @@
 #include "busride/evaluator/evaluator_component.hpp"
 #include "busride/occupant/occupant_component.hpp"
 #include "busride/road/road_component.hpp"
+#include "busride/sensors/output_component.hpp"
 #include "busride/sensors/sensor_component.hpp"
 #include "busride/vehicle/vehicle_component.hpp"
 #include "cli/command.hpp"
@@ -24,16 +25,17 @@ component::component_body body_of(const component::component_options& o) {
   if (o.kind == "occupant") return occupant::run_occupant_component;
   if (o.kind == "evaluator") return evaluator::run_evaluator_component;
   if (o.kind == "sensor") return sensors::sensor_component(o);
+  if (o.kind == "sink") return sensors::run_output_component;
   throw common::input_error("component kind", "unknown '" + o.kind +
                                                   "' (road | vehicle | occupant | evaluator | "
-                                                  "sensor)");
+                                                  "sensor | sink)");
 }
 
 runner setup(CLI::App& app) {
   auto c = std::make_shared<component_cli>();
-  app.add_option("kind", c->o.kind, "road | vehicle | occupant | evaluator | sensor")
+  app.add_option("kind", c->o.kind, "road | vehicle | occupant | evaluator | sensor | sink")
       ->required()
-      ->check(CLI::IsMember({"road", "vehicle", "occupant", "evaluator", "sensor"}));
+      ->check(CLI::IsMember({"road", "vehicle", "occupant", "evaluator", "sensor", "sink"}));
   app.add_option("--run", c->o.run, "run id (as given to or printed by `busride run`)")->required();
   app.add_option("--domain", c->o.domain, "DDS domain id of the run")->required();
   app.add_option("--dds", c->vendor, "fast | cyclone")->capture_default_str();

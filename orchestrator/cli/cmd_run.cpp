@@ -28,6 +28,7 @@ struct run_cli {
   std::string out;
   std::string run_id;
   std::vector<std::string> sensors;
+  std::vector<std::string> outputs;
   std::vector<std::string> realtime;  // [FACTOR]
   std::string deadline = "soft";
   double tolerance_ms = 1.0;
@@ -106,6 +107,10 @@ runner setup(CLI::App& app) {
   app.add_option("--input-timeout-s", c->input_timeout_s,
                  "a live source silent this long (or without a first sample) ends the run")
       ->capture_default_str();
+  app.add_option("--output-to", c->outputs,
+                 "TOPIC:SEAT=SINK: write one seat's floor (FloorMotion) or body (BodyResponse) to a "
+                 "device at the step rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
+                 "stdout (repeatable)");
   app.add_flag("--side-by-side", c->side_by_side,
                "body sensors run beside the occupant model instead of in its place: metrics.csv "
                "also rates the measurement (measured_*) and compares the two (mae, mse, rmse, "
@@ -126,6 +131,18 @@ runner setup(CLI::App& app) {
     for (const auto& text : c->sensors) {
       o.setup.sensors.push_back(parse_sensor_option(text, c->floor_column));
       o.setup.sensors.back().beside_model = c->side_by_side && o.setup.sensors.back().kind == "body";
+    }
+    for (const auto& text : c->outputs) {
+      const std::string option = "--output-to " + text;
+      const auto colon = text.find(':'), eq = text.find('=');
+      if (colon == std::string::npos || eq == std::string::npos || eq < colon)
+        throw common::input_error(option, "expected TOPIC:SEAT=SINK, e.g. floor:row3=udp:127.0.0.1:9100");
+      common::output_spec out{text.substr(0, colon), text.substr(colon + 1, eq - colon - 1),
+                              text.substr(eq + 1)};
+      const auto uri = sensors::parse_device_sink(out.sink, option);
+      if (uri.kind == sensors::device_kind::file)
+        out.sink = "file:" + std::filesystem::absolute(uri.path).string();
+      o.setup.outputs.push_back(std::move(out));
     }
     auto& rt = o.setup.realtime;
     if (realtime->count() > 0) {

@@ -55,6 +55,11 @@ class fd_sink final : public line_sink {
       }
     }
   }
+  void close() override {
+    if (!owned_) return;
+    if (::close(owned_.release()) != 0)
+      throw std::runtime_error(errno_message(name() + ": close failed", errno));
+  }
 
  private:
   unique_fd owned_;  // empty for stdout

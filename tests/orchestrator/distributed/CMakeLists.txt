@@ -4,5 +4,5 @@ busride_test(test_run_coupling SOURCES test_run_coupling.cpp LIBS busride_orches
 busride_test(test_run_distributed DDS SOURCES test_run_distributed.cpp LIBS busride_evaluator)
 add_dependencies(test_run_distributed busride)
 # Live sensors (issue 10): emulator → pty pair (socat) / UDP on loopback → `busride run --sensor`.
-busride_test(test_live_sensors DDS SOURCES test_live_sensors.cpp LIBS busride_evaluator_stage)
+busride_test(test_live_sensors DDS SOURCES test_live_sensors.cpp LIBS busride_evaluator_stage busride_sensors)
 add_dependencies(test_live_sensors busride)

@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "busride/evaluator/evaluator_stage.hpp"
+#include "busride/sensors/sample_stream.hpp"
 #include "test_run_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -398,4 +399,75 @@ TEST(LiveSensors, SideBySideComparisonEqualsTheOfflineComparisonOfTheTwoSeries) 
     }
   }
   EXPECT_EQ(compared, 4 * 5);  // mae, mse, rmse, mape, r at every point
+}
+
+// --output-to: a seat's floor and body written at the step rate are the run's own time series,
+// line for line; the floor written to a file replays as a floor sensor to the same metrics.
+TEST(OutputSink, FloorAndBodyToFilesAreTheTimeSeriesAndReplayToTheSameMetrics) {
+  const auto dir = fresh_dir("sink");
+  std::string log;
+  const auto floor = dir / "floor.csv", body = dir / "body.csv";
+  ASSERT_EQ(run(with(scenario(2), {"--timeseries", "--output-to", "floor:row3=file:" + floor.string(),
+                                   "--output-to", "body:row3=file:" + body.string(), "--out",
+                                   (dir / "run").string()}),
+                dir, log),
+            0)
+      << log;
+  const auto series = read_numeric_csv(dir / "run" / "timeseries.csv");
+  for (const auto& file : {floor, body}) {
+    const auto written = read_numeric_csv(file);
+    ASSERT_EQ(written.rows.size(), series.rows.size()) << file;
+    for (std::size_t c = 1; c < written.header.size(); ++c) {
+      const int col = series.column(written.header[c]);
+      ASSERT_GE(col, 0) << written.header[c];
+      for (std::size_t r = 0; r < written.rows.size(); ++r)
+        ASSERT_EQ(written.rows[r][c], series.rows[r][static_cast<std::size_t>(col)])
+            << file << " " << written.header[c] << " row " << r;
+    }
+  }
+  ASSERT_EQ(run(with(scenario(2), {"--sensor", "floor:row3=file:" + floor.string(), "--out",
+                                   (dir / "replay").string()}),
+                dir, log),
+            0)
+      << log;
+  EXPECT_EQ(slurp(dir / "replay" / "metrics.csv"), slurp(dir / "run" / "metrics.csv"));
+  // A full disk is an error naming the sink, not a success.
+  EXPECT_NE(run(with(scenario(1), {"--output-to", "floor:row3=file:/dev/full", "--out",
+                                   (dir / "full").string()}),
+                dir, log),
+            0);
+  EXPECT_NE(log.find("file:/dev/full: write failed: No space left on device"), std::string::npos)
+      << log;
+}
+
+TEST(OutputSink, FloorOverUdpArrivesLineForLine) {
+  const auto dir = fresh_dir("sink-udp");
+  auto stream = busride::sensors::open_sample_stream(
+      busride::sensors::parse_sensor_source("udp:127.0.0.1:0", "test"));
+  const auto port = busride::sensors::bound_udp_port(*stream);
+  std::vector<busride::sensors::sample_line> got;
+  std::thread reader([&] {
+    const auto give_up = busride::sensors::monotonic_now() + 60 * busride::common::ns_per_second;
+    while (got.size() < 2001 && busride::sensors::monotonic_now() < give_up) {
+      auto r = stream->next(busride::sensors::monotonic_now() + 100'000'000);
+      if (r.status == busride::sensors::read_status::sample) got.push_back(std::move(r.sample));
+      if (r.status == busride::sensors::read_status::end_of_stream) break;
+    }
+  });
+  std::string log;
+  const int rc = run(with(scenario(2), {"--timeseries", "--output-to",
+                                        "floor:row3=udp:127.0.0.1:" + std::to_string(port),
+                                        "--out", (dir / "run").string()}),
+                     dir, log);
+  reader.join();
+  ASSERT_EQ(rc, 0) << log;
+  const auto series = read_numeric_csv(dir / "run" / "timeseries.csv");
+  ASSERT_EQ(got.size(), series.rows.size());
+  ASSERT_NE(stream->header(), nullptr);
+  EXPECT_EQ(stream->header()->text, "time_s,row3.floor.z,row3.floor.vel_z,row3.floor.acc_z");
+  const int acc = series.column("row3.floor.acc_z");
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].time, static_cast<std::int64_t>(k) * 1'000'000);
+    ASSERT_EQ(got[k].values[2], series.rows[k][static_cast<std::size_t>(acc)]) << k;
+  }
 }

@@ -12,7 +12,7 @@ runtime::pacing pacing_of(const std::string& kind) {
   p.reads_grants = kind == "road" || kind == "sensor";
   if (kind == "occupant") {
     p.slack = 0;
-  } else if (kind == "evaluator") {
+  } else if (kind == "evaluator" || kind == "sink") {
     p.slack = 64;  // off the critical path of a strict step; bounded, so queues stay finite
     p.report_every = 16;
   } else {

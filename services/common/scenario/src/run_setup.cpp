@@ -13,6 +13,11 @@
 namespace busride::common {
 namespace {
 
+int outputs_of(const distributed_setup& d, const std::string& topic) {
+  return static_cast<int>(std::count_if(d.outputs.begin(), d.outputs.end(),
+                                        [&](const output_spec& o) { return o.topic == topic; }));
+}
+
 std::string exact(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -59,6 +64,7 @@ std::string to_config_text(const distributed_setup& d) {
   for (const auto& l : d.sensors)
     line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" +
                             (l.beside_model ? "beside" : "instead") + "|" + l.source);
+  for (const auto& o : d.outputs) line("output", o.topic + "|" + o.seat + "|" + o.sink);
   const auto& r = d.realtime;
   line("realtime_factor", exact(r.factor));
   line("deadline", r.hard ? "hard" : "soft");
@@ -137,6 +143,14 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
         l.beside_model = mode == "beside";
         l.source = value.substr(at);
         d.sensors.push_back(std::move(l));
+      } else if (key == "output") {
+        output_spec o;
+        const auto a = value.find('|'), b = a == std::string::npos ? a : value.find('|', a + 1);
+        if (b == std::string::npos) throw std::invalid_argument("expected topic|seat|sink");
+        o.topic = value.substr(0, a);
+        o.seat = value.substr(a + 1, b - a - 1);
+        o.sink = value.substr(b + 1);
+        d.outputs.push_back(std::move(o));
       } else if (key == "realtime_factor")
         d.realtime.factor = std::stod(value, &used), whole(used);
       else if (key == "deadline") {
@@ -202,6 +216,16 @@ void validate(const distributed_setup& d) {
       throw input_error(option, "a measured " + l.kind +
                                     " cannot take the seat force back: use --coupling one-way");
   }
+  std::vector<std::string> output_ids;
+  for (const auto& o : d.outputs) {
+    if (o.topic != "floor" && o.topic != "body")
+      throw input_error(o.option(), "TOPIC must be floor or body, got '" + o.topic + "'");
+    if (std::find(d.s.seats.begin(), d.s.seats.end(), o.seat) == d.s.seats.end())
+      throw input_error(o.option(), "seat '" + o.seat + "' is not among --seats " + join(d.s.seats));
+    if (std::find(output_ids.begin(), output_ids.end(), o.id()) != output_ids.end())
+      throw input_error(o.option(), "the same topic and seat twice");
+    output_ids.push_back(o.id());
+  }
   const auto& r = d.realtime;
   if (!(r.factor >= 0) || !std::isfinite(r.factor))
     throw input_error("--realtime", "factor must be a positive number, got " + exact(r.factor));
@@ -255,6 +279,12 @@ std::vector<std::string> occupant_seats(const distributed_setup& d) {
   return out;
 }
 
+const output_spec* find_output(const distributed_setup& d, const std::string& id) {
+  for (const auto& o : d.outputs)
+    if (o.id() == id) return &o;
+  return nullptr;
+}
+
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id) {
   for (const auto& l : d.sensors)
     if (l.id() == id) return &l;
@@ -266,10 +296,12 @@ std::vector<component_spec> components_of(const distributed_setup& d) {
   // body sensor at every seat and no series, nobody needs them.
   const bool modelled = !occupant_seats(d).empty();
   std::vector<component_spec> out;
-  if (modelled || d.timeseries) out = {{"road", "road", ""}, {"vehicle", "vehicle", ""}};
+  if (modelled || d.timeseries || outputs_of(d, "floor") > 0)
+    out = {{"road", "road", ""}, {"vehicle", "vehicle", ""}};
   if (modelled) out.push_back({"occupant", "occupant", ""});
   for (const auto& [seat, csv] : d.sensor_csv) out.push_back({"sensor-" + seat, "sensor", seat});
   for (const auto& l : d.sensors) out.push_back({l.id(), "sensor", l.target});
+  for (const auto& o : d.outputs) out.push_back({o.id(), "sink", o.seat});
   out.push_back({"evaluator", "evaluator", ""});
   return out;
 }
@@ -278,10 +310,10 @@ int expected_wheel_readers(const distributed_setup&) {
   return 1;
 }
 int expected_floor_readers(const distributed_setup& d) {
-  return (occupant_seats(d).empty() ? 0 : 1) + (d.timeseries ? 1 : 0);
+  return (occupant_seats(d).empty() ? 0 : 1) + (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
 }
 int expected_body_readers(const distributed_setup& d) {
-  return 1 + (d.timeseries ? 1 : 0);
+  return 1 + (d.timeseries ? 1 : 0) + outputs_of(d, "body");
 }
 int expected_floor_writers(const distributed_setup& d) {
   return 1 + static_cast<int>(d.sensor_csv.size()) +

@@ -20,6 +20,9 @@ class line_sink {
   // Writes `bytes` whole (for UDP: as one datagram), waiting at most until `deadline`
   // (CLOCK_MONOTONIC ns). Throws std::runtime_error naming the sink on failure or timeout.
   virtual void write(std::string_view bytes, common::time_ns deadline) = 0;
+  // Closes the device and checks the close (a file on a full disk can fail only here); the
+  // destructor closes without checking. Throws std::runtime_error naming the sink.
+  virtual void close() {}
   const std::string& name() const { return name_; }
 
  protected:

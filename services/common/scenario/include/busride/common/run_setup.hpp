@@ -23,6 +23,16 @@ struct sensor_spec {
   std::string option() const { return "--sensor " + kind + ":" + target + "=" + source; }
 };
 
+// A topic written to a device at the step rate (`--output-to TOPIC:SEAT=SINK`), e.g. one seat's
+// floor motion to drive a shaker.
+struct output_spec {
+  std::string topic;  // "floor" (FloorMotion) or "body" (BodyResponse)
+  std::string seat;
+  std::string sink;  // the sink URI (sensors/sensor_source.hpp), file paths absolute
+  std::string id() const { return "output-" + topic + "-" + seat; }
+  std::string option() const { return "--output-to " + topic + ":" + seat + "=" + sink; }
+};
+
 enum class late_input { wait, hold, fail };
 const char* to_string(late_input l);
 late_input parse_late_input(const std::string& text);  // throws input_error naming --late-input
@@ -45,6 +55,7 @@ struct distributed_setup {
   std::map<std::string, std::string> sensor_csv;  // seat → recorded floor acceleration CSV
   std::string sensor_column;                      // CSV column to replay (empty: per-seat default)
   std::vector<sensor_spec> sensors;               // live sensors (--sensor)
+  std::vector<output_spec> outputs;               // device sinks (--output-to)
   realtime_setup realtime;
 };
 
@@ -57,6 +68,7 @@ std::vector<std::string> occupant_seats(const distributed_setup& d);
 // two there. Their measurements travel on topic::measured_body.
 std::vector<std::string> measured_seats(const distributed_setup& d);
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
+const output_spec* find_output(const distributed_setup& d, const std::string& id);
 
 // Exact text form (doubles as %.17g, times as int64 ns, the road as text-format protobuf).
 std::string to_config_text(const distributed_setup& d);
