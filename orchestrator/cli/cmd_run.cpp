@@ -48,10 +48,8 @@ common::sensor_spec parse_sensor_option(const std::string& text, const std::stri
   l.kind = text.substr(0, colon);
   l.target = text.substr(colon + 1, eq - colon - 1);
   l.source = text.substr(eq + 1);
-  if (l.kind == "road")
-    throw common::input_error(option, "road sensors are not supported yet: use floor or body");
-  if (l.kind != "floor" && l.kind != "body")
-    throw common::input_error(option, "KIND must be floor or body, got '" + l.kind + "'");
+  if (l.kind != "floor" && l.kind != "body" && l.kind != "road")
+    throw common::input_error(option, "KIND must be road, floor or body, got '" + l.kind + "'");
   auto uri = sensors::parse_sensor_source(l.source, option);
   if (uri.kind == sensors::device_kind::file)  // the component may run in another directory
     l.source = "file:" + std::filesystem::absolute(uri.path).string();
@@ -85,8 +83,9 @@ runner setup(CLI::App& app) {
   app.add_option("--out", c->out, "output directory (metrics.csv, timeseries.csv, summary.json)")
       ->required();
   app.add_option("--sensor", c->sensors,
-                 "KIND:TARGET=SOURCE: a live sensor in place of a component; KIND floor (for the "
-                 "vehicle) or body (for the occupant model) at seat TARGET; SOURCE file:PATH, "
+                 "KIND:TARGET=SOURCE: a live sensor in place of a component; KIND road (TARGET both, "
+                 "left or right: the measured tracks), floor (for the vehicle) or body (for the "
+                 "occupant model) at seat TARGET; SOURCE file:PATH, "
                  "serial:DEVICE[@BAUD], udp:HOST:PORT or stdin (repeatable)");
   auto* realtime = app.add_option("--realtime", c->realtime,
                                   "pace the run on the wall clock, FACTOR times real time "
@@ -108,8 +107,8 @@ runner setup(CLI::App& app) {
                  "a live source silent this long (or without a first sample) ends the run")
       ->capture_default_str();
   app.add_option("--output-to", c->outputs,
-                 "TOPIC:SEAT=SINK: write one seat's floor (FloorMotion) or body (BodyResponse) to a "
-                 "device at the step rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
+                 "TOPIC:SEAT=SINK: write one seat's floor (FloorMotion) or body (BodyResponse), or "
+                 "road:both (the profile under the leading contacts), to a device at the step rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
                  "stdout (repeatable)");
   app.add_flag("--side-by-side", c->side_by_side,
                "body sensors run beside the occupant model instead of in its place: metrics.csv "

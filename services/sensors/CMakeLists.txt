@@ -4,7 +4,7 @@
 # adapter on this.
 add_library(busride_sensors STATIC src/floor_replay.cpp src/sensor_source.cpp src/csv_line.cpp
   src/posix_fd.cpp src/sample_stream.cpp src/device_sink.cpp src/device_emulator.cpp
-  src/step_resampler.cpp src/live_input.cpp src/sensor_channels.cpp)
+  src/step_resampler.cpp src/live_input.cpp src/sensor_channels.cpp src/sample_history.cpp)
 target_include_directories(busride_sensors PUBLIC include)
 target_link_libraries(busride_sensors PUBLIC busride_common busride_evaluator Threads::Threads)
 busride_warnings(busride_sensors)
@@ -12,4 +12,4 @@ busride_warnings(busride_sensors)
 busride_service_parts(sensors
   STAGE stage/src/floor_sensor_stage.cpp STAGE_LINKS PUBLIC busride_sensors busride_scenario PRIVATE fmt::fmt
   COMPONENT component/src/sensor_component.cpp component/src/output_component.cpp
-  COMPONENT_LINKS PRIVATE busride_occupant busride_config_proto spdlog::spdlog fmt::fmt)
+  COMPONENT_LINKS PRIVATE busride_occupant busride_vehicle busride_config_proto spdlog::spdlog fmt::fmt)

@@ -80,4 +80,28 @@ channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
   return p;
 }
 
+road_channels pick_road_channels(const stream_header& h, const std::string& target,
+                                 const std::string& where) {
+  if (target != "both" && target != "left" && target != "right")
+    throw common::input_error(where, "a road sensor's TARGET is both, left or right, got '" +
+                                         target + "'");
+  road_channels r;
+  const int common_z = find(h, "elevation_m"), common_rate = find(h, "elevation_rate_mps");
+  auto track = [&](const std::string& side, int& z, int& rate) {
+    z = find(h, side + "_m");
+    rate = find(h, side + "_rate_mps");
+    if (z < 0) z = common_z, rate = common_rate;
+    if (z < 0)
+      throw common::input_error(where, "no channel '" + side + "_m' or 'elevation_m' for the " +
+                                           side + " track (" + listing(h) + ")");
+    r.names.push_back(h.channels[static_cast<std::size_t>(z)]);
+    if (rate >= 0) r.names.push_back(h.channels[static_cast<std::size_t>(rate)]);
+  };
+  if (target != "right") track("left", r.left, r.left_rate);
+  if (target != "left") track("right", r.right, r.right_rate);
+  r.distance = find(h, "distance_m");
+  if (r.distance >= 0) r.names.push_back("distance_m");
+  return r;
+}
+
 }  // namespace busride::sensors

@@ -471,3 +471,63 @@ TEST(OutputSink, FloorOverUdpArrivesLineForLine) {
     ASSERT_EQ(got[k].values[2], series.rows[k][static_cast<std::size_t>(acc)]) << k;
   }
 }
+
+// A road sensor replaying the road component's own output (the profile under the leading
+// contacts, written by --output-to road:both) gives the road component's results: the rear
+// contacts see it wheelbase / speed later. At 58.824 km/h county29's 4.085 m wheelbase is 250
+// steps, so no step falls between samples; the bump road is level before the bump, as the
+// measurement's held start is. Also against distance, and with two-way coupling.
+TEST(RoadSensor, ReplayingTheRoadsOwnOutputGivesTheRoadsResults) {
+  const auto dir = fresh_dir("road");
+  const auto road = dir / "road.csv";
+  auto relative_difference = [](const std::map<std::string, double>& a,
+                                const std::map<std::string, double>& b) {
+    double worst = 0;
+    for (const auto& [name, value] : a)
+      worst = std::max(worst, std::abs(value - b.at(name)) / std::max(1e-12, std::abs(value)));
+    return worst;
+  };
+  for (const std::string coupling : {"one-way", "two-way"}) {
+    const auto base = with(scenario(3), {"--road", "pulse-bump", "--speed-kmh", "58.824",
+                                         "--coupling", coupling});
+    std::string log;
+    ASSERT_EQ(run(with(base, {"--output-to", "road:both=file:" + road.string(), "--out",
+                              (dir / ("model-" + coupling)).string()}),
+                  dir, log),
+              0)
+        << log;
+    ASSERT_EQ(run(with(base, {"--sensor", "road:both=file:" + road.string(), "--out",
+                              (dir / ("sensor-" + coupling)).string()}),
+                  dir, log),
+              0)
+        << log;
+    const auto model = metrics(dir / ("model-" + coupling) / "metrics.csv");
+    const auto sensor = metrics(dir / ("sensor-" + coupling) / "metrics.csv");
+    ASSERT_EQ(model.size(), sensor.size());
+    EXPECT_LT(relative_difference(model, sensor), 1e-9) << coupling;
+  }
+  // The same profile against distance (distance_m = v·t), without a time column.
+  const auto table = read_numeric_csv(road);
+  const auto by_distance = dir / "road-distance.csv";
+  {
+    std::ofstream out(by_distance);
+    out << "distance_m,left_m,right_m,left_rate_mps,right_rate_mps\n";
+    char line[200];
+    for (const auto& r : table.rows) {
+      std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,%.17g,%.17g\n", r[0] * 58.824 / 3.6,
+                    r[1], r[2], r[3], r[4]);
+      out << line;
+    }
+  }
+  std::string log;
+  const auto base = with(scenario(3), {"--road", "pulse-bump", "--speed-kmh", "58.824"});
+  ASSERT_EQ(run(with(base, {"--sensor", "road:both=file:" + by_distance.string(), "--out",
+                            (dir / "distance").string()}),
+                dir, log),
+            0)
+      << log;
+  EXPECT_LT(relative_difference(metrics(dir / "model-one-way" / "metrics.csv"),
+                                metrics(dir / "distance" / "metrics.csv")),
+            1e-6);
+  EXPECT_NE(log.find("against distance"), std::string::npos) << log;
+}

@@ -202,8 +202,18 @@ void validate(const distributed_setup& d) {
   std::vector<std::string> ids;
   for (const auto& l : d.sensors) {
     const std::string option = l.option();
-    if (l.kind != "floor" && l.kind != "body")
-      throw input_error(option, "KIND must be floor or body, got '" + l.kind + "'");
+    if (l.kind != "floor" && l.kind != "body" && l.kind != "road")
+      throw input_error(option, "KIND must be road, floor or body, got '" + l.kind + "'");
+    if (l.kind == "road") {
+      if (l.target != "both" && l.target != "left" && l.target != "right")
+        throw input_error(option, "a road sensor's TARGET is both, left or right, got '" +
+                                      l.target + "'");
+      if (std::any_of(ids.begin(), ids.end(),
+                      [](const std::string& id) { return id.rfind("sensor-road-", 0) == 0; }))
+        throw input_error(option, "a second road sensor: one stands in for the road");
+      ids.push_back(l.id());
+      continue;  // the vehicle still takes the seat forces: two-way coupling works
+    }
     if (std::find(d.s.seats.begin(), d.s.seats.end(), l.target) == d.s.seats.end())
       throw input_error(option, "seat '" + l.target + "' is not among --seats " + join(d.s.seats));
     if (std::find(ids.begin(), ids.end(), l.id()) != ids.end() ||
@@ -218,9 +228,12 @@ void validate(const distributed_setup& d) {
   }
   std::vector<std::string> output_ids;
   for (const auto& o : d.outputs) {
-    if (o.topic != "floor" && o.topic != "body")
-      throw input_error(o.option(), "TOPIC must be floor or body, got '" + o.topic + "'");
-    if (std::find(d.s.seats.begin(), d.s.seats.end(), o.seat) == d.s.seats.end())
+    if (o.topic != "floor" && o.topic != "body" && o.topic != "road")
+      throw input_error(o.option(), "TOPIC must be road, floor or body, got '" + o.topic + "'");
+    if (o.topic == "road") {
+      if (o.seat != "both")
+        throw input_error(o.option(), "the road's SEAT is 'both' (both tracks are written)");
+    } else if (std::find(d.s.seats.begin(), d.s.seats.end(), o.seat) == d.s.seats.end())
       throw input_error(o.option(), "seat '" + o.seat + "' is not among --seats " + join(d.s.seats));
     if (std::find(output_ids.begin(), output_ids.end(), o.id()) != output_ids.end())
       throw input_error(o.option(), "the same topic and seat twice");
@@ -296,8 +309,12 @@ std::vector<component_spec> components_of(const distributed_setup& d) {
   // body sensor at every seat and no series, nobody needs them.
   const bool modelled = !occupant_seats(d).empty();
   std::vector<component_spec> out;
-  if (modelled || d.timeseries || outputs_of(d, "floor") > 0)
-    out = {{"road", "road", ""}, {"vehicle", "vehicle", ""}};
+  if (modelled || d.timeseries || outputs_of(d, "floor") > 0) {
+    const bool measured_road = std::any_of(d.sensors.begin(), d.sensors.end(),
+                                           [](const sensor_spec& l) { return l.kind == "road"; });
+    if (!measured_road) out.push_back({"road", "road", ""});
+    out.push_back({"vehicle", "vehicle", ""});
+  }
   if (modelled) out.push_back({"occupant", "occupant", ""});
   for (const auto& [seat, csv] : d.sensor_csv) out.push_back({"sensor-" + seat, "sensor", seat});
   for (const auto& l : d.sensors) out.push_back({l.id(), "sensor", l.target});
@@ -306,8 +323,8 @@ std::vector<component_spec> components_of(const distributed_setup& d) {
   return out;
 }
 
-int expected_wheel_readers(const distributed_setup&) {
-  return 1;
+int expected_wheel_readers(const distributed_setup& d) {
+  return 1 + outputs_of(d, "road");
 }
 int expected_floor_readers(const distributed_setup& d) {
   return (occupant_seats(d).empty() ? 0 : 1) + (d.timeseries ? 1 : 0) + outputs_of(d, "floor");

@@ -2,12 +2,14 @@
 
 #include <cinttypes>
 #include <cstdio>
+#include <type_traits>
 
 #include "busride/common/error.hpp"
 #include "busride/component/body_points.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/sensors/device_sink.hpp"
 #include "busride/sensors/posix_fd.hpp"
+#include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::sensors {
 namespace {
@@ -29,25 +31,34 @@ void append_value(std::string& line, double v) {
 }
 
 template <class T>
+std::string key_of(const T& s) {
+  if constexpr (std::is_same_v<T, dds::wheel_input>)
+    return {};  // one instance: every contact of the vehicle
+  else
+    return s.seat;
+}
+
+template <class T>
 void stream_topic(dds::participant& p, runtime::component_runtime& rt,
                   const common::distributed_setup& d, const common::output_spec& o,
                   const char* topic, const std::string& header,
                   const std::function<void(const T&, std::string&)>& values) {
   const auto steps = d.s.steps();
   auto sink = open_line_sink(parse_device_sink(o.sink, o.option()));
-  runtime::subscription<T> in(p, topic, rt.run(), [](const T& s) { return s.seat; });
+  const std::string key = std::is_same_v<T, dds::wheel_input> ? std::string() : o.seat;
+  runtime::subscription<T> in(p, topic, rt.run(), [](const T& s) { return key_of(s); });
   rt.add_drain([&] { in.drain(); });
   rt.start([&] { return in.matched() >= 1; },
-           [&] { return in.inbox().has(o.seat, runtime::probe_step); }, {},
+           [&] { return in.inbox().has(key, runtime::probe_step); }, {},
            runtime::grant_policy(d.grant_window, steps));
   sink->write(header + "\n", monotonic_now() + write_timeout);
   std::string line;
   for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return in.inbox().has(o.seat, k); },
-            o.topic + " of seat " + o.seat + " at step " + std::to_string(k));
+    rt.wait([&] { return in.inbox().has(key, k); },
+            o.topic + " of " + o.seat + " at step " + std::to_string(k));
     line.clear();
     append_time(line, common::step_time(k, d.s.step_ns));
-    values(in.inbox().at(o.seat, k), line);
+    values(in.inbox().at(key, k), line);
     line += '\n';
     sink->write(line, monotonic_now() + write_timeout);
     in.inbox().release_before(k + 1);
@@ -64,6 +75,28 @@ void run_output_component(dds::participant& p, runtime::component_runtime& rt,
   const auto* o = common::find_output(d, rt.id());
   if (!o) throw common::input_error("component sink", "the run has no output '" + rt.id() + "'");
   const std::string& seat = o->seat;
+  if (o->topic == "road") {
+    // The profile under the leading contact of each side: what a road sensor replays (the rear
+    // contacts follow wheelbase / speed later).
+    const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
+    std::size_t left = 0, right = 0;
+    double left_x = -1e300, right_x = -1e300;
+    const auto& tyres = vehicle.contacts();
+    for (std::size_t i = 0; i < tyres.size(); ++i) {
+      auto& index = tyres[i].y_m > 0 ? left : right;
+      auto& x = tyres[i].y_m > 0 ? left_x : right_x;
+      if (tyres[i].x_m > x) index = i, x = tyres[i].x_m;
+    }
+    stream_topic<dds::wheel_input>(
+        p, rt, d, *o, dds::topic::wheel_input, "time_s,left_m,right_m,left_rate_mps,right_rate_mps",
+        [=](const dds::wheel_input& w, std::string& line) {
+          append_value(line, w.elevation_m.at(left));
+          append_value(line, w.elevation_m.at(right));
+          append_value(line, w.elevation_rate_mps.at(left));
+          append_value(line, w.elevation_rate_mps.at(right));
+        });
+    return;
+  }
   if (o->topic == "floor") {
     stream_topic<dds::floor_motion>(
         p, rt, d, *o, dds::topic::floor_motion,

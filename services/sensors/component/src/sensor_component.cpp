@@ -10,13 +10,17 @@
 #include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
 #include "busride/common/error.hpp"
 #include "busride/component/body_points.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
 #include "busride/sensors/live_input.hpp"
+#include "busride/sensors/sample_history.hpp"
 #include "busride/sensors/sensor_channels.hpp"
 #include "busride/sensors/step_resampler.hpp"
+#include "busride/vehicle/vehicle_model.hpp"
 #include "run_summary.pb.h"
 
 namespace busride::sensors {
@@ -72,6 +76,20 @@ class live_sensor {
     input_.emplace(open_sample_stream(uri));
     if (spec.kind == "body") points_ = occupant::load_occupant_model(d.s.occupant)->point_names();
     component::check_body_points(points_, "occupant model '" + d.s.occupant + "'");
+    if (spec.kind == "road") {
+      // The measured profile is what the leading contacts see; a contact further back sees it
+      // (x_front − x) / speed later, as the road component samples one profile at every contact.
+      const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
+      const auto& tyres = vehicle.contacts();
+      double front = -1e300;
+      for (const auto& t : tyres) front = std::max(front, t.x_m);
+      for (const auto& t : tyres) {
+        const auto delay = std::llround((front - t.x_m) / d.s.speed_mps() * 1e9);
+        contact_delay_.push_back(delay);
+        contact_left_.push_back(t.y_m > 0);
+        longest_delay_ = std::max<common::time_ns>(longest_delay_, delay);
+      }
+    }
   }
 
   void run() {
@@ -81,8 +99,11 @@ class live_sensor {
     const auto give_up = monotonic_now() + realtime_.input_timeout_ns;
     std::optional<dds::writer<dds::floor_motion>> floors;
     std::optional<dds::writer<dds::body_response>> bodies;
+    std::optional<dds::writer<dds::wheel_input>> wheels;
     if (spec_.kind == "floor")
       floors.emplace(p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
+    else if (spec_.kind == "road")
+      wheels.emplace(p_.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data));
     else
       bodies.emplace(p_.create_writer<dds::body_response>(
           spec_.beside_model ? dds::topic::measured_body : dds::topic::body_response,
@@ -90,9 +111,10 @@ class live_sensor {
     floor_.seat = body_.seat = spec_.target;
     floor_.run = body_.run = rt_.run();
     floor_.source = "sensor:" + spec_.source;
+    wheel_.run = rt_.run();
     // The clock of a run with live sources starts once each has delivered its first sample.
     auto first_in = [&] {
-      if (!resampler_.empty()) return true;
+      if (!resampler_.empty() || !history_.empty()) return true;
       sample_line s;
       switch (input_->next(0, s)) {
         case live_input::outcome::sample:
@@ -100,7 +122,9 @@ class live_sensor {
           push(s);
           spdlog::info("{}: {} delivers {} ({})", rt_.id(), spec_.source,
                        fmt::format("{}", fmt::join(pick_.names, ", ")),
-                       header_.has_time ? "device time" : "arrival time");
+                       road_.distance >= 0     ? "against distance"
+                       : header_.has_time ? "device time"
+                                          : "arrival time");
           return true;
         case live_input::outcome::ended:
           throw common::input_error(rt_.id() + " (" + spec_.source + ")",
@@ -115,13 +139,18 @@ class live_sensor {
     };
     rt_.start(
         [&] {
+          if (wheels) return wheels->matched() >= common::expected_wheel_readers(d_);
           if (floors) return floors->matched() >= common::expected_floor_readers(d_);
           // Beside the model only the evaluator reads the measurement.
           return bodies->matched() >= (spec_.beside_model ? 1 : common::expected_body_readers(d_));
         },
         first_in,
         [&] {
-          if (floors) {
+          if (wheels) {
+            dds::wheel_input probe = wheel_;
+            probe.k = runtime::probe_step;
+            wheels->write(probe);
+          } else if (floors) {
             dds::floor_motion probe = floor_;
             probe.k = runtime::probe_step;
             floors->write(probe);
@@ -138,7 +167,11 @@ class live_sensor {
       const auto granted_at = monotonic_now();
       step_values(k, granted_at);
       const auto t = common::step_time(k, d_.s.step_ns);
-      if (floors) {
+      if (wheels) {
+        wheel_.k = k;
+        wheel_.time_ns = t;
+        wheels->write(wheel_);
+      } else if (floors) {
         floor_.k = k;
         floor_.time_ns = t;
         floor_.z_ddot_mps2 = values_[0];
@@ -166,6 +199,12 @@ class live_sensor {
     const auto status = input_->status();
     header_ = *status.header;
     const std::string where = rt_.id() + " (" + spec_.source + ")";
+    if (spec_.kind == "road") {
+      road_ = pick_road_channels(header_, spec_.target, where);
+      pick_.names = road_.names;
+      picked_.assign(4, 0.0);  // left, right, left rate, right rate
+      return;
+    }
     if (spec_.kind == "floor") {
       pick_ = pick_floor_channels(header_, spec_.target, spec_.column, where);
     } else {
@@ -183,10 +222,58 @@ class live_sensor {
   }
 
   void push(const sample_line& s) {
-    for (std::size_t i = 0; i < pick_.index.size(); ++i) picked_[i] = s.values[pick_.index[i]];
-    resampler_.push(s.time, picked_);
     newest_arrival_ = s.arrival;
     ++samples_;
+    if (spec_.kind == "road") {
+      auto value = [&](int i) { return i < 0 ? 0.0 : s.values[static_cast<std::size_t>(i)]; };
+      picked_ = {value(road_.left), value(road_.right), value(road_.left_rate),
+                 value(road_.right_rate)};
+      common::time_ns key = s.time;
+      if (road_.distance >= 0) {
+        // Against distance: the time the leading contacts reach it at the scenario's speed.
+        const double dist = value(road_.distance);
+        if (history_.empty()) first_distance_ = dist;
+        key = std::llround((dist - first_distance_) / d_.s.speed_mps() * 1e9);
+      }
+      if (!history_.empty() && key <= history_.newest())
+        throw runtime::run_failure(rt_.id() + ": " + spec_.source + " " + s.where.to_string() +
+                                   ": " + (road_.distance >= 0 ? "distance" : "time") +
+                                   " does not increase");
+      history_.push(key, picked_);
+      return;
+    }
+    for (std::size_t i = 0; i < pick_.index.size(); ++i) picked_[i] = s.values[pick_.index[i]];
+    resampler_.push(s.time, picked_);
+  }
+
+  bool covered(common::step_index k) const {
+    return spec_.kind == "road" ? history_.covers(common::step_time(k, d_.s.step_ns))
+                                : resampler_.ready(k);
+  }
+
+  // Road: every contact's elevation and rate at step k into wheel_.
+  void road_values(common::step_index k) {
+    const auto t = common::step_time(k, d_.s.step_ns);
+    const auto n = contact_delay_.size();
+    wheel_.elevation_m.resize(n);
+    wheel_.elevation_rate_mps.resize(n);
+    auto elevation = [&](bool left, common::time_ns at) {
+      const int channel = left ? road_.left : road_.right;
+      return channel < 0 ? 0.0 : history_.at(at, left ? 0 : 1);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool left = contact_left_[i];
+      const auto at = t - contact_delay_[i];
+      wheel_.elevation_m[i] = elevation(left, at);
+      const int rate = left ? road_.left_rate : road_.right_rate;
+      if (rate >= 0)
+        wheel_.elevation_rate_mps[i] = history_.at(at, left ? 2 : 3);
+      else  // backward difference over one step (level before the measurement began)
+        wheel_.elevation_rate_mps[i] =
+            (wheel_.elevation_m[i] - elevation(left, at - d_.s.step_ns)) /
+            common::to_seconds(d_.s.step_ns);
+    }
+    history_.forget_before(t - longest_delay_ - d_.s.step_ns);
   }
 
   std::string at_step(common::step_index k) const {
@@ -197,7 +284,7 @@ class live_sensor {
   // Pulls samples until step k is covered or `deadline` passes; false on a timeout.
   bool fill_until(common::step_index k, common::time_ns deadline) {
     sample_line s;
-    while (!resampler_.ready(k)) {
+    while (!covered(k)) {
       switch (input_->next(deadline, s)) {
         case live_input::outcome::sample:
           push(s);
@@ -246,7 +333,7 @@ class live_sensor {
                                          seconds_text(realtime_.input_timeout_ns) +
                                          " (--input-timeout-s)");
             ++held_;
-            values_ = resampler_.newest();
+            if (spec_.kind != "road") values_ = resampler_.newest();  // the road keeps wheel_
             return;
           }
           break;
@@ -262,8 +349,11 @@ class live_sensor {
                                        " (--input-timeout-s)");
       }
     }
-    resampler_.at(k, values_);
-    if (resampler_.resampled() && !resample_noted_) {
+    if (spec_.kind == "road")
+      road_values(k);
+    else
+      resampler_.at(k, values_);
+    if ((resampler_.resampled() || history_.interpolated()) && !resample_noted_) {
       resample_noted_ = true;
       spdlog::warn("{}: {} delivers at {:.3f} Hz ({}), the run steps at {:g} Hz: its samples are "
                    "interpolated linearly onto the run's steps",
@@ -281,7 +371,7 @@ class live_sensor {
     s.set_target(spec_.target);
     s.set_source(spec_.source);
     for (const auto& n : pick_.names) s.add_channels(n);
-    s.set_device_time(header_.has_time);
+    s.set_device_time(header_.has_time && road_.distance < 0);
     fill(*s.mutable_step_latency(), step_latency_);
     fill(*s.mutable_input_age(), input_age_);
     s.set_lines_received(status.counters.received);
@@ -291,7 +381,7 @@ class live_sensor {
     s.set_late_steps(late_);
     s.set_held_steps(held_);
     s.set_measured_rate_hz(status.measured_rate_hz);
-    s.set_resampled(resampler_.resampled());
+    s.set_resampled(resampler_.resampled() || history_.interpolated());
     for (const auto& pr : status.problems)
       s.add_problems(pr.where.to_string() + ": " + pr.reason);
     std::string text;
@@ -311,6 +401,13 @@ class live_sensor {
   stream_header header_;
   channel_pick pick_;
   bool force_channel_ = false;
+  road_channels road_;
+  sample_history history_;
+  std::vector<common::time_ns> contact_delay_;
+  std::vector<bool> contact_left_;
+  common::time_ns longest_delay_ = 0;
+  double first_distance_ = 0;
+  dds::wheel_input wheel_;
   bool resample_noted_ = false;
   std::vector<double> picked_, values_;
   step_resampler resampler_;

@@ -26,4 +26,17 @@ channel_pick pick_floor_channels(const stream_header& h, const std::string& seat
 channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
                                 const std::vector<std::string>& points, const std::string& where);
 
+// Road: the measured elevation of the tracks (TARGET both, left or right): `left_m` / `right_m`,
+// or `elevation_m` for every measured track; optionally their rates (`left_rate_mps`,
+// `right_rate_mps`, `elevation_rate_mps`) — else the sensor differentiates — and `distance_m` when
+// the profile is sampled against distance rather than time. An unmeasured track is level.
+struct road_channels {
+  int left = -1, right = -1;            // elevation, m (-1: level)
+  int left_rate = -1, right_rate = -1;  // m/s (-1: differentiated)
+  int distance = -1;                    // m (-1: sampled against time)
+  std::vector<std::string> names;       // the channels used
+};
+road_channels pick_road_channels(const stream_header& h, const std::string& target,
+                                 const std::string& where);
+
 }  // namespace busride::sensors

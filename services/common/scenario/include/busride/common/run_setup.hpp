@@ -14,8 +14,9 @@ namespace busride::common {
 
 // A live sensor standing in for a component (issue 10): `--sensor KIND:TARGET=SOURCE`.
 struct sensor_spec {
-  std::string kind;    // "floor" (in place of the vehicle) or "body" (in place of the occupant)
-  std::string target;  // the seat
+  std::string kind;    // "road" (in place of the road), "floor" (of the vehicle at a seat) or
+                       // "body" (of the occupant model at a seat)
+  std::string target;  // the seat; for the road both, left or right (the measured tracks)
   std::string source;  // the source URI (sensors/sensor_source.hpp), file paths absolute
   std::string column;  // floor: the acceleration channel (empty: per-seat default)
   bool beside_model = false;  // body: measured beside the occupant model, not in its place
@@ -26,8 +27,8 @@ struct sensor_spec {
 // A topic written to a device at the step rate (`--output-to TOPIC:SEAT=SINK`), e.g. one seat's
 // floor motion to drive a shaker.
 struct output_spec {
-  std::string topic;  // "floor" (FloorMotion) or "body" (BodyResponse)
-  std::string seat;
+  std::string topic;  // "road" (WheelInput), "floor" (FloorMotion) or "body" (BodyResponse)
+  std::string seat;   // for the road: "both"
   std::string sink;  // the sink URI (sensors/sensor_source.hpp), file paths absolute
   std::string id() const { return "output-" + topic + "-" + seat; }
   std::string option() const { return "--output-to " + topic + ":" + seat + "=" + sink; }

@@ -4,7 +4,9 @@
 // output — as CSV lines at the step rate, as they are published, so a shaker or motion platform
 // can be driven by the simulation. The lines use busride's time-series names and precision
 // (`time_s,<seat>.floor.z,<seat>.floor.vel_z,<seat>.floor.acc_z`), so a sink's file can be
-// replayed as a sensor.
+// replayed as a sensor. The road (`road:both`) is written as the profile under the leading
+// contact of each side, `time_s,left_m,right_m,left_rate_mps,right_rate_mps`: a road sensor's
+// input.
 #include "busride/component/component_host.hpp"
 
 namespace busride::sensors {
