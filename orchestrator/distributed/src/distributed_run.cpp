@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
+#include <sstream>
 
 #include "busride/common/error.hpp"
 #include "busride/component/body_points.hpp"
@@ -130,6 +131,23 @@ run_result run_distributed(const run_options& o) {
     if (d.realtime.factor > 0 && co.latency().count() > 0)
       summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
     summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
+    summary.clear_components();
+    for (const auto& c : comps) {
+      auto& part = *summary.add_components();
+      part.set_component(c.id);
+      part.set_kind(c.kind);
+      part.set_last_step(co.last_reported(c.id));
+      std::istringstream work(co.work_report(c.id));
+      double p50 = 0, p99 = 0, max = 0;
+      std::uint64_t count = 0;
+      if (work >> p50 >> p99 >> max >> count) {
+        auto& w = *part.mutable_step_work();
+        w.set_p50_us(p50);
+        w.set_p99_us(p99);
+        w.set_max_us(max);
+        w.set_count(count);
+      }
+    }
   };
   auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;

@@ -165,6 +165,11 @@ TEST(LiveSensors, RealTimeThroughAPtyEqualsTheOfflineReplay) {
   EXPECT_NE(summary.find("\"lines_received\": \"10001\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"lines_garbled\": \"0\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"device_time\": true"), std::string::npos) << summary;
+  // Every component's own step work, with one sample per step.
+  for (const std::string c : {"road", "vehicle", "occupant", "evaluator", "sensor-floor-row3"})
+    EXPECT_NE(summary.find("\"component\": \"" + c + "\",\n   \"kind\""), std::string::npos)
+        << c << summary;
+  EXPECT_NE(summary.find("\"count\": \"10001\""), std::string::npos) << summary;
 }
 
 TEST(LiveSensors, RealTimeThroughUdpEqualsTheOfflineReplay) {

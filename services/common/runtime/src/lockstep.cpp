@@ -178,7 +178,10 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
   for (;;) {
     pump(max_block);
     for (auto& d : drains_) d();
-    if (pred()) return;
+    if (pred()) {
+      woke_ = clock::now();
+      return;
+    }
     if (!started_) probe_if_due();  // downstream may still wait for our probes
     if (shutdown_)
       throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what);
@@ -193,6 +196,8 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
 
 void component_runtime::completed(common::step_index k) {
   if (!policy_) return;
+  if (woke_ != clock::time_point{})
+    work_.add(std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - woke_).count());
   // A component that bounds the grant reports as the policy says; one whose progress follows
   // from a component downstream reports only now and then (status, failure messages).
   const bool due = pacing_.slack == 0
@@ -203,6 +208,11 @@ void component_runtime::completed(common::step_index k) {
 }
 
 void component_runtime::finish(const std::string& message) {
+  char work[96];
+  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu", work_.quantile_us(0.5),
+                work_.quantile_us(0.99), work_.max_us(),
+                static_cast<unsigned long long>(work_.count()));
+  report(last_reported_, dds::step_status::work, work);
   report(policy_ ? policy_->last_step() : last_reported_, dds::step_status::finished, message);
   announce("finished");
   wait([&] { return shutdown_; }, "the shutdown grant");
@@ -270,6 +280,10 @@ const std::string& coordinator::finish_message(const std::string& component) con
   return members_.at(component).message;
 }
 
+const std::string& coordinator::work_report(const std::string& component) const {
+  return members_.at(component).work;
+}
+
 void coordinator::pump(std::chrono::nanoseconds) {
   std::vector<dds::step_report> reports;
   reports_.take(reports);
@@ -283,6 +297,9 @@ void coordinator::pump(std::chrono::nanoseconds) {
       continue;
     }
     switch (static_cast<dds::step_status>(r.status)) {
+      case dds::step_status::work:
+        m.work = r.message;
+        continue;
       case dds::step_status::failed:
         throw run_failure("component " + where(r.component) + " failed: " + r.message);
       case dds::step_status::finished:

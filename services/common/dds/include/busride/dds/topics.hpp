@@ -88,7 +88,9 @@ struct step_report {
   bool operator==(const step_report&) const = default;
 };
 
-enum class step_status : std::int32_t { ok = 0, failed = 1, finished = 2 };
+// work: sent once before `finished`, message = the component's own step work latency
+// ("<p50_us> <p99_us> <max_us> <count>", see runtime::component_runtime::finish).
+enum class step_status : std::int32_t { ok = 0, failed = 1, finished = 2, work = 3 };
 
 // Component → everyone (key: component): who is there and in which state (TRANSIENT_LOCAL, so
 // a late joiner still sees it).

@@ -144,8 +144,11 @@ class component_runtime {
   common::step_index granted() const { return granted_; }
   // Step k is published: report it when the policy says so.
   void completed(common::step_index k);
-  // Reports `finished` (message: free text for the orchestrator) and waits for the shutdown grant.
+  // Reports its step work latency (from a wait() that let a step go on to its completed(): the
+  // component's compute and publish time), then `finished` (message: free text for the
+  // orchestrator), and waits for the shutdown grant.
   void finish(const std::string& message = {});
+  const step_latency& work() const { return work_; }
   // Best effort: reports the failure and announces "failed".
   void fail(const std::string& message);
 
@@ -176,6 +179,8 @@ class component_runtime {
   bool grant_synced_ = false;    // ... and on the step-grant topic (sources only)
   common::step_index granted_ = -1;
   common::step_index last_reported_ = -1;
+  step_latency work_;
+  std::chrono::steady_clock::time_point woke_{};  // when the last wait() returned
   bool started_ = false;  // the first grant of the run arrived (on either topic)
   bool shutdown_ = false;
   bool orchestrator_seen_ = false;
@@ -214,6 +219,9 @@ class coordinator {
 
   common::step_index last_reported(const std::string& component) const;
   const std::string& finish_message(const std::string& component) const;
+  // The component's own step work latency as it reported it ("p50 p99 max count" in µs; empty
+  // before it finished).
+  const std::string& work_report(const std::string& component) const;
   // "vehicle at step 12" for a component, as used in failure messages.
   std::string where(const std::string& component) const;
   const std::vector<std::string>& components() const { return components_; }
@@ -229,6 +237,7 @@ class coordinator {
     bool synced = false;  // its probe report arrived
     bool finished = false;
     std::string message;
+    std::string work;
     std::int64_t pid = 0;
   };
   void pump(std::chrono::nanoseconds timeout);
