@@ -1,10 +1,10 @@
 // busride run: the chain as separate DDS processes in lockstep (the orchestrator).
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <optional>
-#include <cmath>
 
 #include "busride/common/error.hpp"
 #include "busride/orchestration/distributed.hpp"
@@ -43,7 +43,8 @@ common::sensor_spec parse_sensor_option(const std::string& text, const std::stri
   const std::string option = "--sensor " + text;
   const auto colon = text.find(':'), eq = text.find('=');
   if (colon == std::string::npos || eq == std::string::npos || eq < colon)
-    throw common::input_error(option, "expected KIND:TARGET=SOURCE, e.g. floor:row3=udp:127.0.0.1:9000");
+    throw common::input_error(option,
+                              "expected KIND:TARGET=SOURCE, e.g. floor:row3=udp:127.0.0.1:9000");
   common::sensor_spec l;
   l.kind = text.substr(0, colon);
   l.target = text.substr(colon + 1, eq - colon - 1);
@@ -82,11 +83,12 @@ runner setup(CLI::App& app) {
                "also collect floor motion and body responses into timeseries.csv");
   app.add_option("--out", c->out, "output directory (metrics.csv, timeseries.csv, summary.json)")
       ->required();
-  app.add_option("--sensor", c->sensors,
-                 "KIND:TARGET=SOURCE: a live sensor in place of a component; KIND road (TARGET both, "
-                 "left or right: the measured tracks), floor (for the vehicle) or body (for the "
-                 "occupant model) at seat TARGET; SOURCE file:PATH, "
-                 "serial:DEVICE[@BAUD], udp:HOST:PORT or stdin (repeatable)");
+  app.add_option(
+      "--sensor", c->sensors,
+      "KIND:TARGET=SOURCE: a live sensor in place of a component; KIND road (TARGET both, "
+      "left or right: the measured tracks), floor (for the vehicle) or body (for the "
+      "occupant model) at seat TARGET; SOURCE file:PATH, "
+      "serial:DEVICE[@BAUD], udp:HOST:PORT or stdin (repeatable)");
   auto* realtime = app.add_option("--realtime", c->realtime,
                                   "pace the run on the wall clock, FACTOR times real time "
                                   "(default 1)")
@@ -99,8 +101,9 @@ runner setup(CLI::App& app) {
   app.add_option("--deadline-tolerance-ms", c->tolerance_ms,
                  "how late a step may complete before it is an overrun")
       ->capture_default_str();
-  app.add_option("--late-input", c->late_input,
-                 "a live input missing at its step: wait (and count), hold the last sample, or fail")
+  app.add_option(
+         "--late-input", c->late_input,
+         "a live input missing at its step: wait (and count), hold the last sample, or fail")
       ->check(CLI::IsMember({"wait", "hold", "fail"}))
       ->capture_default_str();
   app.add_option("--input-timeout-s", c->input_timeout_s,
@@ -108,7 +111,8 @@ runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--output-to", c->outputs,
                  "TOPIC:SEAT=SINK: write one seat's floor (FloorMotion) or body (BodyResponse), or "
-                 "road:both (the profile under the leading contacts), to a device at the step rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
+                 "road:both (the profile under the leading contacts), to a device at the step "
+                 "rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
                  "stdout (repeatable)");
   app.add_flag("--side-by-side", c->side_by_side,
                "body sensors run beside the occupant model instead of in its place: metrics.csv "
@@ -129,13 +133,15 @@ runner setup(CLI::App& app) {
     }
     for (const auto& text : c->sensors) {
       o.setup.sensors.push_back(parse_sensor_option(text, c->floor_column));
-      o.setup.sensors.back().beside_model = c->side_by_side && o.setup.sensors.back().kind == "body";
+      o.setup.sensors.back().beside_model =
+          c->side_by_side && o.setup.sensors.back().kind == "body";
     }
     for (const auto& text : c->outputs) {
       const std::string option = "--output-to " + text;
       const auto colon = text.find(':'), eq = text.find('=');
       if (colon == std::string::npos || eq == std::string::npos || eq < colon)
-        throw common::input_error(option, "expected TOPIC:SEAT=SINK, e.g. floor:row3=udp:127.0.0.1:9100");
+        throw common::input_error(option,
+                                  "expected TOPIC:SEAT=SINK, e.g. floor:row3=udp:127.0.0.1:9100");
       common::output_spec out{text.substr(0, colon), text.substr(colon + 1, eq - colon - 1),
                               text.substr(eq + 1)};
       const auto uri = sensors::parse_device_sink(out.sink, option);
@@ -154,8 +160,8 @@ runner setup(CLI::App& app) {
           used = 0;
         }
         if (used != c->realtime.front().size() || !(rt.factor > 0) || !std::isfinite(rt.factor))
-          throw common::input_error("--realtime", "FACTOR must be a positive number, got '" +
-                                                      c->realtime.front() + "'");
+          throw common::input_error(
+              "--realtime", "FACTOR must be a positive number, got '" + c->realtime.front() + "'");
       }
     }
     rt.hard = c->deadline == "hard";
@@ -163,8 +169,10 @@ runner setup(CLI::App& app) {
       throw common::input_error("--deadline-tolerance-ms", "must be a non-negative number");
     rt.tolerance_ns = static_cast<common::time_ns>(c->tolerance_ms * 1e6 + 0.5);
     rt.late = common::parse_late_input(c->late_input);
-    if (!(c->input_timeout_s > 0) || !std::isfinite(c->input_timeout_s) || c->input_timeout_s > 86400)
-      throw common::input_error("--input-timeout-s", "must be a positive number of seconds (at most 86400)");
+    if (!(c->input_timeout_s > 0) || !std::isfinite(c->input_timeout_s) ||
+        c->input_timeout_s > 86400)
+      throw common::input_error("--input-timeout-s",
+                                "must be a positive number of seconds (at most 86400)");
     rt.input_timeout_ns = common::seconds_to_ns(c->input_timeout_s);
     rt.max_garbled = c->max_garbled;
     if (c->max_garbled < -1) throw common::input_error("--max-garbled", "must be 0 or more");
@@ -186,7 +194,8 @@ runner setup(CLI::App& app) {
     } catch (const std::exception&) {
       // What the run did before it failed is kept: summary.json says how far it got and why,
       // and timeseries.csv.partial holds the rows already streamed.
-      if (summary.status() == "failed") orchestration::write_summary_json(summary, dir / "summary.json");
+      if (summary.status() == "failed")
+        orchestration::write_summary_json(summary, dir / "summary.json");
       throw;
     }
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
@@ -204,11 +213,12 @@ runner setup(CLI::App& app) {
       spdlog::info("real time x{}: {} overruns (tolerance {} ms), worst lateness {:.3f} ms",
                    o.setup.realtime.factor, r.overruns, c->tolerance_ms, summary.max_lateness_ms());
     for (const auto& s : summary.sensors())
-      spdlog::info("{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "
-                   "p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
-                   s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
-                   s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
-                   s.input_age().p99_us(), s.input_age().max_us());
+      spdlog::info(
+          "{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "
+          "p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+          s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
+          s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
+          s.input_age().p99_us(), s.input_age().max_us());
     return exit_ok;
   };
 }

@@ -90,9 +90,9 @@ int main() {
               seconds.c_str());
   std::printf("%-24s %-8s %9s %9s %9s %9s %8s %9s %9s\n", "vendors (rest/vehicle)", "coupling",
               "fast us/st", "rt p50", "rt p99", "rt max", "p99/1ms", "overruns", "late ms");
-  const std::vector<std::string> road{"run",         "--preset",    "county29", "--road",
-                                     "iso8608",     "--iso-class", "C",        "--speed-kmh",
-                                     "60",          "--rate-hz",   "1000"};
+  const std::vector<std::string> road{"run",     "--preset",    "county29", "--road",
+                                      "iso8608", "--iso-class", "C",        "--speed-kmh",
+                                      "60",      "--rate-hz",   "1000"};
   auto scenario = road;
   scenario.insert(scenario.end(), {"--seats", "front_passenger,row3"});
   const char* pairs[][2] = {
@@ -113,8 +113,8 @@ int main() {
     }
   // A live floor sensor at row 3: a recording of the seat's floor played over UDP in real time.
   auto record = road;
-  record.insert(record.end(), {"--seats", "row3", "--duration-s", seconds, "--timeseries",
-                               "--out", dir + "/model"});
+  record.insert(record.end(), {"--seats", "row3", "--duration-s", seconds, "--timeseries", "--out",
+                               dir + "/model"});
   run(record, dir + "/model.log");
   const std::string port = std::to_string(43000 + ::getpid() % 1000);
   for (const char* vendor : {"fast", "cyclone"}) {
@@ -142,8 +142,10 @@ int main() {
       });
       const int r = run(a, log);
       player.join();
-      if (pass == 0) baseline = us_per_step(log);
-      else rc = r;
+      if (pass == 0)
+        baseline = us_per_step(log);
+      else
+        rc = r;
     }
     print_row(std::string("udp floor sensor ") + vendor, "one-way", baseline, dir + "/sensor-rt",
               rc);

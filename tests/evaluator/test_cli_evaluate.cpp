@@ -42,7 +42,8 @@ struct scratch_cleanup : ::testing::Environment {
     fs::remove_all(scratch(), ec);
   }
 };
-[[maybe_unused]] const auto* const cleanup = ::testing::AddGlobalTestEnvironment(new scratch_cleanup);
+[[maybe_unused]] const auto* const cleanup =
+    ::testing::AddGlobalTestEnvironment(new scratch_cleanup);
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);

@@ -63,8 +63,7 @@ void live_input::read_loop() {
 
 live_input::outcome live_input::next(common::time_ns deadline, sample_line& out) {
   std::unique_lock lock(mutex_);
-  changed_.wait_until(lock, steady_at(deadline),
-                      [&] { return !buffer_.empty() || status_.ended; });
+  changed_.wait_until(lock, steady_at(deadline), [&] { return !buffer_.empty() || status_.ended; });
   if (!buffer_.empty()) {
     out = std::move(buffer_.front());
     buffer_.pop_front();

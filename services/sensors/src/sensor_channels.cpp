@@ -40,15 +40,18 @@ channel_pick pick_floor_channels(const stream_header& h, const std::string& seat
   int acc = -1;
   if (!column.empty()) {
     acc = find(h, column);
-    if (acc < 0) throw common::input_error(where, "no channel '" + column + "' (" + listing(h) + ")");
+    if (acc < 0)
+      throw common::input_error(where, "no channel '" + column + "' (" + listing(h) + ")");
   } else {
     acc = find_first(h, {seat + ".floor.acc_z", "floor.acc_z"});
     if (acc < 0) {
       int only = -1, count = 0;
       for (std::size_t i = 0; i < h.channels.size(); ++i)
         if (ends_with(h.channels[i], "acc_z")) only = static_cast<int>(i), ++count;
-      if (count == 1) acc = only;
-      else if (h.channels.size() == 1) acc = 0;
+      if (count == 1)
+        acc = only;
+      else if (h.channels.size() == 1)
+        acc = 0;
     }
     if (acc < 0)
       throw common::input_error(where, "no channel '" + seat +
@@ -83,8 +86,8 @@ channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
 road_channels pick_road_channels(const stream_header& h, const std::string& target,
                                  const std::string& where) {
   if (target != "both" && target != "left" && target != "right")
-    throw common::input_error(where, "a road sensor's TARGET is both, left or right, got '" +
-                                         target + "'");
+    throw common::input_error(
+        where, "a road sensor's TARGET is both, left or right, got '" + target + "'");
   road_channels r;
   const int common_z = find(h, "elevation_m"), common_rate = find(h, "elevation_rate_mps");
   auto track = [&](const std::string& side, int& z, int& rate) {

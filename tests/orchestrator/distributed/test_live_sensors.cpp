@@ -151,11 +151,11 @@ TEST(LiveSensors, RealTimeThroughAPtyEqualsTheOfflineReplay) {
   const auto offline = offline_replay(dir, rec, 10);
   pty_link pty(dir);
   ASSERT_TRUE(fs::exists(pty.b)) << "socat made no pty pair";
-  const live_run r(dir,
-                   with(scenario(10), {"--sensor", "floor:row3=serial:" + pty.b.string() + "@921600",
-                                       "--realtime", "--out", (dir / "live").string()}),
-                   {"emulate-device", "--from", rec.string(), "--to",
-                    "serial:" + pty.a.string() + "@921600"});
+  const live_run r(
+      dir,
+      with(scenario(10), {"--sensor", "floor:row3=serial:" + pty.b.string() + "@921600",
+                          "--realtime", "--out", (dir / "live").string()}),
+      {"emulate-device", "--from", rec.string(), "--to", "serial:" + pty.a.string() + "@921600"});
   ASSERT_EQ(r.run_rc, 0) << r.log;
   EXPECT_EQ(r.emulator_rc, 0) << r.emulator_log;
   EXPECT_EQ(slurp(dir / "live" / "metrics.csv"), slurp(offline / "metrics.csv"));
@@ -223,8 +223,8 @@ TEST(LiveSensors, GarbledLinesAreCountedUnderSoftAndMaxGarbledFailsTheRun) {
     const live_run r(dir,
                      with(scenario(2), {"--sensor", "floor:row3=serial:" + pty.b.string(),
                                         "--realtime", "--out", (dir / "soft").string()}),
-                     {"emulate-device", "--from", rec.string(), "--to",
-                      "serial:" + pty.a.string(), "--garble-every", "400"});
+                     {"emulate-device", "--from", rec.string(), "--to", "serial:" + pty.a.string(),
+                      "--garble-every", "400"});
     ASSERT_EQ(r.run_rc, 0) << r.log;
     const auto summary = slurp(dir / "soft" / "summary.json");
     EXPECT_NE(summary.find("\"lines_garbled\": \"5\""), std::string::npos) << summary;
@@ -233,8 +233,8 @@ TEST(LiveSensors, GarbledLinesAreCountedUnderSoftAndMaxGarbledFailsTheRun) {
   }
   const std::string address = "127.0.0.1:" + std::to_string(udp_port(2));
   const live_run r(dir,
-                   with(scenario(2), {"--sensor", "floor:row3=udp:" + address, "--max-garbled",
-                                      "2", "--timeseries", "--out", (dir / "hard").string()}),
+                   with(scenario(2), {"--sensor", "floor:row3=udp:" + address, "--max-garbled", "2",
+                                      "--timeseries", "--out", (dir / "hard").string()}),
                    {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
                     "--garble-every", "400"});
   EXPECT_NE(r.run_rc, 0);
@@ -253,13 +253,13 @@ TEST(LiveSensors, AnUnpluggedPtyStopsTheRunNamingTheSensorAndKeepsTheRows) {
   const auto rec = dir / "floor.csv";
   write_recording(rec, 5, true);
   pty_link pty(dir);
-  const live_run r(dir,
-                   with(scenario(5), {"--sensor", "floor:row3=serial:" + pty.b.string(),
-                                      "--realtime", "--timeseries", "--out",
-                                      (dir / "live").string()}),
-                   {"emulate-device", "--from", rec.string(), "--to", "serial:" + pty.a.string(),
-                    "--stop-after", "1500"},
-                   [&] { pty.stop(); });  // the cable is pulled: the sensor's pty hangs up
+  const live_run r(
+      dir,
+      with(scenario(5), {"--sensor", "floor:row3=serial:" + pty.b.string(), "--realtime",
+                         "--timeseries", "--out", (dir / "live").string()}),
+      {"emulate-device", "--from", rec.string(), "--to", "serial:" + pty.a.string(), "--stop-after",
+       "1500"},
+      [&] { pty.stop(); });  // the cable is pulled: the sensor's pty hangs up
   EXPECT_NE(r.run_rc, 0);
   EXPECT_NE(r.log.find("sensor-floor-row3 at step"), std::string::npos) << r.log;
   EXPECT_NE(r.log.find("hung up"), std::string::npos) << r.log;
@@ -274,22 +274,22 @@ TEST(LiveSensors, ASilentUdpSourceEndsTheRunAfterTheInputTimeout) {
   const auto rec = dir / "floor.csv";
   write_recording(rec, 3, true);
   const std::string address = "127.0.0.1:" + std::to_string(udp_port(3));
-  const live_run r(dir,
-                   with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--realtime",
-                                      "--input-timeout-s", "1", "--out", (dir / "live").string()}),
-                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
-                    "--stop-after", "800"});
+  const live_run r(
+      dir,
+      with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--realtime", "--input-timeout-s",
+                         "1", "--out", (dir / "live").string()}),
+      {"emulate-device", "--from", rec.string(), "--to", "udp:" + address, "--stop-after", "800"});
   EXPECT_NE(r.run_rc, 0);
   EXPECT_NE(r.log.find("udp:" + address + " was silent for 1 s (--input-timeout-s)"),
             std::string::npos)
       << r.log;
   EXPECT_NE(r.log.find("sensor-floor-row3 at step 80"), std::string::npos) << r.log;
   // No sample at all: the run does not start.
-  const live_run none(dir,
-                      with(scenario(3), {"--sensor", "floor:row3=udp:" + address,
-                                         "--input-timeout-s", "1", "--out",
-                                         (dir / "none").string()}),
-                      {});
+  const live_run none(
+      dir,
+      with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--input-timeout-s", "1", "--out",
+                         (dir / "none").string()}),
+      {});
   EXPECT_NE(none.run_rc, 0);
   EXPECT_NE(none.log.find("no sample from udp:" + address + " within 1 s"), std::string::npos)
       << none.log;
@@ -300,12 +300,12 @@ TEST(LiveSensors, LateInputFailStopsAtTheFirstMissingSample) {
   const auto rec = dir / "floor.csv";
   write_recording(rec, 3, true);
   const std::string address = "127.0.0.1:" + std::to_string(udp_port(3));
-  const live_run r(dir,
-                   with(scenario(3), {"--sensor", "floor:row3=udp:" + address, "--realtime",
-                                      "--late-input", "fail", "--deadline-tolerance-ms", "50",
-                                      "--out", (dir / "live").string()}),
-                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
-                    "--stop-after", "1000"});
+  const live_run r(
+      dir,
+      with(scenario(3),
+           {"--sensor", "floor:row3=udp:" + address, "--realtime", "--late-input", "fail",
+            "--deadline-tolerance-ms", "50", "--out", (dir / "live").string()}),
+      {"emulate-device", "--from", rec.string(), "--to", "udp:" + address, "--stop-after", "1000"});
   EXPECT_NE(r.run_rc, 0);
   EXPECT_NE(r.log.find("by the step's deadline (--late-input fail)"), std::string::npos) << r.log;
 }
@@ -315,10 +315,10 @@ TEST(LiveSensors, LateInputFailStopsAtTheFirstMissingSample) {
 TEST(LiveSensors, AHardDeadlineOverrunEndsTheRunWithANamedError) {
   const auto dir = fresh_dir("hard");
   std::string log;
-  const int rc = run(with(scenario(2), {"--realtime", "50", "--deadline", "hard",
-                                        "--deadline-tolerance-ms", "0", "--out",
-                                        (dir / "live").string()}),
-                     dir, log);
+  const int rc =
+      run(with(scenario(2), {"--realtime", "50", "--deadline", "hard", "--deadline-tolerance-ms",
+                             "0", "--out", (dir / "live").string()}),
+          dir, log);
   EXPECT_NE(rc, 0);
   EXPECT_NE(log.find("after its deadline (--deadline hard, tolerance 0.000 ms)"), std::string::npos)
       << log;
@@ -335,9 +335,9 @@ TEST(LiveSensors, ABodySensorReplayingTheModelGivesTheModelsMetrics) {
   ASSERT_EQ(run(with(scenario(2), {"--timeseries", "--out", (dir / "model").string()}), dir, log),
             0)
       << log;
-  ASSERT_EQ(run(with(scenario(2), {"--sensor",
-                                   "body:row3=file:" + (dir / "model" / "timeseries.csv").string(),
-                                   "--timeseries", "--out", (dir / "sensor").string()}),
+  ASSERT_EQ(run(with(scenario(2),
+                     {"--sensor", "body:row3=file:" + (dir / "model" / "timeseries.csv").string(),
+                      "--timeseries", "--out", (dir / "sensor").string()}),
                 dir, log),
             0)
       << log;
@@ -348,18 +348,16 @@ TEST(LiveSensors, ABodySensorReplayingTheModelGivesTheModelsMetrics) {
 TEST(LiveSensors, BadSensorOptionsAreNamed) {
   const auto dir = fresh_dir("bad");
   std::string log;
-  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row9=stdin", "--out", dir.string()}), dir,
-                log),
-            2);
+  EXPECT_EQ(
+      run(with(scenario(1), {"--sensor", "floor:row9=stdin", "--out", dir.string()}), dir, log), 2);
   EXPECT_NE(log.find("--sensor floor:row9=stdin: seat 'row9' is not among --seats row3"),
             std::string::npos)
       << log;
-  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row3=ftp:x", "--out", dir.string()}), dir,
-                log),
-            2);
+  EXPECT_EQ(
+      run(with(scenario(1), {"--sensor", "floor:row3=ftp:x", "--out", dir.string()}), dir, log), 2);
   EXPECT_NE(log.find("--sensor floor:row3=ftp:x"), std::string::npos) << log;
-  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row3=stdin", "--coupling", "two-way",
-                                   "--out", dir.string()}),
+  EXPECT_EQ(run(with(scenario(1), {"--sensor", "floor:row3=stdin", "--coupling", "two-way", "--out",
+                                   dir.string()}),
                 dir, log),
             2);
   EXPECT_NE(log.find("cannot take the seat force back"), std::string::npos) << log;
@@ -412,11 +410,12 @@ TEST(OutputSink, FloorAndBodyToFilesAreTheTimeSeriesAndReplayToTheSameMetrics) {
   const auto dir = fresh_dir("sink");
   std::string log;
   const auto floor = dir / "floor.csv", body = dir / "body.csv";
-  ASSERT_EQ(run(with(scenario(2), {"--timeseries", "--output-to", "floor:row3=file:" + floor.string(),
-                                   "--output-to", "body:row3=file:" + body.string(), "--out",
-                                   (dir / "run").string()}),
-                dir, log),
-            0)
+  ASSERT_EQ(
+      run(with(scenario(2),
+               {"--timeseries", "--output-to", "floor:row3=file:" + floor.string(), "--output-to",
+                "body:row3=file:" + body.string(), "--out", (dir / "run").string()}),
+          dir, log),
+      0)
       << log;
   const auto series = read_numeric_csv(dir / "run" / "timeseries.csv");
   for (const auto& file : {floor, body}) {
@@ -461,8 +460,8 @@ TEST(OutputSink, FloorOverUdpArrivesLineForLine) {
   });
   std::string log;
   const int rc = run(with(scenario(2), {"--timeseries", "--output-to",
-                                        "floor:row3=udp:127.0.0.1:" + std::to_string(port),
-                                        "--out", (dir / "run").string()}),
+                                        "floor:row3=udp:127.0.0.1:" + std::to_string(port), "--out",
+                                        (dir / "run").string()}),
                      dir, log);
   reader.join();
   ASSERT_EQ(rc, 0) << log;
@@ -493,8 +492,8 @@ TEST(RoadSensor, ReplayingTheRoadsOwnOutputGivesTheRoadsResults) {
     return worst;
   };
   for (const std::string coupling : {"one-way", "two-way"}) {
-    const auto base = with(scenario(3), {"--road", "pulse-bump", "--speed-kmh", "58.824",
-                                         "--coupling", coupling});
+    const auto base = with(
+        scenario(3), {"--road", "pulse-bump", "--speed-kmh", "58.824", "--coupling", coupling});
     std::string log;
     ASSERT_EQ(run(with(base, {"--output-to", "road:both=file:" + road.string(), "--out",
                               (dir / ("model-" + coupling)).string()}),
@@ -519,8 +518,8 @@ TEST(RoadSensor, ReplayingTheRoadsOwnOutputGivesTheRoadsResults) {
     out << "distance_m,left_m,right_m,left_rate_mps,right_rate_mps\n";
     char line[200];
     for (const auto& r : table.rows) {
-      std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,%.17g,%.17g\n", r[0] * 58.824 / 3.6,
-                    r[1], r[2], r[3], r[4]);
+      std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,%.17g,%.17g\n", r[0] * 58.824 / 3.6, r[1],
+                    r[2], r[3], r[4]);
       out << line;
     }
   }

@@ -343,9 +343,10 @@ void coordinator::set_realtime(const realtime_pacing& pacing) {
 common::time_ns coordinator::due(common::step_index k) const {
   // k·h in integers, then scaled: exact for factor 1.
   const auto t = common::step_time(k, realtime_->step_ns);
-  return *t0_ + (realtime_->factor == 1.0
-                     ? t
-                     : static_cast<common::time_ns>(static_cast<long double>(t) / realtime_->factor));
+  return *t0_ +
+         (realtime_->factor == 1.0
+              ? t
+              : static_cast<common::time_ns>(static_cast<long double>(t) / realtime_->factor));
 }
 
 void coordinator::grant_if_due() {
@@ -378,9 +379,9 @@ void coordinator::grant_if_due() {
     if (late > realtime_->tolerance_ns) {
       ++overruns_;
       if (realtime_->hard)
-        throw run_failure("step " + std::to_string(step) + " completed " +
-                          milliseconds_text(late) + " after its deadline (--deadline hard, " +
-                          "tolerance " + milliseconds_text(realtime_->tolerance_ns) + ")");
+        throw run_failure("step " + std::to_string(step) + " completed " + milliseconds_text(late) +
+                          " after its deadline (--deadline hard, " + "tolerance " +
+                          milliseconds_text(realtime_->tolerance_ns) + ")");
     }
   }
   in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));

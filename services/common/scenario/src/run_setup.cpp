@@ -2,8 +2,8 @@
 #include <google/protobuf/text_format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -133,7 +133,8 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
         std::size_t at = 0;
         auto field = [&](std::string& out) {
           const auto bar = value.find('|', at);
-          if (bar == std::string::npos) throw std::invalid_argument("expected kind|seat|column|source");
+          if (bar == std::string::npos)
+            throw std::invalid_argument("expected kind|seat|column|source");
           out = value.substr(at, bar - at);
           at = bar + 1;
         };
@@ -154,7 +155,8 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
       } else if (key == "realtime_factor")
         d.realtime.factor = std::stod(value, &used), whole(used);
       else if (key == "deadline") {
-        if (value != "soft" && value != "hard") throw std::invalid_argument("expected soft or hard");
+        if (value != "soft" && value != "hard")
+          throw std::invalid_argument("expected soft or hard");
         d.realtime.hard = value == "hard";
       } else if (key == "deadline_tolerance_ns")
         d.realtime.tolerance_ns = std::stoll(value, &used), whole(used);
@@ -206,8 +208,8 @@ void validate(const distributed_setup& d) {
       throw input_error(option, "KIND must be road, floor or body, got '" + l.kind + "'");
     if (l.kind == "road") {
       if (l.target != "both" && l.target != "left" && l.target != "right")
-        throw input_error(option, "a road sensor's TARGET is both, left or right, got '" +
-                                      l.target + "'");
+        throw input_error(option,
+                          "a road sensor's TARGET is both, left or right, got '" + l.target + "'");
       if (std::any_of(ids.begin(), ids.end(),
                       [](const std::string& id) { return id.rfind("sensor-road-", 0) == 0; }))
         throw input_error(option, "a second road sensor: one stands in for the road");
@@ -234,7 +236,8 @@ void validate(const distributed_setup& d) {
       if (o.seat != "both")
         throw input_error(o.option(), "the road's SEAT is 'both' (both tracks are written)");
     } else if (std::find(d.s.seats.begin(), d.s.seats.end(), o.seat) == d.s.seats.end())
-      throw input_error(o.option(), "seat '" + o.seat + "' is not among --seats " + join(d.s.seats));
+      throw input_error(o.option(),
+                        "seat '" + o.seat + "' is not among --seats " + join(d.s.seats));
     if (std::find(output_ids.begin(), output_ids.end(), o.id()) != output_ids.end())
       throw input_error(o.option(), "the same topic and seat twice");
     output_ids.push_back(o.id());
@@ -242,8 +245,7 @@ void validate(const distributed_setup& d) {
   const auto& r = d.realtime;
   if (!(r.factor >= 0) || !std::isfinite(r.factor))
     throw input_error("--realtime", "factor must be a positive number, got " + exact(r.factor));
-  if (r.tolerance_ns < 0)
-    throw input_error("--deadline-tolerance-ms", "must not be negative");
+  if (r.tolerance_ns < 0) throw input_error("--deadline-tolerance-ms", "must not be negative");
   if (r.input_timeout_ns <= 0) throw input_error("--input-timeout-s", "must be positive");
 }
 
@@ -339,9 +341,9 @@ int expected_floor_writers(const distributed_setup& d) {
 }
 int expected_body_writers(const distributed_setup& d) {
   return (occupant_seats(d).empty() ? 0 : 1) +
-         static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(), [](const sensor_spec& l) {
-           return l.kind == "body" && !l.beside_model;
-         }));
+         static_cast<int>(std::count_if(
+             d.sensors.begin(), d.sensors.end(),
+             [](const sensor_spec& l) { return l.kind == "body" && !l.beside_model; }));
 }
 
 }  // namespace busride::common

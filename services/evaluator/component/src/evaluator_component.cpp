@@ -45,13 +45,13 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
                (!measured || measured->matched() >= static_cast<int>(beside.size()));
       },
       [&] { return all_in(runtime::probe_step); },
-           [&] {
-             dds::metric probe;
-             probe.run = rt.run();
-             probe.name = probe_metric_name;
-             out.write(probe);
-           },
-           runtime::grant_policy(d.grant_window, steps));
+      [&] {
+        dds::metric probe;
+        probe.run = rt.run();
+        probe.name = probe_metric_name;
+        out.write(probe);
+      },
+      runtime::grant_policy(d.grant_window, steps));
 
   const double fs_hz = 1e9 / static_cast<double>(d.s.step_ns);
   evaluator_stage stage(seats, points, fs_hz);
@@ -62,15 +62,14 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
       measured_series(beside.size());
   std::vector<std::size_t> beside_index;  // index of each compared seat in `seats`
   for (std::size_t i = 0; i < beside.size(); ++i) {
-    beside_index.push_back(static_cast<std::size_t>(
-        std::find(seats.begin(), seats.end(), beside[i]) - seats.begin()));
+    beside_index.push_back(
+        static_cast<std::size_t>(std::find(seats.begin(), seats.end(), beside[i]) - seats.begin()));
     model_series[i].resize(points.size());
     measured_series[i].resize(points.size());
   }
   for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return all_in(k); },
-            "body responses " + std::to_string(k) + " of every seat" +
-                (beside.empty() ? "" : " and the measured ones"));
+    rt.wait([&] { return all_in(k); }, "body responses " + std::to_string(k) + " of every seat" +
+                                           (beside.empty() ? "" : " and the measured ones"));
     for (std::size_t i = 0; i < seats.size(); ++i) {
       const auto& b = bodies.inbox().at(seats[i], k);
       for (std::size_t j = 0; j < points.size(); ++j)
@@ -103,9 +102,10 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
         const auto rows =
             comparison_rows(beside[i], points[j], model_series[i][j], measured_series[i][j]);
         if (rows.size() < 5)
-          spdlog::warn("evaluator: {}.{}: MAPE or r is undefined (no sample above the MAPE floor, "
-                       "or a constant series) and left out",
-                       beside[i], points[j]);
+          spdlog::warn(
+              "evaluator: {}.{}: MAPE or r is undefined (no sample above the MAPE floor, "
+              "or a constant series) and left out",
+              beside[i], points[j]);
         rated.insert(rated.end(), rows.begin(), rows.end());
       }
   } catch (const std::exception& e) {

@@ -87,14 +87,14 @@ void run_output_component(dds::participant& p, runtime::component_runtime& rt,
       auto& x = tyres[i].y_m > 0 ? left_x : right_x;
       if (tyres[i].x_m > x) index = i, x = tyres[i].x_m;
     }
-    stream_topic<dds::wheel_input>(
-        p, rt, d, *o, dds::topic::wheel_input, "time_s,left_m,right_m,left_rate_mps,right_rate_mps",
-        [=](const dds::wheel_input& w, std::string& line) {
-          append_value(line, w.elevation_m.at(left));
-          append_value(line, w.elevation_m.at(right));
-          append_value(line, w.elevation_rate_mps.at(left));
-          append_value(line, w.elevation_rate_mps.at(right));
-        });
+    stream_topic<dds::wheel_input>(p, rt, d, *o, dds::topic::wheel_input,
+                                   "time_s,left_m,right_m,left_rate_mps,right_rate_mps",
+                                   [=](const dds::wheel_input& w, std::string& line) {
+                                     append_value(line, w.elevation_m.at(left));
+                                     append_value(line, w.elevation_m.at(right));
+                                     append_value(line, w.elevation_rate_mps.at(left));
+                                     append_value(line, w.elevation_rate_mps.at(right));
+                                   });
     return;
   }
   if (o->topic == "floor") {

@@ -101,9 +101,11 @@ class live_sensor {
     std::optional<dds::writer<dds::body_response>> bodies;
     std::optional<dds::writer<dds::wheel_input>> wheels;
     if (spec_.kind == "floor")
-      floors.emplace(p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
+      floors.emplace(
+          p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
     else if (spec_.kind == "road")
-      wheels.emplace(p_.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data));
+      wheels.emplace(
+          p_.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data));
     else
       bodies.emplace(p_.create_writer<dds::body_response>(
           spec_.beside_model ? dds::topic::measured_body : dds::topic::body_response,
@@ -122,9 +124,9 @@ class live_sensor {
           push(s);
           spdlog::info("{}: {} delivers {} ({})", rt_.id(), spec_.source,
                        fmt::format("{}", fmt::join(pick_.names, ", ")),
-                       road_.distance >= 0     ? "against distance"
-                       : header_.has_time ? "device time"
-                                          : "arrival time");
+                       road_.distance >= 0 ? "against distance"
+                       : header_.has_time  ? "device time"
+                                           : "arrival time");
           return true;
         case live_input::outcome::ended:
           throw common::input_error(rt_.id() + " (" + spec_.source + ")",
@@ -277,8 +279,8 @@ class live_sensor {
   }
 
   std::string at_step(common::step_index k) const {
-    return rt_.id() + " at step " + std::to_string(k) + " (t = " +
-           seconds_text(common::step_time(k, d_.s.step_ns)) + ")";
+    return rt_.id() + " at step " + std::to_string(k) +
+           " (t = " + seconds_text(common::step_time(k, d_.s.step_ns)) + ")";
   }
 
   // Pulls samples until step k is covered or `deadline` passes; false on a timeout.
@@ -355,11 +357,12 @@ class live_sensor {
       resampler_.at(k, values_);
     if ((resampler_.resampled() || history_.interpolated()) && !resample_noted_) {
       resample_noted_ = true;
-      spdlog::warn("{}: {} delivers at {:.3f} Hz ({}), the run steps at {:g} Hz: its samples are "
-                   "interpolated linearly onto the run's steps",
-                   rt_.id(), spec_.source, input_->status().measured_rate_hz,
-                   header_.has_time ? "device time" : "arrival time",
-                   1e9 / static_cast<double>(d_.s.step_ns));
+      spdlog::warn(
+          "{}: {} delivers at {:.3f} Hz ({}), the run steps at {:g} Hz: its samples are "
+          "interpolated linearly onto the run's steps",
+          rt_.id(), spec_.source, input_->status().measured_rate_hz,
+          header_.has_time ? "device time" : "arrival time",
+          1e9 / static_cast<double>(d_.s.step_ns));
     }
   }
 
@@ -382,8 +385,7 @@ class live_sensor {
     s.set_held_steps(held_);
     s.set_measured_rate_hz(status.measured_rate_hz);
     s.set_resampled(resampler_.resampled() || history_.interpolated());
-    for (const auto& pr : status.problems)
-      s.add_problems(pr.where.to_string() + ": " + pr.reason);
+    for (const auto& pr : status.problems) s.add_problems(pr.where.to_string() + ": " + pr.reason);
     std::string text;
     google::protobuf::TextFormat::Printer printer;
     printer.SetSingleLineMode(true);
@@ -427,15 +429,15 @@ component::component_body sensor_component(const component::component_options& o
     return [o](dds::participant& p, runtime::component_runtime& rt,
                const common::distributed_setup& d) { run_floor_sensor(p, rt, d, o); };
   }
-  return [o](dds::participant& p, runtime::component_runtime& rt,
-             const common::distributed_setup& d) {
-    const auto* spec = common::find_sensor(d, rt.id());
-    if (!spec)
-      throw common::input_error("component sensor",
-                                "the run has no sensor '" + rt.id() +
-                                    "': give --csv FILE --seat ID, or the id of a --sensor");
-    live_sensor(p, rt, d, *spec).run();
-  };
+  return
+      [o](dds::participant& p, runtime::component_runtime& rt, const common::distributed_setup& d) {
+        const auto* spec = common::find_sensor(d, rt.id());
+        if (!spec)
+          throw common::input_error("component sensor",
+                                    "the run has no sensor '" + rt.id() +
+                                        "': give --csv FILE --seat ID, or the id of a --sensor");
+        live_sensor(p, rt, d, *spec).run();
+      };
 }
 
 }  // namespace busride::sensors

@@ -70,7 +70,8 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
     sample.k = k;
     sample.time_ns = common::step_time(k, d.s.step_ns);
     for (int i = 0; i < n_seats; ++i) {
-      if (common::floor_from_sensor(d, seats[i])) continue;  // a floor sensor stands in for this seat
+      if (common::floor_from_sensor(d, seats[i]))
+        continue;  // a floor sensor stands in for this seat
       const auto f = floor_of(y, i);
       sample.seat = seats[i];
       sample.z_m = f.z_m;

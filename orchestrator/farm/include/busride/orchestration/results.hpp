@@ -77,7 +77,8 @@ config::Results collect_results(const study& st, const results_layout& layout,
 // Tidy table: scenario,sweep,road,speed_kmh,vehicle,occupant,seat,point,metric,value,unit.
 void write_results_csv(const config::Results& results, const std::filesystem::path& path);
 // Any summary message as JSON (proto field names, every field printed), written atomically.
-void write_summary_json(const google::protobuf::Message& summary, const std::filesystem::path& path);
+void write_summary_json(const google::protobuf::Message& summary,
+                        const std::filesystem::path& path);
 
 // Writes `text` to `path` through a temporary file and a rename, so a reader never sees half.
 void write_file_atomically(const std::filesystem::path& path, const std::string& text);

@@ -29,7 +29,7 @@ struct sensor_spec {
 struct output_spec {
   std::string topic;  // "road" (WheelInput), "floor" (FloorMotion) or "body" (BodyResponse)
   std::string seat;   // for the road: "both"
-  std::string sink;  // the sink URI (sensors/sensor_source.hpp), file paths absolute
+  std::string sink;   // the sink URI (sensors/sensor_source.hpp), file paths absolute
   std::string id() const { return "output-" + topic + "-" + seat; }
   std::string option() const { return "--output-to " + topic + ":" + seat + "=" + sink; }
 };
