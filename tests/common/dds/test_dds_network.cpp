@@ -144,10 +144,12 @@ TEST(dds_network, default_profiles_bind_and_send_only_on_loopback) {
   ASSERT_TRUE(ns.ok) << "could not build the test namespace " << ns.name;
   const int domain = dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()));
   const std::string peer = BUSRIDE_DDS_PEER;
+  // Clients stop once their echoes came back (after 3 s, for the socket reading below) or after
+  // 20 s on a machine so loaded that discovery is slow; the echo servers are stopped after them.
   auto args = [&](const char* vendor, const char* name, const char* role) {
-    return std::vector<std::string>{peer,     "--dds", vendor,   "--domain", std::to_string(domain),
-                                    "--name", name,    "--role", role,       "--seconds",
-                                    "6"};
+    return std::vector<std::string>{peer,   "--dds",   vendor, "--domain",      std::to_string(domain),
+                                    "--name", name,    "--role", role,          "--seconds",
+                                    "20",     "--min-seconds", "3"};
   };
   std::this_thread::sleep_for(300ms);  // let the link settle before the first reading
   const long tx_before = ns.tx_packets();
@@ -163,10 +165,12 @@ TEST(dds_network, default_profiles_bind_and_send_only_on_loopback) {
   std::this_thread::sleep_for(1500ms);  // observation point while all four are exchanging
   const auto socks = sockets_in(ns.name);
   const std::string igmp = run("ip netns exec " + ns.name + " cat /proc/net/igmp");
-  EXPECT_EQ(wait_exit(fc, 10s), 0) << "fast client got no echo over loopback";
-  EXPECT_EQ(wait_exit(cc, 10s), 0) << "cyclone client got no echo over loopback";
-  wait_exit(fe, 10s);
-  wait_exit(ce, 10s);
+  EXPECT_EQ(wait_exit(fc, 25s), 0) << "fast client got no echo over loopback";
+  EXPECT_EQ(wait_exit(cc, 25s), 0) << "cyclone client got no echo over loopback";
+  for (pid_t echo : {fe, ce}) {
+    ::kill(echo, SIGTERM);
+    wait_exit(echo, 5s);
+  }
   const long tx_after = ns.tx_packets();
 
   // (a) sockets

@@ -2,9 +2,12 @@
 // For each topic X it reads X + "_to_peer" and writes every sample unchanged to X + "_from_peer",
 // so a test process of the other vendor checks both directions of the interoperability.
 // With --role client it instead writes a step_grant every 20 ms on step_grant_to_peer and counts
-// the echoes on step_grant_from_peer (exit 0 only if some came back), to make traffic flow.
+// the echoes on step_grant_from_peer (exit 0 only if some came back), to make traffic flow; it
+// stops early once echoes came back and --min-seconds passed.
 // Usage: test_dds_peer --dds fast|cyclone --domain N --name NAME [--role echo|client] [--seconds S]
+//        [--min-seconds M]
 // It exits after S seconds (default 30) so a failed test can never leave it running.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -36,7 +39,7 @@ struct echo {
 int main(int argc, char** argv) {
   std::string vendor = "cyclone", name = "peer", role = "echo";
   int domain = -1;
-  double seconds = 30.0;
+  double seconds = 30.0, min_seconds = 0.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--dds")
@@ -49,6 +52,8 @@ int main(int argc, char** argv) {
       role = v;
     else if (a == "--seconds")
       seconds = std::atof(v.c_str());
+    else if (a == "--min-seconds")
+      min_seconds = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "test_dds_peer: unknown option %s\n", a.c_str());
       return 2;
@@ -64,7 +69,12 @@ int main(int argc, char** argv) {
           std::string(dds::topic::step_grant) + "_from_peer", dds::qos_kind::control);
       long echoes = 0;
       dds::step_grant g{name, 0};
-      while (std::chrono::steady_clock::now() < end) {
+      // Done once echoes came back and it has been up for --min-seconds (the caller looks at its
+      // sockets meanwhile); --seconds bounds the wait for a loaded machine's discovery.
+      const auto done_after = std::chrono::steady_clock::now() +
+                              std::chrono::duration<double>(std::min(min_seconds, seconds));
+      while (std::chrono::steady_clock::now() < end &&
+             !(echoes > 0 && std::chrono::steady_clock::now() >= done_after)) {
         if (out.matched() > 0) out.write(g), ++g.up_to_step;
         p->wait_for_data(std::chrono::milliseconds(20));
         std::vector<dds::step_grant> got;
