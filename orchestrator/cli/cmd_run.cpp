@@ -36,6 +36,7 @@ struct run_cli {
   double input_timeout_s = 5.0;
   std::int64_t max_garbled = -1;
   bool side_by_side = false;
+  std::vector<std::string> body_channels, body_tilts;
 };
 
 // KIND:TARGET=SOURCE
@@ -114,6 +115,12 @@ runner setup(CLI::App& app) {
                  "road:both (the profile under the leading contacts), to a device at the step "
                  "rate; SINK file:PATH, serial:DEVICE[@BAUD], udp:HOST:PORT or "
                  "stdout (repeatable)");
+  app.add_option("--body-channel", c->body_channels,
+                 "POINT=COLUMN: the column a body sensor reads for an occupant point, e.g. "
+                 "head=CB3_40_Z (repeatable)");
+  app.add_option("--body-tilt-deg", c->body_tilts,
+                 "POINT=DEG: tilt of that point's accelerometer from the vertical; readings are "
+                 "divided by cos(DEG) (repeatable)");
   app.add_flag("--side-by-side", c->side_by_side,
                "body sensors run beside the occupant model instead of in its place: metrics.csv "
                "also rates the measurement (measured_*) and compares the two (mae, mse, rmse, "
@@ -133,8 +140,28 @@ runner setup(CLI::App& app) {
     }
     for (const auto& text : c->sensors) {
       o.setup.sensors.push_back(parse_sensor_option(text, c->floor_column));
-      o.setup.sensors.back().beside_model =
-          c->side_by_side && o.setup.sensors.back().kind == "body";
+      auto& l = o.setup.sensors.back();
+      l.beside_model = c->side_by_side && l.kind == "body";
+      if (l.kind != "body") continue;
+      for (const auto& pair : c->body_channels) {
+        const auto eq = pair.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == pair.size())
+          throw common::input_error("--body-channel " + pair, "expected POINT=COLUMN");
+        l.channels[pair.substr(0, eq)] = pair.substr(eq + 1);
+      }
+      for (const auto& pair : c->body_tilts) {
+        const auto eq = pair.find('=');
+        std::size_t used = 0;
+        double deg = 0;
+        try {
+          deg = std::stod(pair.substr(eq == std::string::npos ? 0 : eq + 1), &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (eq == std::string::npos || eq == 0 || used == 0 || eq + 1 + used != pair.size())
+          throw common::input_error("--body-tilt-deg " + pair, "expected POINT=DEGREES");
+        l.tilt_deg[pair.substr(0, eq)] = deg;
+      }
     }
     for (const auto& text : c->outputs) {
       const std::string option = "--output-to " + text;

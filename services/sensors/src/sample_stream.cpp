@@ -7,9 +7,14 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <optional>
 #include <stdexcept>
 
 #include "busride/common/error.hpp"
@@ -340,6 +345,75 @@ double sample_stream::mean_line_bytes() const {
   return counters_.received > 0
              ? static_cast<double>(data_bytes_) / static_cast<double>(counters_.received)
              : 0.0;
+}
+
+namespace {
+
+// The rows of an acceleration table as stream lines, made as they are pulled.
+class table_lines final : public sample_stream {
+ public:
+  table_lines(const evaluator::acceleration_table& t, std::string name)
+      : sample_stream(std::move(name)), table_(t) {}
+
+ protected:
+  pull_status pull(common::time_ns /*deadline*/, raw_line& out, std::string& why) override {
+    out.arrival = monotonic_now();
+    out.overlong = false;
+    if (next_ == 0) {
+      out.text = "time_s";
+      for (const auto& c : table_.channels) {
+        std::string n = c.name;
+        for (auto& ch : n)
+          if (ch == ',' || ch == ';' || ch == '\t') ch = '_';
+        out.text += "," + n;
+      }
+      out.where.line = std::max(1, table_.header_line);
+      ++next_;
+      return pull_status::line;
+    }
+    const auto i = next_ - 1;
+    if (i >= table_.samples) {
+      why = "end of file after line " + std::to_string(table_.first_data_line + table_.samples - 1);
+      return pull_status::end_of_stream;
+    }
+    const auto t =
+        std::llround(table_.t0_s * 1e9) + std::llround(static_cast<double>(i) * 1e9 / table_.fs_hz);
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%s%lld.%09lld", t < 0 ? "-" : "",
+                  std::llabs(t) / 1'000'000'000LL, std::llabs(t) % 1'000'000'000LL);
+    out.text = buf;
+    for (const auto& c : table_.channels) {
+      std::snprintf(buf, sizeof buf, ",%.17g", c.samples[i]);
+      out.text += buf;
+    }
+    out.where.line = table_.first_data_line + static_cast<std::int64_t>(i);
+    ++next_;
+    return pull_status::line;
+  }
+
+ private:
+  evaluator::acceleration_table table_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<sample_stream> table_stream(const evaluator::acceleration_table& table,
+                                            std::string name) {
+  return std::make_unique<table_lines>(table, std::move(name));
+}
+
+std::unique_ptr<sample_stream> open_sensor_stream(const device_uri& source) {
+  if (source.kind == device_kind::file) {
+    std::optional<evaluator::acceleration_table> table;
+    try {
+      table = evaluator::read_acceleration_csv(source.path);
+    } catch (const std::exception&) {
+      // Not a table the evaluator reads (busride's own streams often are not): a plain stream.
+    }
+    if (table && table->layout == "source-study") return table_stream(*table, source.to_string());
+  }
+  return open_sample_stream(source);
 }
 
 std::unique_ptr<sample_stream> adopt_byte_stream(unique_fd fd, std::string name) {

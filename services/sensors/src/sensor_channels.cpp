@@ -71,9 +71,22 @@ channel_pick pick_floor_channels(const stream_header& h, const std::string& seat
 }
 
 channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
-                                const std::vector<std::string>& points, const std::string& where) {
+                                const std::vector<std::string>& points, const std::string& where,
+                                const std::map<std::string, std::string>& columns) {
+  for (const auto& [point, column] : columns)
+    if (std::find(points.begin(), points.end(), point) == points.end())
+      throw common::input_error(
+          where, "a channel for '" + point + "', which is not a point of the occupant model");
   channel_pick p;
   for (const auto& point : points) {
+    if (const auto named = columns.find(point); named != columns.end()) {
+      const int i = find(h, named->second);
+      if (i < 0)
+        throw common::input_error(where, "no channel '" + named->second + "' for body point '" +
+                                             point + "' (" + listing(h) + ")");
+      add(p, h, i);
+      continue;
+    }
     const int i = find_first(h, {seat + "." + point + ".acc_z", point + ".acc_z", point});
     if (i < 0)
       throw common::input_error(where, "no channel for body point '" + point + "' (expected '" +

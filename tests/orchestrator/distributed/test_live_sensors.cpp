@@ -535,3 +535,54 @@ TEST(RoadSensor, ReplayingTheRoadsOwnOutputGivesTheRoadsResults) {
             1e-6);
   EXPECT_NE(log.find("against distance"), std::string::npos) << log;
 }
+
+// A file in the source study's export layout (thesis §4.7.3.1: time, floor X/Y/Z, thigh CB1,
+// chest CB2, head CB3, bump in mm, speed in km/h) replays as a body sensor once its columns are
+// named for the model's points; a tilted accelerometer is corrected by 1 / cos θ (table 4.2).
+TEST(LiveSensors, TheStudysExportLayoutReplaysAsABodySensorWithTiltCorrection) {
+  const auto dir = fresh_dir("study");
+  const auto file = dir / "CB_40.csv";
+  const int n = 2001;
+  {
+    std::ofstream out(file);
+    out << "Time (s),A_40_X (m/s^2),A_40_Y (m/s^2),A_40_Z (m/s^2),CB1_40_Z,CB2_40_Z,CB3_40_Z,"
+           "Bump (mm),Speed (km/h)\n";
+    char line[256];
+    for (int i = 0; i < n; ++i) {
+      const double t = i / 1000.0;
+      std::snprintf(line, sizeof line, "%.3f,0.01,0.02,%.6f,%.6f,%.6f,%.9f,3,40\n", t,
+                    0.4 * std::sin(2 * M_PI * 4 * t), 0.5 * std::sin(2 * M_PI * 4.5 * t),
+                    0.3 * std::sin(2 * M_PI * 6 * t), 0.6 * std::sin(2 * M_PI * 5 * t));
+      out << line;
+    }
+  }
+  std::string log;
+  ASSERT_EQ(
+      run(with(scenario(2), {"--sensor", "body:row3=file:" + file.string(), "--body-channel",
+                             "seat=A_40_Z", "--body-channel", "pelvis=CB1_40_Z", "--body-channel",
+                             "chest=CB2_40_Z", "--body-channel", "head=CB3_40_Z", "--body-tilt-deg",
+                             "head=5", "--out", (dir / "run").string()}),
+          dir, log),
+      0)
+      << log;
+  // The head channel as the evaluator rates it: each printed value divided by cos 5°.
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> corrected;
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string field;
+    for (int c = 0; c < 7; ++c) std::getline(s, field, ',');
+    corrected.push_back(std::strtod(field.c_str(), nullptr) * (1.0 / std::cos(5.0 * M_PI / 180)));
+  }
+  const auto want = busride::evaluator::rate_body_point("row3", "head", corrected, 1000.0);
+  const auto got = metrics(dir / "run" / "metrics.csv");
+  for (const auto& r : want) EXPECT_EQ(got.at("row3.head." + r.metric), r.value) << r.metric;
+  // A point without a column of the file is named.
+  EXPECT_NE(run(with(scenario(2), {"--sensor", "body:row3=file:" + file.string(), "--out",
+                                   (dir / "unmapped").string()}),
+                dir, log),
+            0);
+  EXPECT_NE(log.find("no channel for body point 'seat'"), std::string::npos) << log;
+}

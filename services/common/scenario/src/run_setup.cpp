@@ -64,6 +64,12 @@ std::string to_config_text(const distributed_setup& d) {
   for (const auto& l : d.sensors)
     line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" +
                             (l.beside_model ? "beside" : "instead") + "|" + l.source);
+  for (const auto& l : d.sensors) {
+    for (const auto& [point, column] : l.channels)
+      line("sensor_channel", l.id() + "|" + point + "|" + column);
+    for (const auto& [point, deg] : l.tilt_deg)
+      line("sensor_tilt", l.id() + "|" + point + "|" + exact(deg));
+  }
   for (const auto& o : d.outputs) line("output", o.topic + "|" + o.seat + "|" + o.sink);
   const auto& r = d.realtime;
   line("realtime_factor", exact(r.factor));
@@ -144,6 +150,17 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
         l.beside_model = mode == "beside";
         l.source = value.substr(at);
         d.sensors.push_back(std::move(l));
+      } else if (key == "sensor_channel" || key == "sensor_tilt") {
+        const auto a = value.find('|'), b = a == std::string::npos ? a : value.find('|', a + 1);
+        if (b == std::string::npos) throw std::invalid_argument("expected sensor|point|value");
+        const std::string id = value.substr(0, a), point = value.substr(a + 1, b - a - 1);
+        auto it = std::find_if(d.sensors.begin(), d.sensors.end(),
+                               [&](const sensor_spec& l) { return l.id() == id; });
+        if (it == d.sensors.end()) throw std::invalid_argument("no sensor '" + id + "' before it");
+        if (key == "sensor_channel")
+          it->channels[point] = value.substr(b + 1);
+        else
+          it->tilt_deg[point] = std::stod(value.substr(b + 1));
       } else if (key == "output") {
         output_spec o;
         const auto a = value.find('|'), b = a == std::string::npos ? a : value.find('|', a + 1);
@@ -222,6 +239,10 @@ void validate(const distributed_setup& d) {
         (l.kind == "floor" && d.sensor_csv.count(l.target)))
       throw input_error(option, "a second " + l.kind + " sensor for seat '" + l.target + "'");
     ids.push_back(l.id());
+    for (const auto& [point, deg] : l.tilt_deg)
+      if (!(std::abs(deg) < 80))
+        throw input_error("--body-tilt-deg " + point,
+                          "a tilt must lie within ±80° of the vertical, got " + exact(deg));
     if (l.beside_model && l.kind != "body")
       throw input_error(option, "only a body sensor runs beside a model (--side-by-side)");
     if (d.s.coupling_mode == coupling::two_way)

@@ -73,7 +73,7 @@ class live_sensor {
               const common::distributed_setup& d, const common::sensor_spec& spec)
       : p_(p), rt_(rt), d_(d), spec_(spec), realtime_(d.realtime), resampler_(d.s.step_ns) {
     const auto uri = parse_sensor_source(spec.source, spec.option());
-    input_.emplace(open_sample_stream(uri));
+    input_.emplace(open_sensor_stream(uri));
     if (spec.kind == "body") points_ = occupant::load_occupant_model(d.s.occupant)->point_names();
     component::check_body_points(points_, "occupant model '" + d.s.occupant + "'");
     if (spec.kind == "road") {
@@ -210,7 +210,12 @@ class live_sensor {
     if (spec_.kind == "floor") {
       pick_ = pick_floor_channels(header_, spec_.target, spec_.column, where);
     } else {
-      pick_ = pick_body_channels(header_, spec_.target, points_, where);
+      pick_ = pick_body_channels(header_, spec_.target, points_, where, spec_.channels);
+      for (const auto& pt : points_) {
+        const auto tilt = spec_.tilt_deg.find(pt);
+        scale_.push_back(tilt == spec_.tilt_deg.end() ? 1.0
+                                                      : 1.0 / std::cos(tilt->second * M_PI / 180));
+      }
       const auto& ch = header_.channels;
       for (const auto& name : {spec_.target + ".seat.force_z", std::string("seat.force_z")})
         if (const auto it = std::find(ch.begin(), ch.end(), name); it != ch.end()) {
@@ -244,7 +249,8 @@ class live_sensor {
       history_.push(key, picked_);
       return;
     }
-    for (std::size_t i = 0; i < pick_.index.size(); ++i) picked_[i] = s.values[pick_.index[i]];
+    for (std::size_t i = 0; i < pick_.index.size(); ++i)
+      picked_[i] = s.values[pick_.index[i]] * (i < scale_.size() ? scale_[i] : 1.0);
     resampler_.push(s.time, picked_);
   }
 
@@ -412,6 +418,7 @@ class live_sensor {
   dds::wheel_input wheel_;
   bool resample_noted_ = false;
   std::vector<double> picked_, values_;
+  std::vector<double> scale_;  // body: per point, 1 / cos(tilt)
   step_resampler resampler_;
   common::time_ns newest_arrival_ = 0;
   std::int64_t samples_ = 0, late_ = 0, held_ = 0, problems_seen_ = 0;

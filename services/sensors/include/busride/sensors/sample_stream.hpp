@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "busride/common/time.hpp"
+#include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/sensors/csv_line.hpp"
 #include "busride/sensors/posix_fd.hpp"
 #include "busride/sensors/sensor_source.hpp"
@@ -135,6 +136,17 @@ std::unique_ptr<sample_stream> open_sample_stream(const device_uri& source);
 // A byte stream on a descriptor already open (a pipe, a pty master, a socket): lines end at
 // '\n'. `name` is used in messages; end of stream is EOF, POLLHUP, EIO or ENXIO.
 std::unique_ptr<sample_stream> adopt_byte_stream(unique_fd fd, std::string name);
+
+// A recording read by the evaluator's CSV reader (evaluator/acceleration_csv.hpp: the source
+// study's export layout, units rows, decimal commas, g) as a stream: a `time_s` column from its
+// uniform grid, then its acceleration channels (commas in names become '_'), values exact. Line
+// numbers are the file's.
+std::unique_ptr<sample_stream> table_stream(const evaluator::acceleration_table& table,
+                                            std::string name);
+
+// Opens the source of a sensor: open_sample_stream, except that a file in the source study's
+// export layout (as the evaluator's reader recognises it) is read through table_stream.
+std::unique_ptr<sample_stream> open_sensor_stream(const device_uri& source);
 
 // The port a UDP stream is bound to (for udp:HOST:0, the ephemeral port); 0 for other streams.
 std::uint16_t bound_udp_port(const sample_stream& stream);

@@ -2,6 +2,7 @@
 // Which columns of a live stream a sensor publishes (issue 10). The names follow busride's own
 // time series (`<seat>.floor.acc_z`, `<seat>.head.acc_z`, ...), so a run's timeseries.csv can be
 // replayed as a measurement; a stream of one seat may drop the seat prefix.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,10 +22,12 @@ struct channel_pick {
 channel_pick pick_floor_channels(const stream_header& h, const std::string& seat,
                                  const std::string& column, const std::string& where);
 
-// Body: one acceleration per point of the occupant model: `<seat>.<point>.acc_z`,
+// Body: one acceleration per point of the occupant model: the column `columns` names for it
+// (e.g. head → CB3_40_Z of the source study's export), else `<seat>.<point>.acc_z`,
 // `<point>.acc_z` or `<point>`. Throws common::input_error at `where` naming the missing point.
 channel_pick pick_body_channels(const stream_header& h, const std::string& seat,
-                                const std::vector<std::string>& points, const std::string& where);
+                                const std::vector<std::string>& points, const std::string& where,
+                                const std::map<std::string, std::string>& columns = {});
 
 // Road: the measured elevation of the tracks (TARGET both, left or right): `left_m` / `right_m`,
 // or `elevation_m` for every measured track; optionally their rates (`left_rate_mps`,

@@ -20,6 +20,10 @@ struct sensor_spec {
   std::string source;  // the source URI (sensors/sensor_source.hpp), file paths absolute
   std::string column;  // floor: the acceleration channel (empty: per-seat default)
   bool beside_model = false;  // body: measured beside the occupant model, not in its place
+  std::map<std::string, std::string> channels;  // body: point → the stream's column for it
+  // body: point → tilt of its accelerometer from the vertical (degrees); a single-axis sensor
+  // tilted by θ reads a·cos θ, so the reading is divided by cos θ (source study, table 4.2).
+  std::map<std::string, double> tilt_deg;
   std::string id() const { return "sensor-" + kind + "-" + target; }
   std::string option() const { return "--sensor " + kind + ":" + target + "=" + source; }
 };
