@@ -23,17 +23,20 @@ using namespace busride::test;
 
 namespace {
 
-// A floor acceleration at 1 kHz: 0.8 m/s² at 4 Hz plus 0.3 m/s² at 11 Hz, times exact to 1 ms.
-void write_recording(const fs::path& path, double seconds, bool with_time) {
+// A floor acceleration at `rate_hz` (1 kHz by default): 0.8 m/s² at 4 Hz plus 0.3 m/s² at
+// 11 Hz, times exact to 1 ms.
+void write_recording(const fs::path& path, double seconds, bool with_time, int rate_hz = 1000) {
   std::ofstream out(path);
   out << (with_time ? "time_s,row3.floor.acc_z\n" : "row3.floor.acc_z\n");
-  const int n = static_cast<int>(seconds * 1000 + 0.5);
+  const int n = static_cast<int>(seconds * rate_hz + 0.5);
+  const int ms_per_sample = 1000 / rate_hz;
   char line[96];
   for (int i = 0; i <= n; ++i) {
-    const double t = i / 1000.0;
+    const int ms = i * ms_per_sample;
+    const double t = ms / 1000.0;
     const double a = 0.8 * std::sin(2 * M_PI * 4 * t) + 0.3 * std::sin(2 * M_PI * 11 * t + 0.4);
     if (with_time)
-      std::snprintf(line, sizeof line, "%d.%03d,%.9f\n", i / 1000, i % 1000, a);
+      std::snprintf(line, sizeof line, "%d.%03d,%.9f\n", ms / 1000, ms % 1000, a);
     else
       std::snprintf(line, sizeof line, "%.9f\n", a);
     out << line;
@@ -585,4 +588,45 @@ TEST(LiveSensors, TheStudysExportLayoutReplaysAsABodySensorWithTiltCorrection) {
                 dir, log),
             0);
   EXPECT_NE(log.find("no channel for body point 'seat'"), std::string::npos) << log;
+}
+
+// --late-input hold: a source that stops ten steps before the run's end has its last sample held
+// for those steps (counted), and the run completes.
+TEST(LiveSensors, LateInputHoldUsesTheLastSampleAndCountsIt) {
+  const auto dir = fresh_dir("hold");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 2, true);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(1));
+  const live_run r(dir,
+                   with(scenario(2), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                      "--late-input", "hold", "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address,
+                    "--stop-after", "1991"});  // samples of steps 0 .. 1990
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  const auto summary = slurp(dir / "live" / "summary.json");
+  EXPECT_NE(summary.find("\"held_steps\": \"10\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"lines_received\": \"1991\""), std::string::npos) << summary;
+}
+
+// A 500 Hz device in a 1 kHz run is interpolated onto the steps, with a warning stating its
+// measured rate. The offline replay of the same file interpolates too (from t·fs, where the live
+// reader uses the sample times), so the figures agree to rounding.
+TEST(LiveSensors, ADeviceAtAnotherRateIsResampledWithAWarningStatingItsRate) {
+  const auto dir = fresh_dir("rate");
+  const auto rec = dir / "floor-500.csv";
+  write_recording(rec, 2, true, 500);
+  const auto offline = offline_replay(dir, rec, 2);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(2));
+  const live_run r(dir,
+                   with(scenario(2), {"--sensor", "floor:row3=udp:" + address, "--realtime",
+                                      "--out", (dir / "live").string()}),
+                   {"emulate-device", "--from", rec.string(), "--to", "udp:" + address});
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  EXPECT_NE(r.log.find("delivers at 500.000 Hz (device time), the run steps at 1000 Hz"),
+            std::string::npos)
+      << r.log;
+  const auto live = metrics(dir / "live" / "metrics.csv"), want = metrics(offline / "metrics.csv");
+  ASSERT_EQ(live.size(), want.size());
+  for (const auto& [name, value] : want) EXPECT_NEAR(live.at(name), value, 1e-12 * value) << name;
+  EXPECT_NE(slurp(dir / "live" / "summary.json").find("\"resampled\": true"), std::string::npos);
 }
