@@ -15,6 +15,7 @@
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/weighting.hpp"
 #include "cli/command.hpp"
+#include "cli/json_text.hpp"
 
 namespace busride::cli {
 namespace {
@@ -39,42 +40,6 @@ struct vector_group {
   std::string key;
   const evaluated_channel* axis[3] = {nullptr, nullptr, nullptr};
 };
-
-std::string num(double v) {
-  return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null";
-}
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20)
-          out += fmt::format("\\u{:04x}", c);
-        else
-          out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string json_list(const std::vector<std::string>& items) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? "," : "") + json_string(items[i]);
-  return out + "]";
-}
 
 std::string join(const std::vector<std::string>& items, std::string_view sep) {
   std::string out;

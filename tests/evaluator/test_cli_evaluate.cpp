@@ -165,3 +165,47 @@ TEST(CliEvaluate, BadInputsExitTwoWithFileLineColumn) {
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("does_not_exist.csv: cannot open"), std::string::npos);
 }
+
+// `busride compare`: a record against itself, and against a delayed, scaled copy (JSON contract).
+TEST(CliCompare, SelfIsExactAndADelayedCopyIsFoundWithItsErrors) {
+  auto record = [](double delay_s, double gain, double offset) {
+    std::ostringstream s;
+    s << "time,floor_z\n";
+    for (int i = 0; i <= 10050; ++i) {
+      const double t = i / 1000.0;
+      s << t << "," << gain * std::sin(2 * M_PI * 2 * (t - delay_s)) + offset << "\n";
+    }
+    return s.str();
+  };
+  const auto ref = write("cmp_ref.csv", record(0, 1, 0));
+  const auto model = write("cmp_model.csv", record(0.05, 0.8, 0.1));
+  const fs::path out = scratch() / "cmp.txt", err = scratch() / "cmp_err.txt";
+  auto compare = [&](const std::string& args) {
+    const std::string cmd =
+        binary + " compare " + args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    return run_result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  };
+  auto field = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\":");
+    return at == std::string::npos ? std::nan("") : std::atof(json.c_str() + at + key.size() + 3);
+  };
+  const auto self = compare(ref.string() + " " + ref.string() + " --align xcorr --json");
+  ASSERT_EQ(self.code, 0) << self.err;
+  EXPECT_NE(self.out.find("\"pairs\":[{\"reference\":\"floor_z\",\"model\":\"floor_z\""),
+            std::string::npos)
+      << self.out;
+  EXPECT_EQ(field(self.out, "mae"), 0.0);
+  EXPECT_EQ(field(self.out, "r"), 1.0);
+  EXPECT_EQ(field(self.out, "offset_s"), 0.0);
+  const auto r = compare(ref.string() + " " + model.string() + " --align xcorr --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(field(r.out, "offset_s"), 0.05, 1e-12) << r.out;
+  EXPECT_NEAR(field(r.out, "mse"), 0.2 * 0.2 / 2 + 0.01, 1e-5) << r.out;
+  EXPECT_NEAR(field(r.out, "r"), 1.0, 1e-5);
+  EXPECT_NEAR(field(r.out, "r2"), 1 - (0.02 + 0.01) / 0.5, 1e-4);
+  // A pair that does not exist is named with both files' channels.
+  const auto bad = compare(ref.string() + " " + model.string() + " --map floor_z=head_z");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("no acceleration channel 'head_z'"), std::string::npos) << bad.err;
+}

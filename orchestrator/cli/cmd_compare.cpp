@@ -1,0 +1,149 @@
+// `busride compare REFERENCE.csv MODEL.csv`: model against measurement, pair by pair (issue 13,
+// the source study's table of MAE, MSE, RMSE, MAPE). Both files are read as `evaluate` reads
+// them (busride/evaluator/acceleration_csv.hpp), put on the lower of their two rates over their
+// common time span, optionally aligned by cross-correlation, and compared.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <sstream>
+
+#include "busride/common/error.hpp"
+#include "busride/evaluator/acceleration_csv.hpp"
+#include "busride/evaluator/comparison.hpp"
+#include "cli/command.hpp"
+#include "cli/json_text.hpp"
+
+namespace busride::cli {
+namespace {
+
+namespace ev = busride::evaluator;
+using common::input_error;
+
+struct compare_args {
+  std::string reference, model;
+  std::vector<std::string> maps;
+  std::string align = "none";
+  double max_lag_s = 2.0;
+  bool json = false;
+};
+
+std::string channel_names(const ev::acceleration_table& t) {
+  std::string out;
+  for (const auto& c : t.channels) out += (out.empty() ? "" : ", ") + c.name;
+  return out.empty() ? "none" : out;
+}
+
+const ev::channel_column& channel(const ev::acceleration_table& t, const std::string& name,
+                                  const std::string& option) {
+  if (const auto* c = t.find(name)) return *c;
+  throw input_error(option, "no acceleration channel '" + name + "' in " + t.path +
+                                " (channels: " + channel_names(t) + ")");
+}
+
+ev::weighting weighting_of(const ev::channel_column& c) {
+  return c.axis == 'x' || c.axis == 'y' ? ev::weighting::wd : ev::weighting::wk;
+}
+
+int run_compare(const compare_args& a) {
+  const auto ref = ev::read_acceleration_csv(a.reference);
+  const auto mod = ev::read_acceleration_csv(a.model);
+  if (a.align != "none" && a.align != "xcorr")
+    throw input_error("--align", "expected xcorr or none, got '" + a.align + "'");
+  if (!(a.max_lag_s > 0)) throw input_error("--max-lag-s", "must be positive");
+  std::vector<std::pair<const ev::channel_column*, const ev::channel_column*>> pairs;
+  for (const auto& m : a.maps) {
+    const auto eq = m.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
+      throw input_error("--map " + m, "expected REF_COL=MODEL_COL");
+    pairs.emplace_back(&channel(ref, m.substr(0, eq), "--map " + m),
+                       &channel(mod, m.substr(eq + 1), "--map " + m));
+  }
+  if (a.maps.empty())
+    for (const auto& c : ref.channels)
+      if (const auto* other = mod.find(c.name)) pairs.emplace_back(&c, other);
+  if (pairs.empty())
+    throw input_error(a.model,
+                      "no channel of the same name in both files: pair them with --map "
+                      "REF_COL=MODEL_COL (reference: " +
+                          channel_names(ref) + "; model: " + channel_names(mod) + ")");
+  ev::compare_options o;
+  o.align = a.align == "xcorr";
+  o.max_lag_s = a.max_lag_s;
+  std::ostringstream out;
+  if (a.json)
+    out << "{\"reference_file\":" << json_string(a.reference)
+        << ",\"model_file\":" << json_string(a.model) << ",\"align\":" << json_string(a.align)
+        << ",\"pairs\":[";
+  else
+    out << fmt::format(
+        "{:<22} {:<22} {:>8} {:>9} {:>9} {:>9} {:>8} {:>9} {:>7} {:>7} {:>9} {:>9}\n", "reference",
+        "model", "offset s", "MAE", "RMSE", "MAPE %", "study %", "MSE", "r", "R2", "a_w ref",
+        "a_w mod");
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto& [r, m] = pairs[i];
+    o.w = weighting_of(*r);
+    ev::pair_comparison c;
+    try {
+      c = ev::compare_signals({r->samples, ref.fs_hz, ref.t0_s}, {m->samples, mod.fs_hz, mod.t0_s},
+                              o);
+    } catch (const std::invalid_argument& e) {
+      throw input_error(a.reference + " '" + r->name + "' / " + a.model + " '" + m->name + "'",
+                        e.what());
+    }
+    const auto& e = c.errors;
+    if (a.json) {
+      out << (i ? "," : "") << "{\"reference\":" << json_string(r->name)
+          << ",\"model\":" << json_string(m->name) << ",\"offset_s\":" << num(c.offset_s)
+          << ",\"rate_hz\":" << num(c.rate_hz) << ",\"samples\":" << c.samples
+          << ",\"mae\":" << num(e.mae) << ",\"mse\":" << num(e.mse) << ",\"rmse\":" << num(e.rmse)
+          << ",\"mape\":" << num(e.mape_percent)
+          << ",\"mape_definition\":\"denominator the reference, samples with |reference| > "
+             "5 % of its peak\",\"mape_floor\":"
+          << num(e.mape_floor) << ",\"mape_study\":" << num(c.mape_study_percent)
+          << ",\"mape_study_definition\":\"the source study's eq. 4.9: denominator the model, "
+             "every sample\",\"r\":"
+          << num(e.correlation) << ",\"r2\":" << num(c.r2)
+          << ",\"weighting\":" << json_string(ev::to_string(c.w))
+          << ",\"reference_a_w\":" << num(c.reference_a_w) << ",\"model_a_w\":" << num(c.model_a_w)
+          << ",\"reference_vdv\":" << num(c.reference_vdv) << ",\"model_vdv\":" << num(c.model_vdv)
+          << "}";
+    } else {
+      out << fmt::format(
+          "{:<22} {:<22} {:>8.4g} {:>9.4g} {:>9.4g} {:>9.4g} {:>8.4g} {:>9.4g} {:>7.4f} {:>7.4f} "
+          "{:>9.4g} {:>9.4g}\n",
+          r->name, m->name, c.offset_s, e.mae, e.rmse, e.mape_percent, c.mape_study_percent, e.mse,
+          e.correlation, c.r2, c.reference_a_w, c.model_a_w);
+    }
+  }
+  if (a.json)
+    out << "]}\n";
+  else
+    out << "MAPE %: denominator the reference, samples above 5 % of its peak; study %: the source "
+           "study's eq. 4.9 (denominator the model). a_w: Wk for z, Wd for x/y (m/s^2).\n";
+  std::cout << out.str();
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("standard output: write failed");
+  return exit_ok;
+}
+
+const registration reg{
+    "compare", "model against measurement: MAE, MSE, RMSE, MAPE, r, R2, a_w and VDV per pair",
+    [](CLI::App& sub) -> runner {
+      auto args = std::make_shared<compare_args>();
+      sub.add_option("reference", args->reference, "measured CSV (as `evaluate` reads it)")
+          ->required();
+      sub.add_option("model", args->model, "simulated CSV")->required();
+      sub.add_option("--map", args->maps,
+                     "REF_COL=MODEL_COL (repeatable); default: the channels named alike in both");
+      sub.add_option("--align", args->align,
+                     "xcorr: shift the model by the delay of the best cross-correlation; none")
+          ->capture_default_str();
+      sub.add_option("--max-lag-s", args->max_lag_s, "search range of --align xcorr")
+          ->capture_default_str();
+      sub.add_flag("--json", args->json, "print one JSON object instead of a table");
+      return [args] { return run_compare(*args); };
+    }};
+
+}  // namespace
+}  // namespace busride::cli
