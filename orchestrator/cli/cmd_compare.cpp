@@ -5,12 +5,14 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "busride/common/error.hpp"
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/comparison.hpp"
+#include "busride/orchestration/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_text.hpp"
 
@@ -26,6 +28,7 @@ struct compare_args {
   std::string align = "none";
   double max_lag_s = 2.0;
   bool json = false;
+  std::string plot_dir;
 };
 
 std::string channel_names(const ev::acceleration_table& t) {
@@ -67,6 +70,8 @@ int run_compare(const compare_args& a) {
                       "no channel of the same name in both files: pair them with --map "
                       "REF_COL=MODEL_COL (reference: " +
                           channel_names(ref) + "; model: " + channel_names(mod) + ")");
+  std::vector<orchestration::gnuplot_plot> plots;
+  if (!a.plot_dir.empty()) std::filesystem::create_directories(a.plot_dir);
   ev::compare_options o;
   o.align = a.align == "xcorr";
   o.max_lag_s = a.max_lag_s;
@@ -90,6 +95,17 @@ int run_compare(const compare_args& a) {
     } catch (const std::invalid_argument& e) {
       throw input_error(a.reference + " '" + r->name + "' / " + a.model + " '" + m->name + "'",
                         e.what());
+    }
+    if (!a.plot_dir.empty()) {
+      // The pair as compared: on the common rate, the model shifted by the offset found.
+      const auto aligned =
+          ev::aligned_pair({r->samples, ref.fs_hz, ref.t0_s}, {m->samples, mod.fs_hz, mod.t0_s}, c);
+      const std::vector<std::span<const double>> signals{aligned.first, aligned.second};
+      for (auto& p : orchestration::overlay_plots(
+               a.plot_dir, fmt::format("pair{}", i + 1), r->name + " vs " + m->name,
+               {"reference " + r->name, "model " + m->name}, signals, c.rate_hz, c.start_s,
+               "acceleration (m/s^2)"))
+        plots.push_back(std::move(p));
     }
     const auto& e = c.errors;
     if (a.json) {
@@ -115,6 +131,10 @@ int run_compare(const compare_args& a) {
           r->name, m->name, c.offset_s, e.mae, e.rmse, e.mape_percent, c.mape_study_percent, e.mse,
           e.correlation, c.r2, c.reference_a_w, c.model_a_w);
     }
+  }
+  if (!a.plot_dir.empty()) {
+    for (const auto& p : orchestration::render_plots(a.plot_dir, plots))
+      spdlog::info("plot {}", p.string());
   }
   if (a.json)
     out << "]}\n";
@@ -142,6 +162,8 @@ const registration reg{
       sub.add_option("--max-lag-s", args->max_lag_s, "search range of --align xcorr")
           ->capture_default_str();
       sub.add_flag("--json", args->json, "print one JSON object instead of a table");
+      sub.add_option("--plot", args->plot_dir,
+                     "folder for PNG overlays of each pair's time histories and PSDs (gnuplot)");
       return [args] { return run_compare(*args); };
     }};
 

@@ -204,6 +204,14 @@ TEST(CliCompare, SelfIsExactAndADelayedCopyIsFoundWithItsErrors) {
   EXPECT_NEAR(field(r.out, "mse"), 0.2 * 0.2 / 2 + 0.01, 1e-5) << r.out;
   EXPECT_NEAR(field(r.out, "r"), 1.0, 1e-5);
   EXPECT_NEAR(field(r.out, "r2"), 1 - (0.02 + 0.01) / 0.5, 1e-4);
+  // --plot: the pair's time histories and PSDs as PNGs.
+  const auto plots = scratch() / "cmp_plots";
+  const auto plotted =
+      compare(ref.string() + " " + model.string() + " --align xcorr --plot " + plots.string());
+  ASSERT_EQ(plotted.code, 0) << plotted.err;
+  for (const char* png : {"pair1.time.png", "pair1.psd.png"})
+    EXPECT_GT(fs::file_size(plots / png), 1000u) << png;
+  EXPECT_NE(plotted.out.find("floor_z"), std::string::npos) << plotted.out;
   // A pair that does not exist is named with both files' channels.
   const auto bad = compare(ref.string() + " " + model.string() + " --map floor_z=head_z");
   EXPECT_EQ(bad.code, 2);

@@ -12,6 +12,8 @@
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/spectral.hpp"
 #include "busride/orchestration/report.hpp"
+
+#include "busride/orchestration/gnuplot.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::orchestration {
@@ -42,11 +44,8 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
-// Gnuplot string literal (single quotes; a quote is doubled).
 std::string gp(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
+  return gnuplot_quote(s);
 }
 
 // ISO 2631-1 Annex C: colour of the mildest band the value falls in.
@@ -59,16 +58,10 @@ std::string band_colour(double a_w) {
   return "#7f0000";
 }
 
-struct plot {
-  std::string file;  // PNG name inside plots/
-  std::string caption;
-  std::string script;  // gnuplot commands after `set output`
-};
+using plot = gnuplot_plot;
 
 void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  write_text_file(path, text);
 }
 
 }  // namespace
@@ -97,7 +90,6 @@ report_summary write_report(const study& st, const config::Results& results,
   fs::create_directories(plot_dir);
   std::vector<plot> plots;
   std::string body;
-  const std::string png = "set terminal pngcairo noenhanced size 960,540 font 'DejaVu Sans,10'\n";
 
   std::map<std::string, const config::ScenarioResult*> by_id;
   for (const auto& r : results.results()) by_id[r.id()] = &r;
@@ -121,46 +113,13 @@ report_summary write_report(const study& st, const config::Results& results,
           channels.push_back(seat + "." + p + ".acc_z");
     if (channels.empty()) continue;
     const std::string stem = cell.spec.id;
-    // Time history data (decimated to at most ~4000 rows for the plot only).
-    const std::size_t stride = std::max<std::size_t>(1, ts.rows() / 4000);
-    std::string dat;
-    for (std::size_t r = 0; r < ts.rows(); r += stride) {
-      dat += fmt::format("{:.6f}", common::to_seconds(ts.time[r]));
-      for (const auto& c : channels)
-        dat += fmt::format(" {:.6g}", ts.at(r, static_cast<std::size_t>(ts.column_index(c))));
-      dat += "\n";
-    }
-    write_text(plot_dir / (stem + ".time.dat"), dat);
-    std::string cmd = fmt::format(
-        "set title {}\nset xlabel 'time (s)'\nset ylabel 'vertical acceleration (m/s^2)'\n"
-        "set grid\nset key outside right\nplot ",
-        gp("Time history: " + cell.spec.id));
-    for (std::size_t i = 0; i < channels.size(); ++i)
-      cmd += fmt::format("{}{} using 1:{} with lines lw 1 title {}", i ? ", " : "",
-                         gp((plot_dir / (stem + ".time.dat")).string()), i + 2, gp(channels[i]));
-    plots.push_back({stem + ".time.png", "Time history, " + cell.spec.id, cmd + "\n"});
-
-    // Welch PSD (evaluator), one-sided, (m/s²)²/Hz.
-    std::vector<evaluator::psd_result> psds;
-    for (const auto& c : channels) psds.push_back(evaluator::welch_psd(ts.column(c), fs_hz));
-    std::string pdat;
-    for (std::size_t k = 1; k < psds.front().f_hz.size(); ++k) {
-      if (psds.front().f_hz[k] > 50.0) break;
-      pdat += fmt::format("{:.6g}", psds.front().f_hz[k]);
-      for (const auto& p : psds) pdat += fmt::format(" {:.6g}", std::max(p.psd[k], 1e-20));
-      pdat += "\n";
-    }
-    write_text(plot_dir / (stem + ".psd.dat"), pdat);
-    cmd = fmt::format(
-        "set title {}\nset xlabel 'frequency (Hz)'\nset ylabel 'PSD ((m/s^2)^2/Hz)'\nset logscale "
-        "xy\n"
-        "set grid\nset key outside right\nplot ",
-        gp(fmt::format("Welch PSD ({:.3g} Hz resolution): {}", psds.front().resolution_hz,
-                       cell.spec.id)));
-    for (std::size_t i = 0; i < channels.size(); ++i)
-      cmd += fmt::format("{}{} using 1:{} with lines lw 1 title {}", i ? ", " : "",
-                         gp((plot_dir / (stem + ".psd.dat")).string()), i + 2, gp(channels[i]));
-    plots.push_back({stem + ".psd.png", "PSD, " + cell.spec.id, cmd + "\nunset logscale\n"});
+    std::vector<std::vector<double>> columns;
+    for (const auto& c : channels) columns.push_back(ts.column(c));
+    const std::vector<std::span<const double>> signals(columns.begin(), columns.end());
+    for (auto& p :
+         overlay_plots(plot_dir, stem, cell.spec.id, channels, signals, fs_hz,
+                       common::to_seconds(ts.time.front()), "vertical acceleration (m/s^2)"))
+      plots.push_back(std::move(p));
     series_html += fmt::format(
         "<h3>{0}</h3>\n<img src=\"plots/{1}.time.png\" alt=\"time history {0}\" width=\"960\">\n"
         "<img src=\"plots/{1}.psd.png\" alt=\"PSD {0}\" width=\"960\">\n",
@@ -279,23 +238,8 @@ report_summary write_report(const study& st, const config::Results& results,
   }
 
   // --- gnuplot, once for every plot --------------------------------------------------------
-  std::string script;
-  for (const auto& p : plots)
-    script += png + "set output " + gp((plot_dir / p.file).string()) + "\n" + p.script +
-              "unset output\nreset\n";
-  write_text(plot_dir / "plots.gp", script);
-  const char* gnuplot = std::getenv("BUSRIDE_GNUPLOT");
-  const std::string command =
-      fmt::format("{} {} > {} 2>&1", gnuplot && *gnuplot ? gnuplot : "gnuplot",
-                  (plot_dir / "plots.gp").string(), (plot_dir / "gnuplot.log").string());
-  const int rc = std::system(command.c_str());
   report_summary summary;
-  for (const auto& p : plots) summary.plots.push_back(plot_dir / p.file);
-  if (rc != 0 || std::any_of(summary.plots.begin(), summary.plots.end(), [](const fs::path& p) {
-        return !fs::exists(p) || fs::file_size(p) == 0;
-      }))
-    throw std::runtime_error("gnuplot failed (is gnuplot installed? see " +
-                             (plot_dir / "gnuplot.log").string() + ")");
+  summary.plots = render_plots(plot_dir, plots);
 
   // --- Comfort tables: per sweep, rows road × speed × seat, columns the points --------------
   std::string tables;

@@ -54,30 +54,61 @@ long best_lag(std::span<const double> reference, std::span<const double> model, 
   return best;
 }
 
-pair_comparison compare_signals(const sampled_signal& reference, const sampled_signal& model,
-                                const compare_options& o) {
-  pair_comparison out;
-  out.w = o.w;
-  out.rate_hz = std::min(reference.fs_hz, model.fs_hz);
-  const double start = std::max(reference.t0_s, model.t0_s);
+namespace {
+
+struct grid {
+  double rate_hz, start_s;
+  std::size_t n;
+};
+
+grid common_grid(const sampled_signal& reference, const sampled_signal& model) {
+  grid g{std::min(reference.fs_hz, model.fs_hz), std::max(reference.t0_s, model.t0_s), 0};
   auto end_of = [](const sampled_signal& s) {
     return s.t0_s + static_cast<double>(s.samples.size() - 1) / s.fs_hz;
   };
   const double end = std::min(end_of(reference), end_of(model));
-  if (!(end > start)) throw std::invalid_argument("the two records do not overlap in time");
-  const auto n = static_cast<std::size_t>(std::floor((end - start) * out.rate_hz + 1e-9)) + 1;
-  if (n < 2) throw std::invalid_argument("the two records overlap by fewer than two samples");
-  auto ref = resample_linear(reference, out.rate_hz, start, n);
-  auto mod = resample_linear(model, out.rate_hz, start, n);
+  if (!(end > g.start_s)) throw std::invalid_argument("the two records do not overlap in time");
+  g.n = static_cast<std::size_t>(std::floor((end - g.start_s) * g.rate_hz + 1e-9)) + 1;
+  if (g.n < 2) throw std::invalid_argument("the two records overlap by fewer than two samples");
+  return g;
+}
+
+// Keeps the overlap of reference[i] and model[i + lag].
+void shift(std::vector<double>& ref, std::vector<double>& mod, long lag) {
+  const long n = static_cast<long>(ref.size());
+  const long from = std::max(0L, -lag), to = std::min(n, n - lag);
+  ref = std::vector<double>(ref.begin() + from, ref.begin() + to);
+  mod = std::vector<double>(mod.begin() + from + lag, mod.begin() + to + lag);
+}
+
+}  // namespace
+
+std::pair<std::vector<double>, std::vector<double>> aligned_pair(const sampled_signal& reference,
+                                                                 const sampled_signal& model,
+                                                                 const pair_comparison& c) {
+  const auto g = common_grid(reference, model);
+  auto ref = resample_linear(reference, g.rate_hz, g.start_s, g.n);
+  auto mod = resample_linear(model, g.rate_hz, g.start_s, g.n);
+  shift(ref, mod, std::lround(c.offset_s * g.rate_hz));
+  return {std::move(ref), std::move(mod)};
+}
+
+pair_comparison compare_signals(const sampled_signal& reference, const sampled_signal& model,
+                                const compare_options& o) {
+  pair_comparison out;
+  out.w = o.w;
+  const auto g = common_grid(reference, model);
+  out.rate_hz = g.rate_hz;
+  out.start_s = g.start_s;
+  auto ref = resample_linear(reference, g.rate_hz, g.start_s, g.n);
+  auto mod = resample_linear(model, g.rate_hz, g.start_s, g.n);
   if (o.align) {
-    const long max_lag = std::min(static_cast<long>(std::lround(o.max_lag_s * out.rate_hz)),
-                                  static_cast<long>(n) / 2);
+    const long max_lag = std::min(static_cast<long>(std::lround(o.max_lag_s * g.rate_hz)),
+                                  static_cast<long>(g.n) / 2);
     const long lag = best_lag(ref, mod, max_lag);
-    out.offset_s = static_cast<double>(lag) / out.rate_hz;
-    const long from = std::max(0L, -lag),
-               to = std::min(static_cast<long>(n), static_cast<long>(n) - lag);
-    ref = std::vector<double>(ref.begin() + from, ref.begin() + to);
-    mod = std::vector<double>(mod.begin() + from + lag, mod.begin() + to + lag);
+    out.offset_s = static_cast<double>(lag) / g.rate_hz;
+    if (lag < 0) out.start_s -= out.offset_s;  // the compared reference starts later
+    shift(ref, mod, lag);
   }
   out.samples = ref.size();
   out.errors = compare_series(mod, ref);

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "busride/evaluator/statistics.hpp"
@@ -32,6 +33,7 @@ long best_lag(std::span<const double> reference, std::span<const double> model, 
 
 struct pair_comparison {
   double rate_hz = 0;   // the common rate
+  double start_s = 0;   // where the compared reference samples start
   double offset_s = 0;  // how late the model runs (0 without alignment)
   std::size_t samples = 0;
   error_measures errors;  // of the model against the reference (MAPE thresholded, see there)
@@ -55,5 +57,11 @@ struct compare_options {
 // or the common rate is outside what the weighting supports.
 pair_comparison compare_signals(const sampled_signal& reference, const sampled_signal& model,
                                 const compare_options& options = {});
+
+// The two series exactly as compare_signals compared them (for plots): the reference from
+// c.start_s and the model shifted by c.offset_s, on c.rate_hz.
+std::pair<std::vector<double>, std::vector<double>> aligned_pair(const sampled_signal& reference,
+                                                                 const sampled_signal& model,
+                                                                 const pair_comparison& c);
 
 }  // namespace busride::evaluator
