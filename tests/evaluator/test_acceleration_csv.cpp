@@ -174,3 +174,15 @@ TEST(AccelerationCsv, MissingFileNamesThePath) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.csv"), std::string::npos);
   }
 }
+
+// Axis names a user writes with the unit in the name (issue 13): floor_x_mps2, floor_y_m_s2.
+TEST(AccelerationCsv, AUnitInTheNameDoesNotHideTheAxis) {
+  const auto t = ev::parse_acceleration_csv(
+      "time,floor_x_mps2,floor_y_m_s2,floor_z_ms2,seat_mps2\n" + rows(1000, 10, "0.1,0.2,0.3,0.4"),
+      "units.csv");
+  ASSERT_EQ(t.channels.size(), 4u);
+  EXPECT_EQ(t.channels[0].axis, 'x');
+  EXPECT_EQ(t.channels[1].axis, 'y');
+  EXPECT_EQ(t.channels[2].axis, 'z');
+  EXPECT_EQ(t.channels[3].axis, 'z');  // a body site without an axis is vertical
+}

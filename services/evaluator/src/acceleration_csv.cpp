@@ -74,6 +74,17 @@ char axis_from_tokens(const std::string& n) {
     }
   }
   if (!cur.empty()) tokens.push_back(cur);
+  // A unit of m/s² written into the name comes after the axis: floor_x_mps2, floor_z_m_s2.
+  auto drop = [&](std::initializer_list<const char*> tail) {
+    if (tokens.size() <= tail.size()) return false;
+    auto t = tokens.end() - static_cast<std::ptrdiff_t>(tail.size());
+    for (const char* want : tail)
+      if (*t++ != want) return false;
+    tokens.resize(tokens.size() - tail.size());
+    return true;
+  };
+  drop({"mps2"}) || drop({"ms2"}) || drop({"mpss"}) || drop({"mss"}) || drop({"m", "s2"}) ||
+      drop({"m", "s", "2"});
   if (tokens.empty()) return '?';
   std::string last = tokens.back();
   if (last.size() > 3 && last.rfind("acc", 0) == 0) last = last.substr(3);  // accz
