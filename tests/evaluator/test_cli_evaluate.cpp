@@ -217,3 +217,51 @@ TEST(CliCompare, SelfIsExactAndADelayedCopyIsFoundWithItsErrors) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("no acceleration channel 'head_z'"), std::string::npos) << bad.err;
 }
+
+// `busride analyze`: correlation and regression of constructed signals known in closed form.
+TEST(CliAnalyze, CorrelationRegressionAndPsdPeaksOfConstructedSignals) {
+  std::ostringstream s;
+  s << "time,x1,x2,y\n";
+  for (int i = 0; i < 10000; ++i) {
+    const double t = i / 1000.0;
+    const double x1 = std::sin(2 * M_PI * 3 * t), x2 = std::cos(2 * M_PI * 3 * t);
+    s << t << "," << x1 << "," << x2 << "," << 2 + 0.5 * x1 - 1.5 * x2 << "\n";
+  }
+  const auto file = write("analyze.csv", s.str());
+  const auto plots = scratch() / "analyze_plots";
+  const std::string cmd = binary + " analyze " + file.string() +
+                          " --psd --correlation --regress y=x1,x2 --json --plot " + plots.string() +
+                          " >" + (scratch() / "an.txt").string() + " 2>" +
+                          (scratch() / "an_err.txt").string();
+  const int status = std::system(cmd.c_str());
+  const std::string out = slurp(scratch() / "an.txt");
+  ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << slurp(scratch() / "an_err.txt");
+  // r(x1, x2) = 0, r(y, x1) = 0.5 / √2.5, r(y, x2) = −1.5 / √2.5.
+  const std::regex matrix(R"("correlation":\[\[([^\]]*)\],\[([^\]]*)\],\[([^\]]*)\]\])");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, matrix)) << out;
+  auto values = [](const std::string& row) {
+    std::vector<double> v;
+    std::stringstream in(row);
+    for (std::string f; std::getline(in, f, ',');) v.push_back(std::stod(f));
+    return v;
+  };
+  const auto row3 = values(m[3]);
+  ASSERT_EQ(row3.size(), 3u);
+  EXPECT_NEAR(row3[0], 0.5 / std::sqrt(2.5), 1e-4);
+  EXPECT_NEAR(row3[1], -1.5 / std::sqrt(2.5), 1e-4);
+  EXPECT_NEAR(values(m[1])[1], 0.0, 1e-4);
+  EXPECT_NE(out.find("{\"name\":\"x1\",\"coefficient\":0.5,"), std::string::npos) << out;
+  EXPECT_NE(out.find("{\"name\":\"x2\",\"coefficient\":-1.5,"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"r2\":1,"), std::string::npos) << out;
+  // The PSD's strongest peak lies at 3 Hz, to within one bin.
+  std::smatch peak;
+  ASSERT_TRUE(std::regex_search(
+      out, peak,
+      std::regex(R"("x1":\{"resolution_hz":([0-9.e-]+),"peaks":\[\{"f_hz":([0-9.e-]+))")))
+      << out;
+  EXPECT_NEAR(std::stod(peak[2]), 3.0, std::stod(peak[1])) << out;
+  for (const char* f :
+       {"channels.time.png", "channels.psd.png", "correlation.png", "correlation.csv"})
+    EXPECT_GT(fs::file_size(plots / f), 50u) << f;
+}

@@ -1,0 +1,212 @@
+// `busride analyze FILE.csv`: the source study's analyses of one record (issue 13): Welch PSD
+// and spectral peaks per channel, the correlation matrix of the channels (its tables 3.10 and
+// 4.3), and least-squares regression with standard errors and R² (its table 3.9). The file is
+// read as `evaluate` reads it (busride/evaluator/acceleration_csv.hpp): its acceleration
+// channels are what can be analysed.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "busride/common/error.hpp"
+#include "busride/evaluator/acceleration_csv.hpp"
+#include "busride/evaluator/regression.hpp"
+#include "busride/evaluator/spectral.hpp"
+#include "busride/evaluator/statistics.hpp"
+#include "busride/orchestration/gnuplot.hpp"
+#include "cli/command.hpp"
+#include "cli/json_text.hpp"
+
+namespace busride::cli {
+namespace {
+
+namespace ev = busride::evaluator;
+namespace fs = std::filesystem;
+using common::input_error;
+
+struct analyze_args {
+  std::string file;
+  bool psd = false, correlation = false, json = false;
+  std::vector<std::string> regress;
+  std::string plot_dir;
+};
+
+const ev::channel_column& channel(const ev::acceleration_table& t, const std::string& name,
+                                  const std::string& option) {
+  if (const auto* c = t.find(name)) return *c;
+  std::string names;
+  for (const auto& c : t.channels) names += (names.empty() ? "" : ", ") + c.name;
+  throw input_error(
+      option, "no acceleration channel '" + name + "' in " + t.path + " (channels: " + names + ")");
+}
+
+int run_analyze(const analyze_args& a) {
+  const auto table = ev::read_acceleration_csv(a.file);
+  const bool all = !a.psd && !a.correlation && a.regress.empty();
+  const bool psd = a.psd || all, correlation = a.correlation || all;
+  std::vector<std::string> names;
+  std::vector<std::span<const double>> series;
+  for (const auto& c : table.channels) names.push_back(c.name), series.emplace_back(c.samples);
+  if (series.empty()) throw input_error(a.file, "no acceleration channel to analyse");
+
+  struct regression {
+    std::string y;
+    ev::regression_result r;
+  };
+  std::vector<regression> regressions;
+  for (const auto& spec : a.regress) {
+    const std::string option = "--regress " + spec;
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw input_error(option, "expected Y=X1,X2,...");
+    const auto& y = channel(table, spec.substr(0, eq), option);
+    std::vector<std::span<const double>> xs;
+    std::vector<std::string> xnames;
+    std::stringstream list(spec.substr(eq + 1));
+    for (std::string x; std::getline(list, x, ',');) {
+      xs.emplace_back(channel(table, x, option).samples);
+      xnames.push_back(x);
+    }
+    try {
+      regressions.push_back({y.name, ev::least_squares(y.samples, xs, xnames)});
+    } catch (const std::invalid_argument& e) {
+      throw input_error(option, e.what());
+    }
+  }
+  std::vector<ev::psd_result> psds;
+  if (psd)
+    for (const auto& s : series) psds.push_back(ev::welch_psd(s, table.fs_hz));
+  std::vector<double> matrix;
+  if (correlation) matrix = ev::correlation_matrix(series);
+  const std::size_t n = names.size();
+
+  if (!a.plot_dir.empty()) {
+    const fs::path dir(a.plot_dir);
+    fs::create_directories(dir);
+    auto plots = orchestration::overlay_plots(dir, "channels", a.file, names, series, table.fs_hz,
+                                              table.t0_s, "acceleration (m/s^2)");
+    if (correlation) {
+      std::string csv = "channel";
+      for (const auto& nm : names) csv += "," + nm;
+      csv += "\n";
+      std::string dat;
+      for (std::size_t i = 0; i < n; ++i) {
+        csv += names[i];
+        for (std::size_t j = 0; j < n; ++j) {
+          csv += fmt::format(",{:.6g}", matrix[i * n + j]);
+          dat += fmt::format("{}{:.6g}", j ? " " : "", matrix[i * n + j]);
+        }
+        csv += "\n";
+        dat += "\n";
+      }
+      orchestration::write_text_file(dir / "correlation.csv", csv);
+      orchestration::write_text_file(dir / "correlation.dat", dat);
+      std::string tics;
+      for (std::size_t i = 0; i < n; ++i)
+        tics += fmt::format("{}{} {}", i ? ", " : "", orchestration::gnuplot_quote(names[i]), i);
+      plots.push_back(
+          {"correlation.png", "Correlation matrix",
+           fmt::format(
+               "set title 'Correlation matrix (Pearson r)'\nset cbrange [-1:1]\n"
+               "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\n"
+               "set xtics ({0}) rotate by 45 right\nset ytics ({0})\nset yrange [] reverse\n"
+               "plot {1} matrix with image notitle, {1} matrix using 1:2:(sprintf('%.2f', "
+               "$3)) with labels notitle\n",
+               tics, orchestration::gnuplot_quote((dir / "correlation.dat").string()))});
+    }
+    for (const auto& p : orchestration::render_plots(dir, plots))
+      spdlog::info("plot {}", p.string());
+  }
+
+  std::ostringstream out;
+  if (a.json) {
+    out << "{\"file\":" << json_string(a.file) << ",\"rate_hz\":" << num(table.fs_hz)
+        << ",\"samples\":" << table.samples << ",\"channels\":" << json_list(names);
+    if (psd) {
+      out << ",\"psd\":{";
+      for (std::size_t i = 0; i < n; ++i) {
+        out << (i ? "," : "") << json_string(names[i])
+            << ":{\"resolution_hz\":" << num(psds[i].resolution_hz) << ",\"peaks\":[";
+        const auto peaks = ev::spectral_peaks(psds[i]);
+        for (std::size_t k = 0; k < peaks.size(); ++k)
+          out << (k ? "," : "") << "{\"f_hz\":" << num(peaks[k].f_hz)
+              << ",\"psd\":" << num(peaks[k].psd) << "}";
+        out << "]}";
+      }
+      out << "}";
+    }
+    if (correlation) {
+      out << ",\"correlation\":[";
+      for (std::size_t i = 0; i < n; ++i) {
+        out << (i ? "," : "") << "[";
+        for (std::size_t j = 0; j < n; ++j) out << (j ? "," : "") << num(matrix[i * n + j]);
+        out << "]";
+      }
+      out << "]";
+    }
+    out << ",\"regressions\":[";
+    for (std::size_t k = 0; k < regressions.size(); ++k) {
+      const auto& r = regressions[k].r;
+      out << (k ? "," : "") << "{\"y\":" << json_string(regressions[k].y) << ",\"terms\":[";
+      for (std::size_t t = 0; t < r.terms.size(); ++t)
+        out << (t ? "," : "") << "{\"name\":" << json_string(r.terms[t].name)
+            << ",\"coefficient\":" << num(r.terms[t].coefficient)
+            << ",\"standard_error\":" << num(r.terms[t].standard_error) << "}";
+      out << "],\"r2\":" << num(r.r2) << ",\"adjusted_r2\":" << num(r.adjusted_r2)
+          << ",\"residual_std\":" << num(r.residual_std) << ",\"samples\":" << r.samples << "}";
+    }
+    out << "]}\n";
+  } else {
+    out << fmt::format("{}: {} samples at {:.6g} Hz\n", a.file, table.samples, table.fs_hz);
+    if (psd)
+      for (std::size_t i = 0; i < n; ++i) {
+        out << fmt::format("PSD {} ({:.3g} Hz resolution), peaks:", names[i],
+                           psds[i].resolution_hz);
+        for (const auto& pk : ev::spectral_peaks(psds[i]))
+          out << fmt::format(" {:.4g} Hz ({:.3g} (m/s2)2/Hz)", pk.f_hz, pk.psd);
+        out << "\n";
+      }
+    if (correlation) {
+      out << fmt::format("{:<24}", "correlation (r)");
+      for (const auto& nm : names) out << fmt::format(" {:>12.12}", nm);
+      out << "\n";
+      for (std::size_t i = 0; i < n; ++i) {
+        out << fmt::format("{:<24}", names[i]);
+        for (std::size_t j = 0; j < n; ++j) out << fmt::format(" {:>12.4f}", matrix[i * n + j]);
+        out << "\n";
+      }
+    }
+    for (const auto& [y, r] : regressions) {
+      out << y << " =";
+      for (const auto& t : r.terms)
+        out << fmt::format(" {:+.6g}{} (± {:.3g})", t.coefficient,
+                           t.name == "intercept" ? "" : "·" + t.name, t.standard_error);
+      out << fmt::format("; R2 {:.6f}, adjusted {:.6f}, n {}\n", r.r2, r.adjusted_r2, r.samples);
+    }
+  }
+  std::cout << out.str();
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("standard output: write failed");
+  return exit_ok;
+}
+
+const registration reg{
+    "analyze", "PSD peaks, correlation matrix and least-squares regression of one record",
+    [](CLI::App& sub) -> runner {
+      auto args = std::make_shared<analyze_args>();
+      sub.add_option("file", args->file, "CSV (as `evaluate` reads it)")->required();
+      sub.add_flag("--psd", args->psd, "Welch PSD and spectral peaks per channel");
+      sub.add_flag("--correlation", args->correlation, "the channels' correlation matrix");
+      sub.add_option("--regress", args->regress,
+                     "Y=X1,X2,...: least squares with an intercept (repeatable)");
+      sub.add_flag("--json", args->json, "print one JSON object instead of text");
+      sub.add_option("--plot", args->plot_dir,
+                     "folder for PNGs (time histories, PSDs, correlation heat map) and "
+                     "correlation.csv");
+      return [args] { return run_analyze(*args); };
+    }};
+
+}  // namespace
+}  // namespace busride::cli
