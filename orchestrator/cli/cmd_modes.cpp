@@ -49,7 +49,17 @@ busride::cli::runner setup_modes(CLI::App& sub) {
                     << fmt::format("\"{}\":{:.6g}", json_escape(names[d]), m.shape(d).real());
         std::cout << "}}";
       }
-      std::cout << "]}\n";
+      std::cout << fmt::format(
+          "],\"qcvn_09_2015\":{{\"rule\":\"sprung-mass natural frequency at "
+          "full load <= {} Hz\",\"checks\":[",
+          busride::vehicle::qcvn_09_sprung_limit_hz);
+      const auto checks = model.sprung_frequency_checks();
+      for (std::size_t i = 0; i < checks.size(); ++i)
+        std::cout << (i ? "," : "")
+                  << fmt::format("{{\"dof\":\"{}\",\"frequency_hz\":{:.9g},\"verdict\":\"{}\"}}",
+                                 json_escape(checks[i].dof), checks[i].frequency_hz,
+                                 checks[i].pass ? "pass" : "fail");
+      std::cout << "]}}\n";
       return busride::cli::exit_ok;
     }
     std::cout << fmt::format("vehicle {} ({} DOF)\n", model.name(), model.system().dofs());
@@ -60,6 +70,12 @@ busride::cli::runner setup_modes(CLI::App& sub) {
       std::cout << fmt::format("{:>4} {:>14.4f} {:>16.4f} {:>13.4f}  {}\n", i + 1, m.frequency_hz,
                                m.undamped_frequency_hz, m.damping_ratio, modes[i].dominant_dof);
     }
+    std::cout << fmt::format(
+        "QCVN 09:2015/BGTVT, sprung-mass natural frequency at full load <= {} Hz (undamped):\n",
+        busride::vehicle::qcvn_09_sprung_limit_hz);
+    for (const auto& c : model.sprung_frequency_checks())
+      std::cout << fmt::format("  {:<16} {:>7.3f} Hz  {}\n", c.dof, c.frequency_hz,
+                               c.pass ? "pass" : "FAIL");
     return busride::cli::exit_ok;
   };
 }

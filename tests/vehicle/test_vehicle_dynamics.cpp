@@ -191,3 +191,36 @@ TEST(VehicleDynamics, SimulatorRejectsWrongSizeAndNonFiniteInputs) {
 
 }  // namespace
 }  // namespace busride::vehicle
+
+namespace busride::vehicle {
+namespace {
+
+// QCVN 09:2015/BGTVT: the floor body's modes are checked against 2.5 Hz. The small vehicle's
+// body modes lie between 0.5 and 2 Hz (Σ k ≈ 10⁵ N/m under 1000 kg): a pass; nine times stiffer
+// springs lift its heave and pitch by about three (√9): a fail.
+TEST(SprungFrequencyCheck, TheBodyModesAreCheckedAgainstTwoAndAHalfHertz) {
+  testing::small_vehicle soft;
+  const auto soft_model = testing::model_from_text(soft.text());
+  const auto checks = soft_model.sprung_frequency_checks();
+  std::size_t body_modes = 0;
+  for (const auto& m : soft_model.modes()) body_modes += m.dominant_dof.rfind("body.", 0) == 0;
+  ASSERT_EQ(checks.size(), body_modes);
+  ASSERT_GE(checks.size(), 3u);
+  for (const auto& c : checks) {
+    EXPECT_EQ(c.dof.rfind("body.", 0), 0u) << c.dof;
+    EXPECT_TRUE(c.pass) << c.dof << " " << c.frequency_hz;
+    EXPECT_GT(c.frequency_hz, 0.3);
+    EXPECT_LT(c.frequency_hz, 2.5);
+  }
+  testing::small_vehicle stiff = soft;
+  for (double* k : {&stiff.k1, &stiff.k2, &stiff.k3, &stiff.k4}) *k *= 9;
+  int failed = 0;
+  for (const auto& c : testing::model_from_text(stiff.text()).sprung_frequency_checks()) {
+    EXPECT_EQ(c.pass, c.frequency_hz <= qcvn_09_sprung_limit_hz) << c.dof;
+    failed += !c.pass;
+  }
+  EXPECT_GE(failed, 1);
+}
+
+}  // namespace
+}  // namespace busride::vehicle

@@ -439,6 +439,16 @@ std::vector<named_mode> vehicle_model::modes() const {
   return out;
 }
 
+std::vector<sprung_frequency_check> vehicle_model::sprung_frequency_checks() const {
+  std::vector<sprung_frequency_check> out;
+  const std::string prefix = floor_body_ + ".";
+  for (const auto& m : modes())
+    if (m.dominant_dof.rfind(prefix, 0) == 0)
+      out.push_back({m.dominant_dof, m.mode.undamped_frequency_hz,
+                     m.mode.undamped_frequency_hz <= qcvn_09_sprung_limit_hz});
+  return out;
+}
+
 Eigen::MatrixXcd vehicle_model::frequency_response(double omega_rad_s) const {
   return linear::frequency_response(system_, omega_rad_s);
 }

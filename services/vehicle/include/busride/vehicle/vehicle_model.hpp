@@ -47,6 +47,17 @@ struct named_mode {
   std::string dominant_dof;  // DOF with the largest |shape| entry
 };
 
+// QCVN 09:2015/BGTVT (Vietnam's technical regulation for cars, as the source study applies it):
+// the natural frequency of the sprung mass at full load must not exceed 2.5 Hz. Checked on the
+// undamped frequency of every mode whose dominant DOF belongs to the floor body (its heave,
+// pitch and roll); the preset's masses are taken as the loaded vehicle.
+inline constexpr double qcvn_09_sprung_limit_hz = 2.5;
+struct sprung_frequency_check {
+  std::string dof;  // "body.heave", ...
+  double frequency_hz = 0;
+  bool pass = false;
+};
+
 class vehicle_model {
  public:
   // Validates and assembles; `where` names the source (file) in error messages.
@@ -79,6 +90,8 @@ class vehicle_model {
   Eigen::VectorXd floor_point_gradient(double x_m, double y_m) const;
 
   std::vector<named_mode> modes() const;
+  // The QCVN 09:2015/BGTVT check of the floor body's modes, in mode order.
+  std::vector<sprung_frequency_check> sprung_frequency_checks() const;
   // Receptance (K − ω²M + jωC)⁻¹G of system().
   Eigen::MatrixXcd frequency_response(double omega_rad_s) const;
 
