@@ -12,6 +12,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/evaluator/acceleration_csv.hpp"
+#include "busride/evaluator/filters.hpp"
 #include "busride/evaluator/regression.hpp"
 #include "busride/evaluator/spectral.hpp"
 #include "busride/evaluator/statistics.hpp"
@@ -31,6 +32,10 @@ struct analyze_args {
   bool psd = false, correlation = false, json = false;
   std::vector<std::string> regress;
   std::string plot_dir;
+  double lowpass_hz = 0;
+  bool zero_phase = false;
+  std::size_t moving_average = 0;
+  std::string filtered_out;
 };
 
 const ev::channel_column& channel(const ev::acceleration_table& t, const std::string& name,
@@ -47,9 +52,37 @@ int run_analyze(const analyze_args& a) {
   const bool all = !a.psd && !a.correlation && a.regress.empty();
   const bool psd = a.psd || all, correlation = a.correlation || all;
   std::vector<std::string> names;
-  std::vector<std::span<const double>> series;
-  for (const auto& c : table.channels) names.push_back(c.name), series.emplace_back(c.samples);
-  if (series.empty()) throw input_error(a.file, "no acceleration channel to analyse");
+  // The channels after the study's processing (§4.7.3): low-pass, then moving average.
+  std::vector<std::vector<double>> processed;
+  for (const auto& c : table.channels) {
+    names.push_back(c.name);
+    std::vector<double> x = c.samples;
+    try {
+      if (a.lowpass_hz > 0) x = ev::butterworth_lowpass(x, table.fs_hz, a.lowpass_hz, a.zero_phase);
+      if (a.moving_average > 0) x = ev::moving_average(x, a.moving_average);
+    } catch (const std::invalid_argument& e) {
+      throw input_error(a.lowpass_hz > 0 ? "--lowpass-hz" : "--moving-average", e.what());
+    }
+    processed.push_back(std::move(x));
+  }
+  if (processed.empty()) throw input_error(a.file, "no acceleration channel to analyse");
+  if (a.zero_phase && !(a.lowpass_hz > 0))
+    throw input_error("--zero-phase", "applies to --lowpass-hz, which is not given");
+  const std::vector<std::span<const double>> series(processed.begin(), processed.end());
+  auto samples_of = [&](const ev::channel_column& c) {
+    return series[static_cast<std::size_t>(&c - table.channels.data())];
+  };
+  if (!a.filtered_out.empty()) {
+    std::string csv = "time_s";
+    for (const auto& nm : names) csv += "," + nm;
+    csv += "\n";
+    for (std::size_t i = 0; i < table.samples; ++i) {
+      csv += fmt::format("{:.9f}", table.t0_s + static_cast<double>(i) / table.fs_hz);
+      for (const auto& x : processed) csv += fmt::format(",{:.17g}", x[i]);
+      csv += "\n";
+    }
+    orchestration::write_text_file(a.filtered_out, csv);
+  }
 
   struct regression {
     std::string y;
@@ -66,11 +99,11 @@ int run_analyze(const analyze_args& a) {
     std::vector<std::string> xnames;
     std::stringstream list(spec.substr(eq + 1));
     for (std::string x; std::getline(list, x, ',');) {
-      xs.emplace_back(channel(table, x, option).samples);
+      xs.emplace_back(samples_of(channel(table, x, option)));
       xnames.push_back(x);
     }
     try {
-      regressions.push_back({y.name, ev::least_squares(y.samples, xs, xnames)});
+      regressions.push_back({y.name, ev::least_squares(samples_of(y), xs, xnames)});
     } catch (const std::invalid_argument& e) {
       throw input_error(option, e.what());
     }
@@ -202,6 +235,15 @@ const registration reg{
       sub.add_option("--regress", args->regress,
                      "Y=X1,X2,...: least squares with an intercept (repeatable)");
       sub.add_flag("--json", args->json, "print one JSON object instead of text");
+      sub.add_option("--lowpass-hz", args->lowpass_hz,
+                     "first filter every channel with a 4th-order Butterworth low-pass (the "
+                     "study's eq. 4.3)");
+      sub.add_flag("--zero-phase", args->zero_phase,
+                   "run the low-pass forward and backward: no phase lag, magnitude squared");
+      sub.add_option("--moving-average", args->moving_average,
+                     "then a centred moving average over N samples, N odd (the study's eq. 4.4)");
+      sub.add_option("--filtered-out", args->filtered_out,
+                     "write the processed channels to this CSV");
       sub.add_option("--plot", args->plot_dir,
                      "folder for PNGs (time histories, PSDs, correlation heat map) and "
                      "correlation.csv");

@@ -265,3 +265,37 @@ TEST(CliAnalyze, CorrelationRegressionAndPsdPeaksOfConstructedSignals) {
        {"channels.time.png", "channels.psd.png", "correlation.png", "correlation.csv"})
     EXPECT_GT(fs::file_size(plots / f), 50u) << f;
 }
+
+// `analyze --lowpass-hz --zero-phase --filtered-out`: a 5 Hz signal with 100 Hz noise comes out
+// as the 5 Hz signal, in phase (the study's §4.7.3 processing).
+TEST(CliAnalyze, ZeroPhaseLowPassRemovesTheNoiseAndKeepsTheSignal) {
+  std::ostringstream s;
+  s << "time,seat_z\n";
+  for (int i = 0; i < 6000; ++i) {
+    const double t = i / 1000.0;
+    s << t << "," << std::sin(2 * M_PI * 5 * t) + 0.3 * std::sin(2 * M_PI * 100 * t) << "\n";
+  }
+  const auto file = write("noisy.csv", s.str());
+  const auto filtered = scratch() / "filtered.csv";
+  const std::string cmd =
+      binary + " analyze " + file.string() + " --psd --lowpass-hz 20 --zero-phase --filtered-out " +
+      filtered.string() + " >/dev/null 2>" + (scratch() / "lp_err.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << slurp(scratch() / "lp_err.txt");
+  std::ifstream in(filtered);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "time_s,seat_z");
+  int row = 0;
+  double worst = 0;
+  while (std::getline(in, line)) {
+    const double t = std::stod(line.substr(0, line.find(',')));
+    const double v = std::stod(line.substr(line.find(',') + 1));
+    if (row >= 1000 && row < 5000)  // away from the ends
+      worst = std::max(worst, std::abs(v - std::sin(2 * M_PI * 5 * t)));
+    ++row;
+  }
+  EXPECT_EQ(row, 6000);
+  // |H(5 Hz)|² = 1 / (1 + (5/20)^8) ≈ 1 − 1.5e-5; the 100 Hz part is down by ~1e-11.
+  EXPECT_LT(worst, 1e-3);
+}
