@@ -56,9 +56,10 @@ busride::cli::runner setup_modes(CLI::App& sub) {
       const auto checks = model.sprung_frequency_checks();
       for (std::size_t i = 0; i < checks.size(); ++i)
         std::cout << (i ? "," : "")
-                  << fmt::format("{{\"dof\":\"{}\",\"frequency_hz\":{:.9g},\"verdict\":\"{}\"}}",
-                                 json_escape(checks[i].dof), checks[i].frequency_hz,
-                                 checks[i].pass ? "pass" : "fail");
+                  << fmt::format(
+                         "{{\"dof\":\"{}\",\"undamped_frequency_hz\":{:.9g},\"verdict\":\"{}\"}}",
+                         json_escape(checks[i].dof), checks[i].frequency_hz,
+                         checks[i].pass ? "pass" : "fail");
       std::cout << "]}}\n";
       return busride::cli::exit_ok;
     }

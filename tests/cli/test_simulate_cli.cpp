@@ -143,6 +143,12 @@ TEST(modes_cli, json_lists_ascending_frequencies) {
     ++count;
   }
   EXPECT_GE(count, 7);
+  // The QCVN 09:2015/BGTVT check of the body modes (county29: all below 2.5 Hz).
+  EXPECT_NE(r.output.find("\"qcvn_09_2015\":{\"rule\":\"sprung-mass natural frequency at full "
+                          "load <= 2.5 Hz\",\"checks\":[{\"dof\":\"body.roll\""),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("\"verdict\":\"fail\""), std::string::npos) << r.output;
 }
 
 }  // namespace
