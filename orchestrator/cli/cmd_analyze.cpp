@@ -1,8 +1,8 @@
 // `busride analyze FILE.csv`: the source study's analyses of one record (issue 13): Welch PSD
 // and spectral peaks per channel, the correlation matrix of the channels (its tables 3.10 and
 // 4.3), and least-squares regression with standard errors and R² (its table 3.9). The file is
-// read as `evaluate` reads it (busride/evaluator/acceleration_csv.hpp): its acceleration
-// channels are what can be analysed.
+// read as `evaluate` reads it (busride/evaluator/acceleration_csv.hpp), keeping every numeric
+// column (states, displacements, speeds) as written.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -43,12 +43,15 @@ const ev::channel_column& channel(const ev::acceleration_table& t, const std::st
   if (const auto* c = t.find(name)) return *c;
   std::string names;
   for (const auto& c : t.channels) names += (names.empty() ? "" : ", ") + c.name;
-  throw input_error(
-      option, "no acceleration channel '" + name + "' in " + t.path + " (channels: " + names + ")");
+  throw input_error(option,
+                    "no channel '" + name + "' in " + t.path + " (channels: " + names + ")");
 }
 
 int run_analyze(const analyze_args& a) {
-  const auto table = ev::read_acceleration_csv(a.file);
+  // Every numeric column: an analysis takes displacements, speeds and states too.
+  ev::csv_options read;
+  read.every_column = true;
+  const auto table = ev::read_acceleration_csv(a.file, read);
   const bool all = !a.psd && !a.correlation && a.regress.empty();
   const bool psd = a.psd || all, correlation = a.correlation || all;
   std::vector<std::string> names;

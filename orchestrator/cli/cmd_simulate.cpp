@@ -20,6 +20,7 @@ namespace {
 struct simulate_options {
   scenario_cli_options scenario;
   std::string out;
+  bool states = false;
 };
 
 // The seat responses at a glance: ISO 2631-1 figures (Wk, vertical) of every body point.
@@ -46,6 +47,9 @@ runner setup(CLI::App& app) {
   app.add_option("--out", o->out,
                  "output CSV (time_s, <seat>.<point>.<quantity>...); - for standard output")
       ->required();
+  app.add_flag("--states", o->states,
+               "also write the vehicle's generalized coordinates and velocities (body.heave, "
+               "body.pitch, ..., and .rate)");
   return [o] {
     const auto s = scenario_from_cli(o->scenario);
     const auto start = std::chrono::steady_clock::now();
@@ -54,7 +58,7 @@ runner setup(CLI::App& app) {
     orchestration::csv_sink csv(o->out);
     orchestration::body_point_ratings ratings;
     orchestration::timeseries_tee out({&csv, &ratings});
-    orchestration::run_in_process(s, out);
+    orchestration::run_in_process(s, out, o->states);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // With the CSV on standard output the table goes to standard error.

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -126,6 +127,55 @@ TEST(simulate_cli, a_full_disk_fails_with_the_write_error) {
                            "--out - 2>&1 >/dev/full");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("standard output: write failed"), std::string::npos) << r.output;
+}
+
+// --states: the generalized coordinates and velocities, named by body and DOF. Each velocity is
+// the time derivative of its coordinate (central differences agree to O(h²); a random road with
+// independent tracks moves every DOF), and `analyze`
+// correlates them (the source study's table 3.10).
+TEST(simulate_cli, states_are_the_generalized_coordinates_and_their_rates) {
+  const temp_dir dir;
+  const auto csv = dir / "states.csv";
+  const auto r =
+      run("simulate --preset county29 --road random --speed-kmh 40 --seats row3 "
+          "--duration-s 2 --rate-hz 1000 --states --out " +
+          csv.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
+    rows.push_back(std::move(row));
+  }
+  ASSERT_EQ(rows.size(), 2001u);
+  auto column = [&](const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  for (const char* dof :
+       {"body.heave", "body.pitch", "body.roll", "front_axle.heave", "rear_axle.roll"}) {
+    const int q = column(dof), v = column(std::string(dof) + ".rate");
+    ASSERT_GE(q, 0) << dof << " in " << header;
+    ASSERT_GE(v, 0) << dof << ".rate";
+    double worst = 0, scale = 0;
+    for (std::size_t k = 500; k + 1 < rows.size(); ++k) {
+      const double diff = (rows[k + 1][q] - rows[k - 1][q]) / 0.002;
+      worst = std::max(worst, std::abs(diff - rows[k][v]));
+      scale = std::max(scale, std::abs(rows[k][v]));
+    }
+    EXPECT_GT(scale, 0.0) << dof << " does not move";
+    EXPECT_LT(worst, 0.02 * scale) << dof;
+  }
+  const auto a = run("analyze " + csv.string() + " --correlation --json");
+  ASSERT_EQ(a.code, 0) << a.output;
+  EXPECT_NE(a.output.find("\"body.heave\",\"body.pitch\""), std::string::npos) << a.output;
 }
 
 TEST(modes_cli, json_lists_ascending_frequencies) {

@@ -47,6 +47,10 @@ occupant::floor_motion floor_at(const Eigen::VectorXd& vehicle_outputs, int seat
 }  // namespace
 
 void run_in_process(const scenario& s, timeseries_sink& out) {
+  run_in_process(s, out, false);
+}
+
+void run_in_process(const scenario& s, timeseries_sink& out, bool states) {
   const auto models = load_chain_models(s);
   road::road_stage road(s, road::contacts_of(models.vehicle.contacts()));
   vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts);
@@ -54,8 +58,20 @@ void run_in_process(const scenario& s, timeseries_sink& out) {
   const int seats = static_cast<int>(models.mounts.size());
   const auto steps = s.steps();
 
-  out.begin(signal_names(s, occupants.point_names()));
+  auto names = signal_names(s, occupants.point_names());
+  const auto& dofs = models.vehicle.system().dof_names;
+  if (states) {
+    for (const auto& d : dofs) names.push_back(d);
+    for (const auto& d : dofs) names.push_back(d + ".rate");
+  }
+  out.begin(names);
   std::vector<double> row;
+  // State x = [q; q̇] of the vehicle after the seats' columns.
+  auto add_states = [&] {
+    if (!states) return;
+    const auto& x = vehicle.state();
+    row.insert(row.end(), x.data(), x.data() + 2 * dofs.size());
+  };
 
   Eigen::VectorXd u_k, u_k1;
   road.sample(0, u_k);
@@ -69,6 +85,7 @@ void run_in_process(const scenario& s, timeseries_sink& out) {
     forces(i) = bodies[i].seat_force_n;
   }
   fill_row(row, floors, bodies);
+  add_states();
   out.row(0, row);
   for (common::step_index k = 0; k < steps; ++k) {
     road.sample(k + 1, u_k1);
@@ -81,6 +98,7 @@ void run_in_process(const scenario& s, timeseries_sink& out) {
     std::swap(floors, next_floors);
     std::swap(u_k, u_k1);
     fill_row(row, floors, bodies);
+    add_states();
     out.row(common::step_time(k + 1, s.step_ns), row);
   }
   out.end();

@@ -337,7 +337,7 @@ acceleration_table parse_acceleration_csv(const std::string& text, const std::st
     if (contains(ln, "cb1") || contains(ln, "cb2") || contains(ln, "cb3") || contains(ln, "đùi") ||
         contains(ln, "ngực") || contains(ln, "đầu") || normalise_unit(units[c]) == "km/h")
       t.layout = "source-study";
-    if (k.kind != quantity::acceleration) {
+    if (k.kind != quantity::acceleration && !options.every_column) {
       t.skipped.push_back({names[c], c + 1, k.why});
       continue;
     }
@@ -347,7 +347,7 @@ acceleration_table parse_acceleration_csv(const std::string& text, const std::st
     ch.axis = k.axis;
     t.channels.push_back(std::move(ch));
     used.push_back(c);
-    scales.push_back(k.scale);
+    scales.push_back(k.kind == quantity::acceleration ? k.scale : 1.0);  // others as written
   }
   if (t.channels.empty())
     throw input_error(location(source, t.header_line, 2),

@@ -37,6 +37,10 @@ void fill_row(std::vector<double>& row, const std::vector<occupant::floor_motion
 // The whole chain in this process: the reference for the distributed run. Rows go to `out` as
 // they are computed (memory does not grow with the duration); end() after the last step.
 void run_in_process(const scenario& s, timeseries_sink& out);
+// The same, with the vehicle's generalized coordinates and velocities after the seats' columns
+// when `states`: `<body>.<dof>` (m or rad, deviation from static equilibrium) and
+// `<body>.<dof>.rate` (m/s or rad/s), in the vehicle's DOF order.
+void run_in_process(const scenario& s, timeseries_sink& out, bool states);
 // The same, collected in memory (short runs, tests).
 timeseries run_in_process(const scenario& s);
 

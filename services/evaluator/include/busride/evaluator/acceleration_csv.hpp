@@ -74,6 +74,9 @@ struct acceleration_table {
 
 struct csv_options {
   double time_tolerance = 0.01;  // allowed deviation from the uniform grid, fraction of a step
+  // Keep every numeric column as a channel, as written (for analyses: displacements, speeds,
+  // generalized coordinates), not only the accelerations.
+  bool every_column = false;
 };
 
 acceleration_table read_acceleration_csv(const std::filesystem::path& path,

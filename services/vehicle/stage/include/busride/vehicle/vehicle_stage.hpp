@@ -26,6 +26,8 @@ class vehicle_stage {
                           const Eigen::VectorXd& wheel_input_k1,
                           const Eigen::VectorXd& seat_forces_k);
   int seats() const { return static_cast<int>(mounts_); }
+  // The vehicle's state x = [q; q̇] after the last step (system().dof_names order).
+  const Eigen::VectorXd& state() const { return simulator_.state(); }
 
  private:
   Eigen::VectorXd input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces) const;
