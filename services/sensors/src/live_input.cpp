@@ -80,6 +80,11 @@ bool live_input::has_sample() const {
   return !buffer_.empty();
 }
 
+std::int64_t live_input::problem_count() const {
+  std::lock_guard lock(mutex_);
+  return status_.counters.garbled + status_.counters.dropped;
+}
+
 live_input_status live_input::status() const {
   std::lock_guard lock(mutex_);
   return status_;

@@ -308,9 +308,10 @@ class live_sensor {
   }
 
   void check_problems(common::step_index k) {
+    // Every step: only the counter; the full status (header, problem texts) when it moved.
+    if (input_->problem_count() == problems_seen_) return;
     const auto status = input_->status();
     const auto& c = status.counters;
-    if (c.garbled + c.dropped == problems_seen_) return;
     for (std::size_t i = reported_; i < status.problems.size(); ++i) {
       const auto& pr = status.problems[i];
       spdlog::warn("{}: {} {} {}: {} ('{}')", rt_.id(), spec_.source, pr.where.to_string(),

@@ -47,6 +47,8 @@ class live_input {
   // Whether a sample is buffered now.
   bool has_sample() const;
   live_input_status status() const;
+  // Garbled plus dropped lines so far: cheap, for a per-step check (status() copies).
+  std::int64_t problem_count() const;
   const std::string& name() const { return name_; }
 
   static constexpr std::size_t max_problems_kept = 16;
