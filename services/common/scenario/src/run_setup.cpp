@@ -13,6 +13,20 @@
 namespace busride::common {
 namespace {
 
+// `value` split at '|' into n fields; the last takes the rest (a URI may hold a '|').
+std::vector<std::string> bar_fields(const std::string& value, std::size_t n, const char* layout) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const auto bar = value.find('|', at);
+    if (bar == std::string::npos) throw std::invalid_argument(std::string("expected ") + layout);
+    out.push_back(value.substr(at, bar - at));
+    at = bar + 1;
+  }
+  out.push_back(value.substr(at));
+  return out;
+}
+
 int outputs_of(const distributed_setup& d, const std::string& topic) {
   return static_cast<int>(std::count_if(d.outputs.begin(), d.outputs.end(),
                                         [&](const output_spec& o) { return o.topic == topic; }));
@@ -135,40 +149,25 @@ distributed_setup from_config_text(const std::string& text, const std::string& w
       else if (key == "sensor_column")
         d.sensor_column = value;
       else if (key == "live_sensor") {
+        const auto f = bar_fields(value, 5, "kind|seat|column|mode|source");
         sensor_spec l;
-        std::size_t at = 0;
-        auto field = [&](std::string& out) {
-          const auto bar = value.find('|', at);
-          if (bar == std::string::npos)
-            throw std::invalid_argument("expected kind|seat|column|source");
-          out = value.substr(at, bar - at);
-          at = bar + 1;
-        };
-        std::string mode;
-        field(l.kind), field(l.target), field(l.column), field(mode);
-        if (mode != "beside" && mode != "instead") throw std::invalid_argument("bad sensor mode");
-        l.beside_model = mode == "beside";
-        l.source = value.substr(at);
+        l.kind = f[0], l.target = f[1], l.column = f[2], l.source = f[4];
+        if (f[3] != "beside" && f[3] != "instead") throw std::invalid_argument("bad sensor mode");
+        l.beside_model = f[3] == "beside";
         d.sensors.push_back(std::move(l));
       } else if (key == "sensor_channel" || key == "sensor_tilt") {
-        const auto a = value.find('|'), b = a == std::string::npos ? a : value.find('|', a + 1);
-        if (b == std::string::npos) throw std::invalid_argument("expected sensor|point|value");
-        const std::string id = value.substr(0, a), point = value.substr(a + 1, b - a - 1);
+        const auto f = bar_fields(value, 3, "sensor|point|value");
         auto it = std::find_if(d.sensors.begin(), d.sensors.end(),
-                               [&](const sensor_spec& l) { return l.id() == id; });
-        if (it == d.sensors.end()) throw std::invalid_argument("no sensor '" + id + "' before it");
+                               [&](const sensor_spec& l) { return l.id() == f[0]; });
+        if (it == d.sensors.end())
+          throw std::invalid_argument("no sensor '" + f[0] + "' before it");
         if (key == "sensor_channel")
-          it->channels[point] = value.substr(b + 1);
+          it->channels[f[1]] = f[2];
         else
-          it->tilt_deg[point] = std::stod(value.substr(b + 1));
+          it->tilt_deg[f[1]] = std::stod(f[2]);
       } else if (key == "output") {
-        output_spec o;
-        const auto a = value.find('|'), b = a == std::string::npos ? a : value.find('|', a + 1);
-        if (b == std::string::npos) throw std::invalid_argument("expected topic|seat|sink");
-        o.topic = value.substr(0, a);
-        o.seat = value.substr(a + 1, b - a - 1);
-        o.sink = value.substr(b + 1);
-        d.outputs.push_back(std::move(o));
+        const auto f = bar_fields(value, 3, "topic|seat|sink");
+        d.outputs.push_back({f[0], f[1], f[2]});
       } else if (key == "realtime_factor")
         d.realtime.factor = std::stod(value, &used), whole(used);
       else if (key == "deadline") {
