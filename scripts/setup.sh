@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libsundials-dev libprotobuf-dev protobuf-compiler
   libcli11-dev libspdlog-dev libfmt-dev libzip-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libsuitesparse-dev  # UMFPACK: the direct solution of CalculiX's matrices (issue 15)
   clang  # scripts/fuzz.sh: libFuzzer and its sanitizers
   libfastrtps-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools

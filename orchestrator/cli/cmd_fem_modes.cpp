@@ -16,6 +16,7 @@ busride::cli::runner setup_fem_modes(CLI::App& sub) {
     std::string out;
     int modes = 0;
     std::string keep;
+    bool no_static_correction = false;
   };
   auto opts = std::make_shared<options>();
   sub.add_option("DECK", opts->body,
@@ -26,11 +27,14 @@ busride::cli::runner setup_fem_modes(CLI::App& sub) {
   sub.add_option("--modes", opts->modes,
                  "elastic modes to keep (default: the body's elastic_modes)")
       ->check(CLI::NonNegativeNumber);
+  sub.add_flag("--no-static-correction", opts->no_static_correction,
+               "leave out the residual flexibility of the modes not kept (residual_modes)");
   sub.add_option("--keep", opts->keep,
                  "folder to copy the deck (modes.inp) and ccx's outputs (.dat, .frd, log) into");
   return [opts]() {
     const auto body = busride::vehicle::fem::load_fe_body(opts->body);
-    const auto modes = busride::vehicle::fem::compute_body_modes(body, opts->modes, opts->keep);
+    const auto modes = busride::vehicle::fem::compute_body_modes(body, opts->modes, opts->keep,
+                                                                 !opts->no_static_correction);
     busride::vehicle::fem::write_body_modes(modes, opts->out);
     std::cout << fmt::format(
         "FE body {}: {:.1f} kg, CG ({:.4f}, {:.4f}, {:.4f}) m, Iy {:.0f} kg m2, Ix {:.0f} kg m2\n",
@@ -40,6 +44,10 @@ busride::cli::runner setup_fem_modes(CLI::App& sub) {
     for (const auto& m : modes.modes())
       std::cout << fmt::format("{:>4} {:>12.4f} {:>14.2f}\n", m.number(), m.frequency_hz(),
                                m.modal_mass_kg());
+    if (modes.residual_modes_size() > 0)
+      std::cout << fmt::format(
+          "static correction: {} residual pseudo-modes at {:.4f} Hz (the first mode not kept)\n",
+          modes.residual_modes_size(), modes.residual_modes(0).frequency_hz());
     std::cout << "wrote " << opts->out << "\n";
     return busride::cli::exit_ok;
   };

@@ -12,6 +12,11 @@ target_include_directories(busride_vehicle PUBLIC ${CMAKE_BINARY_DIR}/configs/sc
 target_link_libraries(busride_vehicle PUBLIC busride_linear busride_common busride_config_proto
                                              Eigen3::Eigen)
 target_compile_definitions(busride_vehicle PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
+# UMFPACK (libsuitesparse-dev) for the direct harmonic solution of CalculiX's matrices.
+find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+target_include_directories(busride_vehicle PRIVATE ${UMFPACK_INCLUDE_DIR})
+target_link_libraries(busride_vehicle PRIVATE ${UMFPACK_LIBRARY})
 busride_warnings(busride_vehicle)
 
 busride_service_parts(vehicle

@@ -2,6 +2,8 @@
 // modes file regenerated from its FE body, and ccx failures reported with the file at fault.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -111,6 +113,50 @@ TEST(FreeFreeBeam, ShippedModesFileIsWhatCalculixGivesForTheShippedBody) {
       EXPECT_NEAR(a.shape(i).uz_m(), sign * b.shape(i).uz_m(), 1e-4);
     }
   }
+  // The static correction: compared as the flexibility its pseudo-modes carry, Σ ψψᵀ/ω² (the
+  // pseudo-modes themselves are eigenvectors, with any sign, of nearly equal eigenvalues).
+  EXPECT_EQ(fresh.residual_after_modes(), shipped.residual_after_modes());
+  ASSERT_GT(shipped.residual_modes_size(), 0);
+  auto flexibility = [](const busride::config::BodyModes& m) {
+    const int n = m.mount_nodes_size();
+    Eigen::MatrixXd r = Eigen::MatrixXd::Zero(n, n);
+    for (const auto& p : m.residual_modes()) {
+      const double w = 2 * M_PI * p.frequency_hz();
+      Eigen::VectorXd psi(n);
+      for (int i = 0; i < n; ++i) psi(i) = p.shape(i).uz_m();
+      r += psi * psi.transpose() / (w * w * p.modal_mass_kg());
+    }
+    return r;
+  };
+  const Eigen::MatrixXd r_fresh = flexibility(fresh), r_shipped = flexibility(shipped);
+  EXPECT_LE((r_fresh - r_shipped).cwiseAbs().maxCoeff(), 1e-5 * r_shipped.cwiseAbs().maxCoeff());
+}
+
+// The static correction is the free body's flexibility beyond the kept modes: a positive
+// (semi-)definite matrix, here the drive-point residual of each suspension mount is a few 1e-8
+// m/N (the suspension springs' 1e-5), and the pseudo-modes sit at the first mode not kept.
+TEST(FreeFreeBeam, StaticCorrectionOfTheCoachBodyIsItsResidualFlexibility) {
+  const auto shipped =
+      load_body_modes(fs::path(config_dir()) / "vehicles" / "fe" / "county29-body.modes.textproto");
+  ASSERT_EQ(shipped.residual_after_modes(), shipped.modes_size());
+  const double last = shipped.modes(shipped.modes_size() - 1).frequency_hz();
+  const int n = shipped.mount_nodes_size();
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(n, n);
+  for (const auto& p : shipped.residual_modes()) {
+    EXPECT_GT(p.frequency_hz(), last);
+    const double w = 2 * M_PI * p.frequency_hz();
+    Eigen::VectorXd psi(n);
+    for (int i = 0; i < n; ++i) psi(i) = p.shape(i).uz_m();
+    r += psi * psi.transpose() / (w * w * p.modal_mass_kg());
+  }
+  for (int i = 0; i < n; ++i) {
+    if (shipped.mount_nodes(i).name().rfind("susp_", 0) != 0) continue;
+    SCOPED_TRACE(shipped.mount_nodes(i).name());
+    EXPECT_GT(r(i, i), 1e-9);
+    EXPECT_LT(r(i, i), 1e-6);
+  }
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(r).eigenvalues().minCoeff(),
+            -1e-9 * r.cwiseAbs().maxCoeff());
 }
 
 TEST(FreeFreeBeam, MassPropertiesOfTheCoachBodyAreTheCounty29Body) {

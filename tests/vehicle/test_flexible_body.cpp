@@ -6,6 +6,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+
+#include <google/protobuf/text_format.h>
+#include <unistd.h>
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
@@ -23,12 +27,16 @@ seat_mount seat(const std::vector<seat_mount>& layout, const std::string& id) {
   throw std::runtime_error("no seat " + id);
 }
 
-TEST(County29Flex, HasTheRigidDofsAndTwelveElasticModesInThePlausibleBand) {
+TEST(County29Flex, HasTheRigidDofsAndItsElasticModesInThePlausibleBand) {
   const auto flex = vehicle_model::load("county29-flex");
   ASSERT_TRUE(flex.flexible());
   EXPECT_EQ(flex.rigid_dofs(), 7);
-  ASSERT_EQ(flex.elastic_modes().size(), 12u);
-  EXPECT_EQ(flex.system().dofs(), 19);
+  // 41 free-body modes and the 33 pseudo-modes of their static correction.
+  ASSERT_EQ(flex.elastic_modes().size(), 74u);
+  EXPECT_EQ(flex.system().dofs(), 81);
+  EXPECT_FALSE(flex.elastic_modes()[40].static_correction);
+  EXPECT_TRUE(flex.elastic_modes()[41].static_correction);
+  EXPECT_EQ(flex.system().dof_names[7 + 41], "body.static1");
   EXPECT_EQ(flex.system().dof_names[7], "body.elastic1");
   // First torsion and bending of a 7-8 m midibus body: about 5-20 Hz (see the preset).
   for (int i = 0; i < 3; ++i) {
@@ -126,15 +134,17 @@ TEST(County29Flex, APointOnTheFlexibleBodyMustNameItsNode) {
   }
 }
 
-TEST(County29Flex, BelowTheFirstElasticModeTheFloorFrfIsTheRigidOnesWithin2Percent) {
+TEST(County29Flex, WellBelowTheFirstElasticModeTheFloorFrfIsTheRigidOnesWithin2Percent) {
   const auto rigid = vehicle_model::load("county29");
   const auto flex = vehicle_model::load("county29-flex");
   const auto layout = load_seat_layout("county29", flex);
   const std::vector<seat_mount> seats{seat(layout, "front_passenger"), seat(layout, "row3")};
   const double f1 = flex.elastic_modes().front().frequency_hz;
   std::vector<double> f;
-  // Up to 0.35 f1 (2 Hz): nearer the first mode its quasi-static part passes 2 %
-  // (bench_flexible_body prints where).
+  // Within 2 % up to 0.9 Hz (0.16 f1), within 4 % up to 0.35 f1 (2 Hz). The quasi-static bending
+  // under the suspension's forces grows towards the first mode: the direct CalculiX solution of
+  // the same vehicle departs from rigid as much (-4.6 % at the front passenger at 2.3 Hz).
+  // With 12 modes this model passed 2 % to 2 Hz only because it lacked that flexibility.
   for (double x = 0.5; x <= 0.35 * f1; x += 0.1) f.push_back(x);
   // Road input at front_left (as in the CalculiX comparison). A rear_right input passes 2 %
   // near the roll resonance (0.6 Hz: 2.8 % at row3): the anti-roll bars act on the body's local
@@ -146,7 +156,8 @@ TEST(County29Flex, BelowTheFirstElasticModeTheFloorFrfIsTheRigidOnesWithin2Perce
       for (int s = 0; s < 2; ++s) {
         SCOPED_TRACE(std::string(contact) + " " + std::to_string(f[static_cast<std::size_t>(k)]) +
                      " Hz seat " + std::to_string(s));
-        EXPECT_NEAR(std::abs(b(k, s)) / std::abs(a(k, s)), 1.0, 0.02);
+        EXPECT_NEAR(std::abs(b(k, s)) / std::abs(a(k, s)), 1.0,
+                    f[static_cast<std::size_t>(k)] <= 0.9 + 1e-9 ? 0.02 : 0.04);
       }
   }
 }
@@ -198,6 +209,64 @@ TEST(County29Flex, UndampedModesAreThoseOfTheWholeVehicleInCalculixWithin1Percen
     ++compared;
   }
   EXPECT_GE(compared, 12);  // 3 body, 4 axle and the elastic modes under 30 Hz
+}
+
+// The floor FRF against the direct solution of CalculiX's own matrices of that vehicle (no
+// modal truncation on its side; see calculix_direct_floor_acceleration_frf). With the body's
+// damping left out on both sides, the 41 modes and their static correction agree within 2 % at
+// both surveyed seats from 1 to 30 Hz, the front passenger's deep minimum near 11.3 Hz
+// included. With the preset's 2 % (viscous modal here, structural 2ζ there) they agree within
+// 5 % at the study's steps; the two damping models part near that minimum (bench_flexible_body).
+TEST(County29Flex, FloorFrfMatchesTheDirectCalculixSolution) {
+  const auto body = fem::load_fe_body("county29-body");
+  busride::config::Vehicle cfg;
+  const std::string preset = config_dir() + "/vehicles/county29-flex.textproto";
+  common::load_config(preset, cfg);
+  cfg.mutable_flexible_body()->set_modes_file(config_dir() +
+                                              "/vehicles/fe/county29-body.modes.textproto");
+  auto compare = [&](const busride::config::Vehicle& c, const std::vector<double>& f,
+                     double tolerance) {
+    const fs::path file =
+        fs::temp_directory_path() / ("busride-flex-" + std::to_string(::getpid()) + ".textproto");
+    {
+      std::string text;
+      ASSERT_TRUE(google::protobuf::TextFormat::PrintToString(c, &text));
+      std::ofstream out(file);
+      out << text;
+      out.close();
+      ASSERT_TRUE(out.good());
+    }
+    const auto model = vehicle_model::from_config(c, file.string());
+    const auto ccx = fem::calculix_direct_floor_acceleration_frf(body, file.string(), "front_left",
+                                                                 {"front_passenger", "row3"}, f);
+    fs::remove(file);
+    const auto layout = load_seat_layout("county29-flex", model);
+    const std::vector<seat_mount> seats{seat(layout, "front_passenger"), seat(layout, "row3")};
+    const auto ours = fem::floor_acceleration_frf(model, seats, "front_left", f);
+    ASSERT_EQ(ccx.acceleration.rows(), static_cast<int>(f.size()));
+    for (int k = 0; k < static_cast<int>(f.size()); ++k)
+      for (int s = 0; s < 2; ++s) {
+        SCOPED_TRACE(std::to_string(f[static_cast<std::size_t>(k)]) + " Hz, seat " +
+                     std::to_string(s));
+        EXPECT_NEAR(std::abs(ours(k, s)) / std::abs(ccx.acceleration(k, s)), 1.0, tolerance);
+      }
+  };
+  busride::config::Vehicle undamped_body = cfg;
+  undamped_body.mutable_flexible_body()->set_damping_ratio(0.0);
+  compare(undamped_body, {1.3, 3.7, 7.1, 10.0, 11.3, 15.0, 20.0, 25.3, 30.0}, 0.02);
+  compare(cfg, {2.0, 5.0, 10.0, 15.0, 20.0, 30.0}, 0.05);
+}
+
+// The static correction complements the modes it was computed after, and only those.
+TEST(County29Flex, FewerModesThanTheCorrectionWasMadeForGoWithoutIt) {
+  busride::config::Vehicle cfg;
+  const std::string preset = config_dir() + "/vehicles/county29-flex.textproto";
+  common::load_config(preset, cfg);
+  cfg.mutable_flexible_body()->set_mode_count(12);
+  EXPECT_EQ(vehicle_model::from_config(cfg, preset).elastic_modes().size(), 12u);
+  cfg.mutable_flexible_body()->set_mode_count(0);
+  cfg.mutable_flexible_body()->set_without_static_correction(true);
+  EXPECT_EQ(vehicle_model::from_config(cfg, preset).elastic_modes().size(), 41u);
 }
 
 }  // namespace

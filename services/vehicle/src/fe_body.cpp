@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include <google/protobuf/text_format.h>
+#include <Eigen/UmfPackSupport>
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
@@ -207,7 +208,7 @@ mass_properties compute_mass_properties(const config::FeBody& body) {
   return p;
 }
 
-deck model_deck(const config::FeBody& body, double structural_damping) {
+deck model_deck(const config::FeBody& body, double structural_damping, double modulus_factor) {
   deck out;
   std::ostringstream s;
   s << "** busride: FE body '" << body.name() << "' (B32R beams, lumped masses)\n*NODE\n";
@@ -281,7 +282,8 @@ deck model_deck(const config::FeBody& body, double structural_damping) {
   out.elements = element_number;
   for (const auto& m : body.materials())
     s << "*MATERIAL, NAME=" << m.name() << "\n*ELASTIC\n"
-      << num(m.youngs_modulus_pa()) << ", " << num(m.poisson_ratio()) << "\n*DENSITY\n"
+      << num(modulus_factor * m.youngs_modulus_pa()) << ", " << num(m.poisson_ratio())
+      << "\n*DENSITY\n"
       << num(m.density_kg_m3()) << "\n"
       << (structural_damping > 0 ? "*DAMPING, STRUCTURAL=" + num(structural_damping) + "\n" : "");
   s << sections.str();
@@ -300,6 +302,13 @@ deck frequency_deck(const config::FeBody& body, int frequencies) {
 
 std::string run_ccx(const std::string& deck_text, const std::string& job,
                     const fs::path& keep_dir) {
+  return run_ccx_outputs(deck_text, job, {"dat"}, keep_dir).at("dat");
+}
+
+std::map<std::string, std::string> run_ccx_outputs(const std::string& deck_text,
+                                                   const std::string& job,
+                                                   const std::vector<std::string>& extensions,
+                                                   const fs::path& keep_dir) {
   const temp_dir dir;
   const fs::path inp = dir.path() / (job + ".inp");
   {
@@ -360,10 +369,14 @@ std::string run_ccx(const std::string& deck_text, const std::string& job,
                           "ccx reported an error in " + shown_inp + ": " + l + tail);
     }
   }
-  const fs::path dat = dir.path() / (job + ".dat");
-  if (!fs::exists(dat))
-    throw input_error(shown_inp, "ccx wrote no .dat file; the end of its log:" + tail);
-  return common::read_text_file(dat);
+  std::map<std::string, std::string> out;
+  for (const auto& ext : extensions) {
+    const fs::path file = dir.path() / (job + "." + ext);
+    if (!fs::exists(file))
+      throw input_error(shown_inp, "ccx wrote no ." + ext + " file; the end of its log:" + tail);
+    out[ext] = common::read_text_file(file);
+  }
+  return out;
 }
 
 frequency_result parse_frequency_dat(const std::string& dat, const std::string& where) {
@@ -475,21 +488,130 @@ harmonic_result parse_steady_state_dat(const std::string& dat, const std::string
   return r;
 }
 
+namespace {
+
+Eigen::SparseMatrix<double> sparse_of(const stored_matrix& m) {
+  const int n = static_cast<int>(m.dof.size());
+  Eigen::SparseMatrix<double> out(n, n);
+  out.setFromTriplets(m.entries.begin(), m.entries.end());
+  return out;
+}
+
+// Rows of a node's vertical DOF: one for a knot, one per expanded section node otherwise (ccx
+// prints a beam node's motion as their mean, and spreads a point force evenly over them).
+std::vector<int> vertical_rows(const stored_matrix& m, int node, const std::string& where) {
+  std::vector<int> rows;
+  for (std::size_t i = 0; i < m.dof.size(); ++i)
+    if (m.dof[i] == std::pair<int, int>{node, 3}) rows.push_back(static_cast<int>(i));
+  if (rows.empty())
+    throw input_error(where,
+                      "CalculiX's matrices have no vertical DOF of node " + std::to_string(node));
+  return rows;
+}
+
+// The static correction of compute_body_modes: the free body's vertical response at every mount
+// node to a vertical unit force at each, solved directly from ccx's K and M at two low
+// frequencies (the free body is singular at 0), less the kept modes' Σ φφ'/(ω² − w²), leaves
+// the rigid-body part −P/w² and the residual flexibility R of the modes not kept (to (w/ω)²,
+// 1e-3 here); the two frequencies separate them. R = V Λ Vᵀ gives pseudo-modes of unit modal mass
+// at the first mode not kept, shape ω_r √λ V: their quasi-static part is R exactly. `res` is the
+// *FREQUENCY result (its first six modes rigid), `numbering` its deck.
+void add_static_correction(const config::FeBody& body, const frequency_result& res,
+                           const deck& numbering, int kept, config::BodyModes& out,
+                           const fs::path& keep_dir) {
+  const double next_hz = res.frequency_hz[static_cast<std::size_t>(kept + 6)];
+  const deck d = model_deck(body);
+  const std::string job = "free_body";
+  const fs::path kept_dir = keep_dir.empty() ? fs::path{} : keep_dir / job;
+  const auto files = run_ccx_outputs(d.text +
+                                         "*STEP\n*FREQUENCY, SOLVER=MATRIXSTORAGE\n1\n*CLOAD\n"
+                                         "MOUNTS, 3, 0.\n*END STEP\n",
+                                     job, {"sti", "mas", "dof"}, kept_dir);
+  const std::string shown = (kept_dir.empty() ? fs::path(job) : kept_dir / job).string();
+  const stored_matrix k = parse_stored_matrix(files.at("sti"), files.at("dof"), shown + ".sti");
+  const stored_matrix m = parse_stored_matrix(files.at("mas"), files.at("dof"), shown + ".mas");
+  if (m.dof != k.dof) throw input_error(shown, "the .sti and .mas rows differ");
+  const int n_mount = out.mount_nodes_size();
+  std::vector<std::vector<int>> rows;
+  for (const auto& node : out.mount_nodes())
+    rows.push_back(vertical_rows(k, numbering.node_number.at(node.name()), shown + ".dof"));
+  Eigen::MatrixXd force = Eigen::MatrixXd::Zero(static_cast<int>(k.dof.size()), n_mount);
+  for (int j = 0; j < n_mount; ++j)
+    for (const int r : rows[static_cast<std::size_t>(j)])
+      force(r, j) = 1.0 / static_cast<double>(rows[static_cast<std::size_t>(j)].size());
+  const Eigen::SparseMatrix<double> stiffness = sparse_of(k), mass = sparse_of(m);
+  // d(w) = exact − kept-mode response = −P/w² + R + O(w²/ω_r²), P the rigid-body part: two
+  // frequencies eliminate P without any rigid-body model (R = (wa² da − wb² db)/(wa² − wb²)).
+  auto beyond_kept = [&](double w0) {
+    const Eigen::SparseMatrix<double> a = stiffness - (w0 * w0) * mass;
+    Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu(a);
+    if (lu.info() != Eigen::Success)
+      throw input_error(shown, "the free body's dynamic stiffness at " + num(w0 / (2 * M_PI)) +
+                                   " Hz cannot be factorised");
+    const Eigen::MatrixXd u = lu.solve(force);
+    Eigen::MatrixXd d(n_mount, n_mount);
+    for (int i = 0; i < n_mount; ++i)
+      for (int j = 0; j < n_mount; ++j) {
+        double exact = 0;
+        for (const int r : rows[static_cast<std::size_t>(i)]) exact += u(r, j);
+        exact /= static_cast<double>(rows[static_cast<std::size_t>(i)].size());
+        double modal = 0;
+        for (const auto& mode : out.modes()) {
+          const double w = 2.0 * M_PI * mode.frequency_hz();
+          modal += mode.shape(i).uz_m() * mode.shape(j).uz_m() / mode.modal_mass_kg() /
+                   (w * w - w0 * w0);
+        }
+        d(i, j) = exact - modal;
+      }
+    return d;
+  };
+  const double w1 = 2.0 * M_PI * out.modes(0).frequency_hz();
+  const double wa = 0.2 * w1, wb = 0.4 * w1;
+  const Eigen::MatrixXd residual =
+      (wa * wa * beyond_kept(wa) - wb * wb * beyond_kept(wb)) / (wa * wa - wb * wb);
+  const Eigen::MatrixXd sym = 0.5 * (residual + residual.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(sym);
+  const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
+  if (!(largest > 0) || eig.eigenvalues().minCoeff() < -1e-3 * largest)
+    throw input_error(shown,
+                      "the residual flexibility of the modes not kept is not positive "
+                      "(smallest eigenvalue " +
+                          num(eig.eigenvalues().minCoeff()) + " m/N, largest " + num(largest) +
+                          "): are the kept modes those of this body?");
+  const double wr = 2.0 * M_PI * next_hz;
+  for (int c = n_mount - 1; c >= 0; --c) {  // largest first
+    const double lambda = eig.eigenvalues()(c);
+    if (lambda <= 1e-9 * largest) continue;
+    auto* mode = out.add_residual_modes();
+    mode->set_frequency_hz(next_hz);
+    mode->set_modal_mass_kg(1.0);
+    for (int i = 0; i < n_mount; ++i) {
+      auto* sh = mode->add_shape();
+      sh->set_node(out.mount_nodes(i).name());
+      sh->set_uz_m(wr * std::sqrt(lambda) * eig.eigenvectors()(i, c));
+    }
+  }
+  out.set_residual_after_modes(out.modes_size());
+}
+
+}  // namespace
+
 config::BodyModes compute_body_modes(const config::FeBody& body, int elastic_modes,
-                                     const fs::path& keep_dir) {
+                                     const fs::path& keep_dir, bool static_correction) {
   validate_fe_body(body, "FE body '" + body.name() + "'");
   const int wanted = elastic_modes > 0 ? elastic_modes : body.elastic_modes();
   if (wanted <= 0)
     throw input_error("FE body '" + body.name() + "'", "elastic_modes: ask for at least one mode");
-  const deck d = frequency_deck(body, wanted + 6);
+  // Six rigid-body modes, the elastic ones, and the next (where the static correction sits).
+  const deck d = frequency_deck(body, wanted + 7);
   const std::string job = "modes";
   const std::string dat = run_ccx(d.text, job, keep_dir);
   const std::string where =
       (keep_dir.empty() ? fs::path(job + ".dat") : keep_dir / (job + ".dat")).string();
   const auto res = parse_frequency_dat(dat, where);
-  if (static_cast<int>(res.frequency_hz.size()) < wanted + 6)
+  if (static_cast<int>(res.frequency_hz.size()) < wanted + 7)
     throw input_error(where, "ccx found " + std::to_string(res.frequency_hz.size()) + " modes, " +
-                                 std::to_string(wanted + 6) + " were asked for");
+                                 std::to_string(wanted + 7) + " were asked for");
   // A free body has six rigid-body modes at (numerically) 0 Hz.
   const double first_elastic = res.frequency_hz[6];
   const double rigid_max = res.frequency_hz[5];
@@ -540,6 +662,7 @@ config::BodyModes compute_body_modes(const config::FeBody& body, int elastic_mod
       s->set_uz_m(u.z());
     }
   }
+  if (static_correction) add_static_correction(body, res, d, wanted, out, keep_dir);
   return out;
 }
 
@@ -564,8 +687,7 @@ config::BodyModes load_body_modes(const fs::path& path) {
   if (modes.modes_size() == 0) throw input_error(path.string(), "modes: the file lists no mode");
   std::set<std::string> nodes;
   for (const auto& n : modes.mount_nodes()) nodes.insert(n.name());
-  for (const auto& m : modes.modes()) {
-    const std::string label = "modes " + std::to_string(m.number());
+  auto check = [&](const config::ElasticMode& m, const std::string& label) {
     if (!(m.frequency_hz() > 0) || !(m.modal_mass_kg() > 0) || !std::isfinite(m.modal_mass_kg()))
       throw input_error(path.string(), label + ": needs frequency_hz > 0 and modal_mass_kg > 0");
     if (m.shape_size() != static_cast<int>(nodes.size()))
@@ -575,7 +697,15 @@ config::BodyModes load_body_modes(const fs::path& path) {
     for (const auto& s : m.shape())
       if (!nodes.count(s.node()))
         throw input_error(path.string(), label + ": unknown mount node '" + s.node() + "'");
-  }
+  };
+  for (const auto& m : modes.modes()) check(m, "modes " + std::to_string(m.number()));
+  for (int k = 0; k < modes.residual_modes_size(); ++k)
+    check(modes.residual_modes(k), "residual_modes[" + std::to_string(k) + "]");
+  if (modes.residual_modes_size() > 0 &&
+      (modes.residual_after_modes() < 1 || modes.residual_after_modes() > modes.modes_size()))
+    throw input_error(path.string(),
+                      "residual_after_modes: " + std::to_string(modes.residual_after_modes()) +
+                          " for a file of " + std::to_string(modes.modes_size()) + " modes");
   return modes;
 }
 
@@ -603,23 +733,30 @@ Eigen::MatrixXcd floor_acceleration_frf(const vehicle_model& model,
   return out;
 }
 
-harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
-                                             const std::string& vehicle_preset_or_path,
-                                             const std::string& contact,
-                                             const std::vector<std::string>& seat_nodes,
-                                             const std::vector<frequency_step>& steps,
-                                             int coupled_modes, const fs::path& keep_dir) {
-  fs::path path(vehicle_preset_or_path);
-  if (vehicle_preset_or_path.find('/') == std::string::npos && path.extension().empty())
-    path = fs::path(config_dir()) / "vehicles" / (vehicle_preset_or_path + ".textproto");
-  config::Vehicle cfg;
-  common::load_config(path, cfg);
-  const std::string where = path.string();
+namespace {
+
+// The vehicle of `cfg` with the FE body `body` as one ccx model (nodes, elements, sections,
+// boundaries, NSET SEATS), without steps: see calculix_floor_acceleration_frf.
+struct deck_variant {
+  double structural_damping = 0;   // loss factor of the body's materials
+  double modulus_factor = 1;       // the body's Young's moduli times this
+  double dashpots_as_springs = 0;  // > 0: each dashpot a spring of this times c; < 0: none
+};
+struct vehicle_deck {
+  std::string text;
+  std::map<int, double> load;  // node -> vertical tyre force of a unit road displacement
+  std::vector<int> seat_numbers;
+  double damping_over_stiffness = 0;  // of the tyres on the contact
+};
+vehicle_deck build_vehicle_deck(const config::FeBody& body, const config::Vehicle& cfg,
+                                const std::string& where, const std::string& contact,
+                                const std::vector<std::string>& seat_nodes,
+                                const deck_variant& variant) {
   validate_fe_body(body, "FE body '" + body.name() + "'");
   if (!cfg.has_flexible_body())
     throw input_error(where, "flexible_body: the preset's body is rigid; nothing to compare");
   const std::string floor = cfg.floor_body().empty() ? cfg.bodies(0).name() : cfg.floor_body();
-  const deck d = model_deck(body);
+  const deck d = model_deck(body, variant.structural_damping, variant.modulus_factor);
   std::map<std::string, Eigen::Vector3d> at;
   double z_min = 1e300;
   for (const auto& n : body.nodes()) {
@@ -644,7 +781,12 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
                << ++next_element << ", " << upper << ", " << lower << "\n";
       props << "*SPRING, ELSET=" << set << "\n" << num(k) << "\n";
     }
-    if (c > 0) {
+    if (c > 0 && variant.dashpots_as_springs > 0) {
+      const std::string set = "C" + std::to_string(next_element + 1);
+      elements << "*ELEMENT, TYPE=SPRINGA, ELSET=" << set << "\n"
+               << ++next_element << ", " << upper << ", " << lower << "\n";
+      props << "*SPRING, ELSET=" << set << "\n" << num(variant.dashpots_as_springs * c) << "\n";
+    } else if (c > 0 && variant.dashpots_as_springs == 0) {  // < 0: left out
       const std::string set = "C" + std::to_string(next_element + 1);
       elements << "*ELEMENT, TYPE=DASHPOTA, ELSET=" << set << "\n"
                << ++next_element << ", " << upper << ", " << lower << "\n";
@@ -803,13 +945,50 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
   s << d.text << "*NODE\n"
     << nodes.str() << elements.str() << props.str() << beams.str() << "*BOUNDARY\n"
     << boundaries.str() << "*NSET, NSET=SEATS\n";
-  std::vector<int> seat_numbers;
+  vehicle_deck out;
   for (const auto& n : seat_nodes) {
     if (!d.node_number.count(n))
       throw input_error(where, "FE body '" + body.name() + "' has no node '" + n + "'");
-    seat_numbers.push_back(d.node_number.at(n));
+    out.seat_numbers.push_back(d.node_number.at(n));
     s << d.node_number.at(n) << "\n";
   }
+  out.text = s.str();
+  out.load = load;
+  out.damping_over_stiffness = damping_over_stiffness;
+  return out;
+}
+
+config::Vehicle load_vehicle_config(const std::string& vehicle_preset_or_path, std::string& where) {
+  fs::path path(vehicle_preset_or_path);
+  if (vehicle_preset_or_path.find('/') == std::string::npos && path.extension().empty())
+    path = fs::path(config_dir()) / "vehicles" / (vehicle_preset_or_path + ".textproto");
+  config::Vehicle cfg;
+  common::load_config(path, cfg);
+  where = path.string();
+  return cfg;
+}
+
+}  // namespace
+
+harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
+                                             const std::string& vehicle_preset_or_path,
+                                             const std::string& contact,
+                                             const std::vector<std::string>& seat_nodes,
+                                             const std::vector<frequency_step>& steps,
+                                             int coupled_modes, const fs::path& keep_dir) {
+  std::string where;
+  const config::Vehicle cfg = load_vehicle_config(vehicle_preset_or_path, where);
+  // The body's elastic damping as material structural damping of loss factor 2ζ: at each of
+  // its free modes' resonances that is busride's viscous ζ, and it damps the body alone (modal
+  // damping ζ on every mode of the whole vehicle added ζ to the suspension modes as well).
+  deck_variant variant;
+  variant.structural_damping = 2.0 * cfg.flexible_body().damping_ratio();
+  const vehicle_deck v = build_vehicle_deck(body, cfg, where, contact, seat_nodes, variant);
+  const auto& load = v.load;
+  const auto& seat_numbers = v.seat_numbers;
+  const double damping_over_stiffness = v.damping_over_stiffness;
+  std::ostringstream s;
+  s << v.text;
   s << "*STEP\n*FREQUENCY, STORAGE=YES\n" << coupled_modes << "\n*END STEP\n";
   for (const auto& st : steps) {
     if (!(st.lower_hz > 0) || st.upper_hz < st.lower_hz || st.points < 1)
@@ -817,11 +996,7 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
     s << "*STEP\n*STEADY STATE DYNAMICS\n"
       << num(st.lower_hz) << ", " << num(st.upper_hz) << ", " << st.points << "\n*CLOAD\n";
     for (const auto& [node, force] : load) s << node << ", 3, " << num(force) << "\n";
-    // The body's elastic damping as viscous modal damping ζ of every mode of the whole vehicle
-    // (busride gives ζ to the free body's modes; the suspension modes get ζ on top of their
-    // dampers here, a small difference beside their 10-30 %).
-    s << "*MODAL DAMPING\n1, " << coupled_modes << ", " << num(cfg.flexible_body().damping_ratio())
-      << "\n*NODE PRINT, NSET=SEATS\nU\n*END STEP\n";
+    s << "*NODE PRINT, NSET=SEATS\nU\n*END STEP\n";
   }
   const std::string job = "ssd";
   const std::string dat = run_ccx(s.str(), job, keep_dir);
@@ -843,6 +1018,133 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
         throw input_error(dat_name, "no displacement of seat node '" + seat_nodes[i] + "' at " +
                                         num(res.frequency_hz[k]) + " Hz");
       out.acceleration(static_cast<int>(k), static_cast<int>(i)) = -w * w * it->second(2) * tyre;
+    }
+  }
+  return out;
+}
+
+stored_matrix parse_stored_matrix(const std::string& values, const std::string& dof,
+                                  const std::string& where) {
+  stored_matrix m;
+  {
+    std::istringstream in(dof);
+    int line_no = 0;
+    for (std::string l; std::getline(in, l);) {
+      ++line_no;
+      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+      int node = 0, dir = 0;
+      char dot = 0;
+      std::istringstream f(l);
+      if (!(f >> node >> dot >> dir) || dot != '.' || node <= 0 || dir < 1 || dir > 6)
+        throw input_error(common::location(where + ".dof", line_no, 1),
+                          "expected node.direction, got '" + l + "'");
+      m.dof.push_back({node, dir});
+    }
+  }
+  const long n = static_cast<long>(m.dof.size());
+  std::istringstream in(values);
+  int line_no = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++line_no;
+    if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+    long r = 0, c = 0;
+    double v = 0;
+    std::istringstream f(l);
+    if (!(f >> r >> c >> v) || r < 1 || c < 1 || r > n || c > n || !std::isfinite(v))
+      throw input_error(
+          common::location(where, line_no, 1),
+          "expected 'row column value' within " + std::to_string(n) + " rows, got '" + l + "'");
+    m.entries.emplace_back(static_cast<int>(r - 1), static_cast<int>(c - 1), v);
+    if (r != c) m.entries.emplace_back(static_cast<int>(c - 1), static_cast<int>(r - 1), v);
+  }
+  return m;
+}
+
+harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
+                                                    const std::string& vehicle_preset_or_path,
+                                                    const std::string& contact,
+                                                    const std::vector<std::string>& seat_nodes,
+                                                    const std::vector<double>& frequency_hz,
+                                                    const fs::path& keep_dir) {
+  using complex = std::complex<double>;
+  std::string where;
+  const config::Vehicle cfg = load_vehicle_config(vehicle_preset_or_path, where);
+  // The dashpots as springs s·c: s keeps s·c near the suspension springs, so K + s·C − K loses
+  // few digits to the 1e10 N/m ties of the anti-roll-bar rockers.
+  constexpr double dashpot_scale = 10.0;
+  struct matrices {
+    stored_matrix stiffness, mass;
+  };
+  vehicle_deck base;
+  auto assemble = [&](const deck_variant& variant, const std::string& job, bool with_mass) {
+    const vehicle_deck v = build_vehicle_deck(body, cfg, where, contact, seat_nodes, variant);
+    std::ostringstream s;
+    s << v.text << "*STEP\n*FREQUENCY, SOLVER=MATRIXSTORAGE\n1\n*CLOAD\n";
+    for (const auto& [node, force] : v.load) s << node << ", 3, 0.\n";
+    s << "*END STEP\n";
+    const fs::path kept = keep_dir.empty() ? fs::path{} : keep_dir / job;
+    auto files = run_ccx_outputs(s.str(), job, {"sti", "mas", "dof"}, kept);
+    const std::string shown = (kept.empty() ? fs::path(job) : kept / job).string();
+    matrices m;
+    m.stiffness = parse_stored_matrix(files.at("sti"), files.at("dof"), shown + ".sti");
+    if (with_mass) m.mass = parse_stored_matrix(files.at("mas"), files.at("dof"), shown + ".mas");
+    base = v;
+    return m;
+  };
+  deck_variant plain;
+  plain.dashpots_as_springs = -1;
+  deck_variant dashpots = plain;
+  dashpots.dashpots_as_springs = dashpot_scale;
+  deck_variant stiffer = plain;
+  stiffer.modulus_factor = 2.0;
+  const matrices k_body2 = assemble(stiffer, "body_stiffness", false);
+  const matrices k_dash = assemble(dashpots, "dashpots", false);
+  const matrices k = assemble(plain, "vehicle", true);
+  const auto& dof = k.stiffness.dof;
+  if (k_body2.stiffness.dof != dof || k_dash.stiffness.dof != dof)
+    throw input_error(where,
+                      "CalculiX numbered the degrees of freedom of the deck variants "
+                      "differently; their matrices cannot be combined");
+  const int n = static_cast<int>(dof.size());
+  auto sparse = [n](const std::vector<Eigen::Triplet<double>>& t) {
+    Eigen::SparseMatrix<double> m(n, n);
+    m.setFromTriplets(t.begin(), t.end());
+    return m;
+  };
+  const Eigen::SparseMatrix<double> K = sparse(k.stiffness.entries), M = sparse(k.mass.entries);
+  const Eigen::SparseMatrix<double> C = (sparse(k_dash.stiffness.entries) - K) / dashpot_scale;
+  const Eigen::SparseMatrix<double> K_body = sparse(k_body2.stiffness.entries) - K;
+  const double eta = 2.0 * cfg.flexible_body().damping_ratio();
+  auto rows_of = [&](int node) { return vertical_rows(k.stiffness, node, where); };
+  Eigen::VectorXcd force = Eigen::VectorXcd::Zero(n);
+  for (const auto& [node, f] : base.load) {
+    const auto rows = rows_of(node);
+    for (const int r : rows) force(r) += f / static_cast<double>(rows.size());
+  }
+  std::vector<std::vector<int>> seat_rows;
+  for (const int node : base.seat_numbers) seat_rows.push_back(rows_of(node));
+  harmonic_frf out;
+  out.frequency_hz = frequency_hz;
+  out.acceleration.resize(static_cast<int>(frequency_hz.size()),
+                          static_cast<int>(seat_nodes.size()));
+  const Eigen::SparseMatrix<complex> Kc =
+      K.cast<complex>() + complex(0, eta) * K_body.cast<complex>();
+  const Eigen::SparseMatrix<complex> Cc = C.cast<complex>(), Mc = M.cast<complex>();
+  for (std::size_t k_f = 0; k_f < frequency_hz.size(); ++k_f) {
+    const double w = 2.0 * M_PI * frequency_hz[k_f];
+    if (!(w > 0)) throw input_error(where, "direct FRF: frequencies must be positive");
+    const Eigen::SparseMatrix<complex> A = Kc + complex(0, w) * Cc - complex(w * w, 0) * Mc;
+    Eigen::UmfPackLU<Eigen::SparseMatrix<complex>> lu(A);
+    if (lu.info() != Eigen::Success)
+      throw input_error(where, "direct FRF: the vehicle's dynamic stiffness is singular at " +
+                                   num(frequency_hz[k_f]) + " Hz");
+    const Eigen::VectorXcd u = lu.solve(force);
+    const complex tyre(1.0, w * base.damping_over_stiffness);
+    for (std::size_t i = 0; i < seat_rows.size(); ++i) {
+      complex z = 0;
+      for (const int r : seat_rows[i]) z += u(r);
+      z /= static_cast<double>(seat_rows[i].size());
+      out.acceleration(static_cast<int>(k_f), static_cast<int>(i)) = -w * w * z * tyre;
     }
   }
   return out;

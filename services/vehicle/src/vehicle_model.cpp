@@ -219,17 +219,24 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
              "the FE model's centre of gravity in " + file.string() + " is " + fmt_num(c) +
                  " m from body '" + floor_name + "''s centre (more than 5 cm)");
     const int kept = fx.mode_count() > 0 ? fx.mode_count() : modes.modes_size();
+    // The static correction complements exactly the modes it was computed after.
+    const bool corrected = !fx.without_static_correction() && modes.residual_modes_size() > 0 &&
+                           kept == modes.residual_after_modes();
+    const int residual = corrected ? modes.residual_modes_size() : 0;
     for (const auto& node : modes.mount_nodes())
-      model.mount_nodes_[node.name()] = {node.x_m(), node.y_m(), Eigen::VectorXd::Zero(kept)};
-    for (int i = 0; i < kept; ++i) {
-      const auto& m = modes.modes(i);
+      model.mount_nodes_[node.name()] = {node.x_m(), node.y_m(),
+                                         Eigen::VectorXd::Zero(kept + residual)};
+    for (int i = 0; i < kept + residual; ++i) {
+      const bool pseudo = i >= kept;
+      const auto& m = pseudo ? modes.residual_modes(i - kept) : modes.modes(i);
       const double w = 2.0 * M_PI * m.frequency_hz();
       model.elastic_modes_.push_back(
-          {m.number(), m.frequency_hz(), m.modal_mass_kg(), fx.damping_ratio(), w});
+          {m.number(), m.frequency_hz(), m.modal_mass_kg(), fx.damping_ratio(), w, pseudo});
       for (const auto& sh : m.shape())
         model.mount_nodes_.at(sh.node()).phi_z(i) = sh.uz_m() / std::sqrt(m.modal_mass_kg());
       diag_mass.push_back(1.0);
-      sys.dof_names.push_back(floor_name + ".elastic" + std::to_string(i + 1));
+      sys.dof_names.push_back(floor_name + (pseudo ? ".static" + std::to_string(i - kept + 1)
+                                                   : ".elastic" + std::to_string(i + 1)));
     }
   }
   const int n = static_cast<int>(diag_mass.size());
@@ -580,7 +587,8 @@ std::vector<sprung_frequency_check> vehicle_model::sprung_frequency_checks() con
   const std::string prefix = floor_body_ + ".";
   const std::string elastic = floor_body_ + ".elastic";
   for (const auto& m : modes())
-    if (m.dominant_dof.rfind(prefix, 0) == 0 && m.dominant_dof.rfind(elastic, 0) != 0)
+    if (m.dominant_dof.rfind(prefix, 0) == 0 && m.dominant_dof.rfind(elastic, 0) != 0 &&
+        m.dominant_dof.rfind(floor_body_ + ".static", 0) != 0)
       out.push_back({m.dominant_dof, m.mode.undamped_frequency_hz,
                      m.mode.undamped_frequency_hz <= qcvn_09_sprung_limit_hz});
   return out;

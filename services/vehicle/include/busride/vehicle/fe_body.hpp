@@ -4,6 +4,7 @@
 // .dat output parsed into frequencies and mode shapes, and the modes file a flexible vehicle
 // preset reads. Every failure throws common::input_error naming the file (and line) at fault.
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 
 #include <complex>
 #include <filesystem>
@@ -39,8 +40,10 @@ struct deck {
 // mount nodes (NSET MOUNTS).
 deck frequency_deck(const config::FeBody& body, int frequencies);
 // The model part only (nodes, elements, sections, masses, NSET MOUNTS), for decks that add
-// more; `structural_damping` > 0 adds *DAMPING, STRUCTURAL to every material.
-deck model_deck(const config::FeBody& body, double structural_damping = 0.0);
+// more; `structural_damping` > 0 adds *DAMPING, STRUCTURAL to every material, whose Young's
+// moduli are multiplied by `modulus_factor`.
+deck model_deck(const config::FeBody& body, double structural_damping = 0.0,
+                double modulus_factor = 1.0);
 
 // Runs `ccx` (env BUSRIDE_CCX overrides the executable) on `deck_text` as job `job` in a new
 // temporary folder that is removed afterwards, and returns the .dat file's text. When
@@ -48,6 +51,12 @@ deck model_deck(const config::FeBody& body, double structural_damping = 0.0);
 // input_error with the tail of ccx's log when ccx is missing, fails or writes no .dat.
 std::string run_ccx(const std::string& deck_text, const std::string& job,
                     const std::filesystem::path& keep_dir = {});
+// The same, returning the text of the files job.<extension> it wrote (an error names one that
+// is missing).
+std::map<std::string, std::string> run_ccx_outputs(const std::string& deck_text,
+                                                   const std::string& job,
+                                                   const std::vector<std::string>& extensions,
+                                                   const std::filesystem::path& keep_dir = {});
 
 // Eigenvalue table and displacement blocks of a *FREQUENCY .dat (`where` names it in errors).
 struct frequency_result {
@@ -59,8 +68,11 @@ frequency_result parse_frequency_dat(const std::string& dat, const std::string& 
 // Runs the frequency analysis of `body` and returns its modes file: the six rigid-body modes
 // dropped (checked to be near 0 Hz), shapes at the mount nodes scaled to a largest mount
 // displacement of 1 with their modal mass. `elastic_modes` 0: the body's own count.
+// With `static_correction`, the residual flexibility of the modes not kept is added as
+// pseudo-modes (BodyModes.residual_modes; see there).
 config::BodyModes compute_body_modes(const config::FeBody& body, int elastic_modes = 0,
-                                     const std::filesystem::path& keep_dir = {});
+                                     const std::filesystem::path& keep_dir = {},
+                                     bool static_correction = true);
 
 // Text-format modes file; writes are checked (input_error naming the path on failure).
 void write_body_modes(const config::BodyModes& modes, const std::filesystem::path& path);
@@ -108,6 +120,15 @@ struct harmonic_frf {
   std::vector<double> frequency_hz;     // as ccx computed them (empty without steps)
   Eigen::MatrixXcd acceleration;        // rows: frequencies; columns: seat nodes
 };
+// A sparse matrix as ccx's SOLVER=MATRIXSTORAGE writes it (.sti, .mas: "row column value" of
+// one triangle, 1-based) with its rows' "node.direction" (.dof). Errors name file and line.
+struct stored_matrix {
+  std::vector<std::pair<int, int>> dof;         // per row: node, direction 1-3 (4-6: rotations)
+  std::vector<Eigen::Triplet<double>> entries;  // both triangles, 0-based
+};
+stored_matrix parse_stored_matrix(const std::string& values, const std::string& dof,
+                                  const std::string& where);
+
 harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
                                              const std::string& vehicle_preset_or_path,
                                              const std::string& contact,
@@ -115,5 +136,18 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
                                              const std::vector<frequency_step>& steps,
                                              int coupled_modes,
                                              const std::filesystem::path& keep_dir = {});
+
+// The same FRF solved directly, without modal truncation, from CalculiX's own matrices of that
+// vehicle deck (ccx has no direct steady-state procedure): K and M from *FREQUENCY,
+// SOLVER=MATRIXSTORAGE; the dashpots' C as what turning each dashpot into a spring of stiffness
+// s·c adds to K, over s; the body's structural damping η = 2ζ as iη times what doubling the
+// body's moduli adds. Then (K + iηK_body + iωC − ω²M) u = f per frequency by sparse LU (UMFPACK).
+// A beam node's vertical motion is the mean of its section's expanded nodes, as ccx prints it.
+harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
+                                                    const std::string& vehicle_preset_or_path,
+                                                    const std::string& contact,
+                                                    const std::vector<std::string>& seat_nodes,
+                                                    const std::vector<double>& frequency_hz,
+                                                    const std::filesystem::path& keep_dir = {});
 
 }  // namespace busride::vehicle::fem

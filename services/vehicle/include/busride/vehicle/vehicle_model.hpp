@@ -113,6 +113,7 @@ class vehicle_model {
     double modal_mass_kg = 0;  // of the shape scaled to a largest mount displacement of 1
     double damping_ratio = 0;  // modal damping
     double omega_rad_s = 0;
+    bool static_correction = false;  // a residual-flexibility pseudo-mode (DOF "…static1", …)
   };
   bool flexible() const { return !elastic_modes_.empty(); }
   const std::vector<elastic_mode>& elastic_modes() const { return elastic_modes_; }
