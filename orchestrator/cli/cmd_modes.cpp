@@ -69,10 +69,11 @@ busride::cli::runner setup_modes(CLI::App& sub) {
           std::cout << (i ? "," : "")
                     << fmt::format(
                            "{{\"dof\":\"{}\",\"fe_mode\":{},\"frequency_hz\":{:.9g},"
-                           "\"modal_mass_kg\":{:.9g},\"damping_ratio\":{:.9g}}}",
+                           "\"modal_mass_kg\":{:.9g},\"damping_ratio\":{:.9g},"
+                           "\"static_correction\":{}}}",
                            json_escape(names[static_cast<std::size_t>(model.rigid_dofs()) + i]),
                            em[i].number, em[i].frequency_hz, em[i].modal_mass_kg,
-                           em[i].damping_ratio);
+                           em[i].damping_ratio, em[i].static_correction ? "true" : "false");
         std::cout << "]}";
       }
       std::cout << "}\n";
@@ -98,6 +99,9 @@ busride::cli::runner setup_modes(CLI::App& sub) {
                                  names[static_cast<std::size_t>(model.rigid_dofs()) + i],
                                  em[i].number, em[i].frequency_hz, em[i].modal_mass_kg,
                                  em[i].damping_ratio);
+      if (!em.empty() && em.back().static_correction)
+        std::cout << "  (the .static DOFs: the static correction of the modes not kept, their "
+                     "residual flexibility as pseudo-modes at the first mode not kept)\n";
     }
     std::cout << fmt::format(
         "QCVN 09:2015/BGTVT, sprung-mass natural frequency at full load <= {} Hz (undamped):\n",

@@ -77,22 +77,31 @@ void print_comparison() {
     modes_file[n] = tmp / ("modes" + std::to_string(n) + ".textproto");
     fem::write_body_modes(fem::compute_body_modes(body, n), modes_file[n]);
   }
-  for (const double zeta : {0.02, 0.0}) {
+  // The preset's damping (viscous modal 2 % here, structural 2ζ in CalculiX), none, and the same
+  // viscous β·K on both sides (ζ = 2 % at the first mode).
+  const double beta = 2 * 0.02 / (2 * M_PI * 5.730458);
+  for (const auto& [zeta, b] :
+       std::vector<std::pair<double, double>>{{0.02, 0}, {0, 0}, {0, beta}}) {
     auto cfg = flex_config();
     cfg.mutable_flexible_body()->set_damping_ratio(zeta);
+    cfg.mutable_flexible_body()->set_stiffness_proportional_damping_s(b);
     const fs::path preset = tmp / "county29-flex.textproto";
     write_text(cfg, preset);
     const auto t0 = std::chrono::steady_clock::now();
     const auto ccx = fem::calculix_direct_floor_acceleration_frf(
         body, preset.string(), "front_left", {"front_passenger", "row3"}, f,
-        keep ? fs::path(keep) / ("zeta" + fmt::format("{:g}", zeta)) : fs::path{});
+        keep ? fs::path(keep) / fmt::format("zeta{:g}_beta{:g}", zeta, b) : fs::path{});
     const double ccx_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << fmt::format(
-        "\n=== body damping {} % (busride: viscous modal; CalculiX: structural {} ) ===\n"
+        "\n=== body damping: {} ===\n"
         "floor acceleration per m of road at front_left, |a| in m/s^2/m; CalculiX direct solution, "
         "{} frequencies in {:.1f} s\n",
-        100 * zeta, 2 * zeta, f.size(), ccx_s);
+        b > 0      ? fmt::format("viscous beta*K, beta = {:.4g} s, on both sides", b)
+        : zeta > 0 ? fmt::format("{} % viscous modal in busride, structural {} in CalculiX",
+                                 100 * zeta, 2 * zeta)
+                   : std::string("none on either side (suspension dampers kept)"),
+        f.size(), ccx_s);
     for (const int n : {12, 24, 41})
       for (const bool corrected : {true, false}) {
         auto c = cfg;

@@ -259,4 +259,27 @@ TEST(modes_cli, json_lists_ascending_frequencies) {
   EXPECT_EQ(r.output.find("\"verdict\":\"fail\""), std::string::npos) << r.output;
 }
 
+// The flexible preset through the binary: its free-body modes from the FE model in the plausible
+// band, then the static correction's pseudo-modes, named as such.
+TEST(modes_cli, flexible_preset_lists_its_elastic_modes_and_the_static_correction) {
+  const auto r = run("modes --preset county29-flex");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("elastic modes of the free body"), std::string::npos) << r.output;
+  const auto first = r.output.find("body.elastic1 ");
+  ASSERT_NE(first, std::string::npos) << r.output;
+  std::istringstream row(r.output.substr(first));
+  std::string dof;
+  int fe_mode = 0;
+  double f = 0;
+  row >> dof >> fe_mode >> f;
+  EXPECT_GE(f, 5.0);
+  EXPECT_LE(f, 20.0);
+  EXPECT_NE(r.output.find("body.static33 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the static correction of the modes not kept"), std::string::npos);
+  const auto j = run("modes --preset county29-flex --json");
+  ASSERT_EQ(j.code, 0) << j.output;
+  EXPECT_NE(j.output.find("\"dof\":\"body.static1\",\"fe_mode\":0"), std::string::npos) << j.output;
+  EXPECT_NE(j.output.find("\"static_correction\":true"), std::string::npos);
+}
+
 }  // namespace

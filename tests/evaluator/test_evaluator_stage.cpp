@@ -60,7 +60,9 @@ TEST(EvaluatorStage, AChannelItCannotRateIsNamedBySeatAndPoint) {
 TEST(EvaluatorStage, RatesTheThreeAxisFloorWithWdWkAndTheVectorSums) {
   const double fs = 1000.0;
   const double f[3] = {1.5, 3.0, 6.0}, amplitude[3] = {0.4, 0.3, 0.8};
-  evaluator_stage stage({"front", "row3"}, {"head"}, fs, {"row3"});
+  // The floor of the first seat: its rows follow that seat's body points (seat-major, as the
+  // in-process rating orders them), before the next seat's.
+  evaluator_stage stage({"row3", "rear"}, {"head"}, fs, {"row3"});
   const int n = 40 * 1000;  // 40 s: the start transient of the Wd filter is negligible
   for (int k = 0; k < n; ++k) {
     for (std::size_t i = 0; i < 2; ++i) stage.record(i, 0, 0.1 * std::sin(0.02 * k));
@@ -82,12 +84,13 @@ TEST(EvaluatorStage, RatesTheThreeAxisFloorWithWdWkAndTheVectorSums) {
       std::sqrt(std::pow(1.4 * a_w[0], 2) + std::pow(1.4 * a_w[1], 2) + a_w[2] * a_w[2]);
   const double expected[] = {a_w[0], a_w[1], a_w[2], comfort, health};
   for (std::size_t q = 0; q < floor.size(); ++q) {
-    const auto& r = rows[2 * body.size() + q];
+    const auto& r = rows[body.size() + q];
     EXPECT_EQ(r.seat, "row3");
     EXPECT_EQ(r.point, "floor");
     EXPECT_EQ(r.metric, floor[q].name);
     EXPECT_NEAR(r.value, expected[q], 5e-3 * expected[q]) << r.metric;
   }
+  EXPECT_EQ(rows[body.size() + floor.size()].seat, "rear");
   EXPECT_GT(health, comfort * 1.05);  // the x/y factors matter for this record
 }
 

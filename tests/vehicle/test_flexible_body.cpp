@@ -212,11 +212,12 @@ TEST(County29Flex, UndampedModesAreThoseOfTheWholeVehicleInCalculixWithin1Percen
 }
 
 // The floor FRF against the direct solution of CalculiX's own matrices of that vehicle (no
-// modal truncation on its side; see calculix_direct_floor_acceleration_frf). With the body's
-// damping left out on both sides, the 41 modes and their static correction agree within 2 % at
-// both surveyed seats from 1 to 30 Hz, the front passenger's deep minimum near 11.3 Hz
-// included. With the preset's 2 % (viscous modal here, structural 2ζ there) they agree within
-// 5 % at the study's steps; the two damping models part near that minimum (bench_flexible_body).
+// modal truncation on its side; see calculix_direct_floor_acceleration_frf). With the same body
+// damping on both sides (none, or viscous β·K), the 41 modes and their static correction agree
+// within 2 % at both surveyed seats from 1 to 30 Hz, the front passenger's deep minimum near
+// 11.3 Hz included. With the preset's 2 % (viscous modal here, structural 2ζ there: CalculiX
+// has no modal damping of the free body) they agree within 5 % at the study's steps; the two
+// damping models part near that minimum (bench_flexible_body prints it).
 TEST(County29Flex, FloorFrfMatchesTheDirectCalculixSolution) {
   const auto body = fem::load_fe_body("county29-body");
   busride::config::Vehicle cfg;
@@ -251,9 +252,15 @@ TEST(County29Flex, FloorFrfMatchesTheDirectCalculixSolution) {
         EXPECT_NEAR(std::abs(ours(k, s)) / std::abs(ccx.acceleration(k, s)), 1.0, tolerance);
       }
   };
+  const std::vector<double> band{1.3, 3.7, 7.1, 10.0, 11.3, 15.0, 20.0, 25.3, 30.0};
   busride::config::Vehicle undamped_body = cfg;
   undamped_body.mutable_flexible_body()->set_damping_ratio(0.0);
-  compare(undamped_body, {1.3, 3.7, 7.1, 10.0, 11.3, 15.0, 20.0, 25.3, 30.0}, 0.02);
+  compare(undamped_body, band, 0.02);
+  // The same viscous damping on both sides: β·K of the body, ζ = 2 % at its first mode.
+  busride::config::Vehicle viscous_body = undamped_body;
+  viscous_body.mutable_flexible_body()->set_stiffness_proportional_damping_s(2 * 0.02 /
+                                                                             (2 * M_PI * 5.730458));
+  compare(viscous_body, band, 0.02);
   compare(cfg, {2.0, 5.0, 10.0, 15.0, 20.0, 30.0}, 0.05);
 }
 

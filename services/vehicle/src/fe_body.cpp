@@ -497,8 +497,12 @@ Eigen::SparseMatrix<double> sparse_of(const stored_matrix& m) {
   return out;
 }
 
-// Rows of a node's vertical DOF: one for a knot, one per expanded section node otherwise (ccx
-// prints a beam node's motion as their mean, and spreads a point force evenly over them).
+// Rows of a node's vertical DOF. ccx expands a beam node into its section's nodes and labels
+// their rows with the beam node's number, all in one run (one triplet after another): the node's
+// motion is their mean (as ccx prints it), and a point force spreads evenly over them. A node
+// ccx keeps in the system itself (a knot: a spring's end, a loaded or held node) has its own row
+// before the run of its section's nodes, and that row is the node: with the tyre load spread
+// over the run as well, the direct solution was 1.3 % low at 1.3 Hz, and exact on its own row.
 std::vector<int> vertical_rows(const stored_matrix& m, int node, const std::string& where) {
   std::vector<int> rows;
   for (std::size_t i = 0; i < m.dof.size(); ++i)
@@ -506,6 +510,8 @@ std::vector<int> vertical_rows(const stored_matrix& m, int node, const std::stri
   if (rows.empty())
     throw input_error(where,
                       "CalculiX's matrices have no vertical DOF of node " + std::to_string(node));
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    if (rows[i] - rows[i - 1] > 3) return {rows.front()};  // its own row, then its section's
   return rows;
 }
 
@@ -1112,8 +1118,10 @@ harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
     return m;
   };
   const Eigen::SparseMatrix<double> K = sparse(k.stiffness.entries), M = sparse(k.mass.entries);
-  const Eigen::SparseMatrix<double> C = (sparse(k_dash.stiffness.entries) - K) / dashpot_scale;
   const Eigen::SparseMatrix<double> K_body = sparse(k_body2.stiffness.entries) - K;
+  const Eigen::SparseMatrix<double> C =
+      (sparse(k_dash.stiffness.entries) - K) / dashpot_scale +
+      cfg.flexible_body().stiffness_proportional_damping_s() * K_body;
   const double eta = 2.0 * cfg.flexible_body().damping_ratio();
   auto rows_of = [&](int node) { return vertical_rows(k.stiffness, node, where); };
   Eigen::VectorXcd force = Eigen::VectorXcd::Zero(n);

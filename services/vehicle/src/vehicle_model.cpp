@@ -190,6 +190,11 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     if (fx.damping_ratio() < 0.0 || fx.damping_ratio() >= 1.0)
       fail(at, "flexible_body.damping_ratio",
            "must lie in [0, 1), got " + fmt_num(fx.damping_ratio()));
+    require_finite(fx.stiffness_proportional_damping_s(), at,
+                   "flexible_body.stiffness_proportional_damping_s");
+    if (fx.stiffness_proportional_damping_s() < 0.0)
+      fail(at, "flexible_body.stiffness_proportional_damping_s",
+           "must not be negative, got " + fmt_num(fx.stiffness_proportional_damping_s()));
     if (fx.mode_count() < 0 || fx.mode_count() > modes.modes_size())
       fail(at, "flexible_body.mode_count",
            std::to_string(fx.mode_count()) + " modes asked for, " + file.string() + " has " +
@@ -231,7 +236,8 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
       const auto& m = pseudo ? modes.residual_modes(i - kept) : modes.modes(i);
       const double w = 2.0 * M_PI * m.frequency_hz();
       model.elastic_modes_.push_back(
-          {m.number(), m.frequency_hz(), m.modal_mass_kg(), fx.damping_ratio(), w, pseudo});
+          {m.number(), m.frequency_hz(), m.modal_mass_kg(),
+           fx.damping_ratio() + 0.5 * fx.stiffness_proportional_damping_s() * w, w, pseudo});
       for (const auto& sh : m.shape())
         model.mount_nodes_.at(sh.node()).phi_z(i) = sh.uz_m() / std::sqrt(m.modal_mass_kg());
       diag_mass.push_back(1.0);

@@ -126,9 +126,22 @@ void evaluator_stage::record_floor(std::size_t seat, double acc_x, double acc_y,
   }
 }
 
+// Seat-major, each seat's floor right after its body points: the order of the in-process
+// rating (body_point_ratings), so both paths write the same metrics.csv.
 std::vector<metric_row> evaluator_stage::rate() const {
   std::vector<metric_row> rows;
-  for (std::size_t i = 0; i < seats_.size(); ++i)
+  std::vector<bool> floor_done(floor_seats_.size(), false);
+  auto add_floor = [&](std::size_t i) {
+    std::vector<metric_row> rated;
+    try {
+      rated = floors_[i].rate(floor_seats_[i]);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(floor_seats_[i] + ".floor: " + e.what());
+    }
+    rows.insert(rows.end(), rated.begin(), rated.end());
+    floor_done[i] = true;
+  };
+  for (std::size_t i = 0; i < seats_.size(); ++i) {
     for (std::size_t j = 0; j < points_.size(); ++j) {
       std::vector<metric_row> rated;
       try {
@@ -138,15 +151,11 @@ std::vector<metric_row> evaluator_stage::rate() const {
       }
       rows.insert(rows.end(), rated.begin(), rated.end());
     }
-  for (std::size_t i = 0; i < floor_seats_.size(); ++i) {
-    std::vector<metric_row> rated;
-    try {
-      rated = floors_[i].rate(floor_seats_[i]);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(floor_seats_[i] + ".floor: " + e.what());
-    }
-    rows.insert(rows.end(), rated.begin(), rated.end());
+    for (std::size_t f = 0; f < floor_seats_.size(); ++f)
+      if (!floor_done[f] && floor_seats_[f] == seats_[i]) add_floor(f);
   }
+  for (std::size_t f = 0; f < floor_seats_.size(); ++f)
+    if (!floor_done[f]) add_floor(f);
   return rows;
 }
 

@@ -141,7 +141,7 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
 // vehicle deck (ccx has no direct steady-state procedure): K and M from *FREQUENCY,
 // SOLVER=MATRIXSTORAGE; the dashpots' C as what turning each dashpot into a spring of stiffness
 // s·c adds to K, over s; the body's structural damping η = 2ζ as iη times what doubling the
-// body's moduli adds. Then (K + iηK_body + iωC − ω²M) u = f per frequency by sparse LU (UMFPACK).
+// body's moduli adds (K_body); flexible_body.stiffness_proportional_damping_s β as β·K_body. Then (K + iηK_body + iωC − ω²M) u = f per frequency by sparse LU (UMFPACK).
 // A beam node's vertical motion is the mean of its section's expanded nodes, as ccx prints it.
 harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
                                                     const std::string& vehicle_preset_or_path,
