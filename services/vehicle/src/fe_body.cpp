@@ -490,10 +490,69 @@ harmonic_result parse_steady_state_dat(const std::string& dat, const std::string
 
 namespace {
 
-Eigen::SparseMatrix<double> sparse_of(const stored_matrix& m) {
-  const int n = static_cast<int>(m.dof.size());
+// K and M as ccx's SOLVER=MATRIXSTORAGE writes them: .sti and .mas hold "row column value" of
+// one triangle (1-based), .dof each row's "node.direction".
+struct stored_matrices {
+  std::vector<std::pair<int, int>> dof;  // per row: node, direction 1-3 (4-6: rotations)
+  std::vector<Eigen::Triplet<double>> stiffness, mass;  // both triangles, 0-based
+};
+
+// Calls `take(line_no, line)` for each non-blank line of `text`.
+template <class F>
+void for_each_line(const std::string& text, F take) {
+  std::istringstream in(text);
+  int line_no = 0;
+  for (std::string l; std::getline(in, l);)
+    if (++line_no, l.find_first_not_of(" \t\r") != std::string::npos) take(line_no, l);
+}
+
+std::vector<Eigen::Triplet<double>> parse_stored_values(const std::string& values, long rows,
+                                                        const std::string& where) {
+  std::vector<Eigen::Triplet<double>> out;
+  for_each_line(values, [&](int line_no, const std::string& l) {
+    long r = 0, c = 0;
+    double v = 0;
+    std::istringstream f(l);
+    if (!(f >> r >> c >> v) || r < 1 || c < 1 || r > rows || c > rows || !std::isfinite(v))
+      throw input_error(
+          common::location(where, line_no, 1),
+          "expected 'row column value' within " + std::to_string(rows) + " rows, got '" + l + "'");
+    out.emplace_back(static_cast<int>(r - 1), static_cast<int>(c - 1), v);
+    if (r != c) out.emplace_back(static_cast<int>(c - 1), static_cast<int>(r - 1), v);
+  });
+  return out;
+}
+
+// Runs ccx on `model` (a deck without steps) with a *FREQUENCY, SOLVER=MATRIXSTORAGE step and
+// the zero loads `zero_loads` (*CLOAD lines: ccx keeps a loaded node in the system), and parses
+// its matrices (the mass only `with_mass`). Errors name the file and line.
+stored_matrices assemble_matrices(const std::string& model, const std::string& zero_loads,
+                                  const std::string& job, const fs::path& keep_dir,
+                                  bool with_mass) {
+  const fs::path kept = keep_dir.empty() ? fs::path{} : keep_dir / job;
+  const auto files = run_ccx_outputs(
+      model + "*STEP\n*FREQUENCY, SOLVER=MATRIXSTORAGE\n1\n*CLOAD\n" + zero_loads + "*END STEP\n",
+      job, {"sti", "mas", "dof"}, kept);
+  const std::string shown = (kept.empty() ? fs::path(job) : kept / job).string();
+  stored_matrices m;
+  for_each_line(files.at("dof"), [&](int line_no, const std::string& l) {
+    int node = 0, dir = 0;
+    char dot = 0;
+    std::istringstream f(l);
+    if (!(f >> node >> dot >> dir) || dot != '.' || node <= 0 || dir < 1 || dir > 6)
+      throw input_error(common::location(shown + ".dof", line_no, 1),
+                        "expected node.direction, got '" + l + "'");
+    m.dof.push_back({node, dir});
+  });
+  const long rows = static_cast<long>(m.dof.size());
+  m.stiffness = parse_stored_values(files.at("sti"), rows, shown + ".sti");
+  if (with_mass) m.mass = parse_stored_values(files.at("mas"), rows, shown + ".mas");
+  return m;
+}
+
+Eigen::SparseMatrix<double> sparse_of(const std::vector<Eigen::Triplet<double>>& entries, int n) {
   Eigen::SparseMatrix<double> out(n, n);
-  out.setFromTriplets(m.entries.begin(), m.entries.end());
+  out.setFromTriplets(entries.begin(), entries.end());
   return out;
 }
 
@@ -503,10 +562,11 @@ Eigen::SparseMatrix<double> sparse_of(const stored_matrix& m) {
 // ccx keeps in the system itself (a knot: a spring's end, a loaded or held node) has its own row
 // before the run of its section's nodes, and that row is the node: with the tyre load spread
 // over the run as well, the direct solution was 1.3 % low at 1.3 Hz, and exact on its own row.
-std::vector<int> vertical_rows(const stored_matrix& m, int node, const std::string& where) {
+std::vector<int> vertical_rows(const std::vector<std::pair<int, int>>& dof, int node,
+                               const std::string& where) {
   std::vector<int> rows;
-  for (std::size_t i = 0; i < m.dof.size(); ++i)
-    if (m.dof[i] == std::pair<int, int>{node, 3}) rows.push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < dof.size(); ++i)
+    if (dof[i] == std::pair<int, int>{node, 3}) rows.push_back(static_cast<int>(i));
   if (rows.empty())
     throw input_error(where,
                       "CalculiX's matrices have no vertical DOF of node " + std::to_string(node));
@@ -526,26 +586,21 @@ void add_static_correction(const config::FeBody& body, const frequency_result& r
                            const deck& numbering, int kept, config::BodyModes& out,
                            const fs::path& keep_dir) {
   const double next_hz = res.frequency_hz[static_cast<std::size_t>(kept + 6)];
-  const deck d = model_deck(body);
   const std::string job = "free_body";
-  const fs::path kept_dir = keep_dir.empty() ? fs::path{} : keep_dir / job;
-  const auto files = run_ccx_outputs(d.text +
-                                         "*STEP\n*FREQUENCY, SOLVER=MATRIXSTORAGE\n1\n*CLOAD\n"
-                                         "MOUNTS, 3, 0.\n*END STEP\n",
-                                     job, {"sti", "mas", "dof"}, kept_dir);
-  const std::string shown = (kept_dir.empty() ? fs::path(job) : kept_dir / job).string();
-  const stored_matrix k = parse_stored_matrix(files.at("sti"), files.at("dof"), shown + ".sti");
-  const stored_matrix m = parse_stored_matrix(files.at("mas"), files.at("dof"), shown + ".mas");
-  if (m.dof != k.dof) throw input_error(shown, "the .sti and .mas rows differ");
+  const stored_matrices k =
+      assemble_matrices(model_deck(body).text, "MOUNTS, 3, 0.\n", job, keep_dir, true);
+  const std::string shown = (keep_dir.empty() ? fs::path(job) : keep_dir / job / job).string();
+  const int n = static_cast<int>(k.dof.size());
   const int n_mount = out.mount_nodes_size();
   std::vector<std::vector<int>> rows;
   for (const auto& node : out.mount_nodes())
-    rows.push_back(vertical_rows(k, numbering.node_number.at(node.name()), shown + ".dof"));
-  Eigen::MatrixXd force = Eigen::MatrixXd::Zero(static_cast<int>(k.dof.size()), n_mount);
+    rows.push_back(vertical_rows(k.dof, numbering.node_number.at(node.name()), shown + ".dof"));
+  Eigen::MatrixXd force = Eigen::MatrixXd::Zero(n, n_mount);
   for (int j = 0; j < n_mount; ++j)
     for (const int r : rows[static_cast<std::size_t>(j)])
       force(r, j) = 1.0 / static_cast<double>(rows[static_cast<std::size_t>(j)].size());
-  const Eigen::SparseMatrix<double> stiffness = sparse_of(k), mass = sparse_of(m);
+  const Eigen::SparseMatrix<double> stiffness = sparse_of(k.stiffness, n),
+                                    mass = sparse_of(k.mass, n);
   // d(w) = exact − kept-mode response = −P/w² + R + O(w²/ω_r²), P the rigid-body part: two
   // frequencies eliminate P without any rigid-body model (R = (wa² da − wb² db)/(wa² − wb²)).
   auto beyond_kept = [&](double w0) {
@@ -787,16 +842,14 @@ vehicle_deck build_vehicle_deck(const config::FeBody& body, const config::Vehicl
                << ++next_element << ", " << upper << ", " << lower << "\n";
       props << "*SPRING, ELSET=" << set << "\n" << num(k) << "\n";
     }
-    if (c > 0 && variant.dashpots_as_springs > 0) {
+    if (c > 0 && variant.dashpots_as_springs >= 0) {  // < 0: left out
+      const bool as_spring = variant.dashpots_as_springs > 0;
       const std::string set = "C" + std::to_string(next_element + 1);
-      elements << "*ELEMENT, TYPE=SPRINGA, ELSET=" << set << "\n"
+      elements << "*ELEMENT, TYPE=" << (as_spring ? "SPRINGA" : "DASHPOTA") << ", ELSET=" << set
+               << "\n"
                << ++next_element << ", " << upper << ", " << lower << "\n";
-      props << "*SPRING, ELSET=" << set << "\n" << num(variant.dashpots_as_springs * c) << "\n";
-    } else if (c > 0 && variant.dashpots_as_springs == 0) {  // < 0: left out
-      const std::string set = "C" + std::to_string(next_element + 1);
-      elements << "*ELEMENT, TYPE=DASHPOTA, ELSET=" << set << "\n"
-               << ++next_element << ", " << upper << ", " << lower << "\n";
-      props << "*DASHPOT, ELSET=" << set << "\n" << num(c) << "\n";
+      props << (as_spring ? "*SPRING" : "*DASHPOT") << ", ELSET=" << set << "\n"
+            << num(as_spring ? variant.dashpots_as_springs * c : c) << "\n";
     }
   };
   struct beam_line {  // a stiff beam along y at (x, z): node per y
@@ -1029,43 +1082,6 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
   return out;
 }
 
-stored_matrix parse_stored_matrix(const std::string& values, const std::string& dof,
-                                  const std::string& where) {
-  stored_matrix m;
-  {
-    std::istringstream in(dof);
-    int line_no = 0;
-    for (std::string l; std::getline(in, l);) {
-      ++line_no;
-      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
-      int node = 0, dir = 0;
-      char dot = 0;
-      std::istringstream f(l);
-      if (!(f >> node >> dot >> dir) || dot != '.' || node <= 0 || dir < 1 || dir > 6)
-        throw input_error(common::location(where + ".dof", line_no, 1),
-                          "expected node.direction, got '" + l + "'");
-      m.dof.push_back({node, dir});
-    }
-  }
-  const long n = static_cast<long>(m.dof.size());
-  std::istringstream in(values);
-  int line_no = 0;
-  for (std::string l; std::getline(in, l);) {
-    ++line_no;
-    if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
-    long r = 0, c = 0;
-    double v = 0;
-    std::istringstream f(l);
-    if (!(f >> r >> c >> v) || r < 1 || c < 1 || r > n || c > n || !std::isfinite(v))
-      throw input_error(
-          common::location(where, line_no, 1),
-          "expected 'row column value' within " + std::to_string(n) + " rows, got '" + l + "'");
-    m.entries.emplace_back(static_cast<int>(r - 1), static_cast<int>(c - 1), v);
-    if (r != c) m.entries.emplace_back(static_cast<int>(c - 1), static_cast<int>(r - 1), v);
-  }
-  return m;
-}
-
 harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
                                                     const std::string& vehicle_preset_or_path,
                                                     const std::string& contact,
@@ -1078,52 +1094,37 @@ harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
   // The dashpots as springs s·c: s keeps s·c near the suspension springs, so K + s·C − K loses
   // few digits to the 1e10 N/m ties of the anti-roll-bar rockers.
   constexpr double dashpot_scale = 10.0;
-  struct matrices {
-    stored_matrix stiffness, mass;
-  };
-  vehicle_deck base;
-  auto assemble = [&](const deck_variant& variant, const std::string& job, bool with_mass) {
-    const vehicle_deck v = build_vehicle_deck(body, cfg, where, contact, seat_nodes, variant);
-    std::ostringstream s;
-    s << v.text << "*STEP\n*FREQUENCY, SOLVER=MATRIXSTORAGE\n1\n*CLOAD\n";
-    for (const auto& [node, force] : v.load) s << node << ", 3, 0.\n";
-    s << "*END STEP\n";
-    const fs::path kept = keep_dir.empty() ? fs::path{} : keep_dir / job;
-    auto files = run_ccx_outputs(s.str(), job, {"sti", "mas", "dof"}, kept);
-    const std::string shown = (kept.empty() ? fs::path(job) : kept / job).string();
-    matrices m;
-    m.stiffness = parse_stored_matrix(files.at("sti"), files.at("dof"), shown + ".sti");
-    if (with_mass) m.mass = parse_stored_matrix(files.at("mas"), files.at("dof"), shown + ".mas");
-    base = v;
-    return m;
-  };
   deck_variant plain;
   plain.dashpots_as_springs = -1;
   deck_variant dashpots = plain;
   dashpots.dashpots_as_springs = dashpot_scale;
   deck_variant stiffer = plain;
   stiffer.modulus_factor = 2.0;
-  const matrices k_body2 = assemble(stiffer, "body_stiffness", false);
-  const matrices k_dash = assemble(dashpots, "dashpots", false);
-  const matrices k = assemble(plain, "vehicle", true);
-  const auto& dof = k.stiffness.dof;
-  if (k_body2.stiffness.dof != dof || k_dash.stiffness.dof != dof)
+  // The load and seat nodes are those of every variant; the tyres' own zero loads keep them.
+  const vehicle_deck base = build_vehicle_deck(body, cfg, where, contact, seat_nodes, plain);
+  std::string zero_loads;
+  for (const auto& [node, force] : base.load) zero_loads += std::to_string(node) + ", 3, 0.\n";
+  auto deck_of = [&](const deck_variant& variant) {
+    return build_vehicle_deck(body, cfg, where, contact, seat_nodes, variant).text;
+  };
+  const stored_matrices k_body2 =
+      assemble_matrices(deck_of(stiffer), zero_loads, "body_stiffness", keep_dir, false);
+  const stored_matrices k_dash =
+      assemble_matrices(deck_of(dashpots), zero_loads, "dashpots", keep_dir, false);
+  const stored_matrices k = assemble_matrices(base.text, zero_loads, "vehicle", keep_dir, true);
+  const auto& dof = k.dof;
+  if (k_body2.dof != dof || k_dash.dof != dof)
     throw input_error(where,
                       "CalculiX numbered the degrees of freedom of the deck variants "
                       "differently; their matrices cannot be combined");
   const int n = static_cast<int>(dof.size());
-  auto sparse = [n](const std::vector<Eigen::Triplet<double>>& t) {
-    Eigen::SparseMatrix<double> m(n, n);
-    m.setFromTriplets(t.begin(), t.end());
-    return m;
-  };
-  const Eigen::SparseMatrix<double> K = sparse(k.stiffness.entries), M = sparse(k.mass.entries);
-  const Eigen::SparseMatrix<double> K_body = sparse(k_body2.stiffness.entries) - K;
+  const Eigen::SparseMatrix<double> K = sparse_of(k.stiffness, n), M = sparse_of(k.mass, n);
+  const Eigen::SparseMatrix<double> K_body = sparse_of(k_body2.stiffness, n) - K;
   const Eigen::SparseMatrix<double> C =
-      (sparse(k_dash.stiffness.entries) - K) / dashpot_scale +
+      (sparse_of(k_dash.stiffness, n) - K) / dashpot_scale +
       cfg.flexible_body().stiffness_proportional_damping_s() * K_body;
   const double eta = 2.0 * cfg.flexible_body().damping_ratio();
-  auto rows_of = [&](int node) { return vertical_rows(k.stiffness, node, where); };
+  auto rows_of = [&](int node) { return vertical_rows(dof, node, where); };
   Eigen::VectorXcd force = Eigen::VectorXcd::Zero(n);
   for (const auto& [node, f] : base.load) {
     const auto rows = rows_of(node);

@@ -4,7 +4,6 @@
 // .dat output parsed into frequencies and mode shapes, and the modes file a flexible vehicle
 // preset reads. Every failure throws common::input_error naming the file (and line) at fault.
 #include <Eigen/Dense>
-#include <Eigen/SparseCore>
 
 #include <complex>
 #include <filesystem>
@@ -120,15 +119,6 @@ struct harmonic_frf {
   std::vector<double> frequency_hz;     // as ccx computed them (empty without steps)
   Eigen::MatrixXcd acceleration;        // rows: frequencies; columns: seat nodes
 };
-// A sparse matrix as ccx's SOLVER=MATRIXSTORAGE writes it (.sti, .mas: "row column value" of
-// one triangle, 1-based) with its rows' "node.direction" (.dof). Errors name file and line.
-struct stored_matrix {
-  std::vector<std::pair<int, int>> dof;         // per row: node, direction 1-3 (4-6: rotations)
-  std::vector<Eigen::Triplet<double>> entries;  // both triangles, 0-based
-};
-stored_matrix parse_stored_matrix(const std::string& values, const std::string& dof,
-                                  const std::string& where);
-
 harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
                                              const std::string& vehicle_preset_or_path,
                                              const std::string& contact,
@@ -141,8 +131,9 @@ harmonic_frf calculix_floor_acceleration_frf(const config::FeBody& body,
 // vehicle deck (ccx has no direct steady-state procedure): K and M from *FREQUENCY,
 // SOLVER=MATRIXSTORAGE; the dashpots' C as what turning each dashpot into a spring of stiffness
 // s·c adds to K, over s; the body's structural damping η = 2ζ as iη times what doubling the
-// body's moduli adds (K_body); flexible_body.stiffness_proportional_damping_s β as β·K_body. Then (K + iηK_body + iωC − ω²M) u = f per frequency by sparse LU (UMFPACK).
-// A beam node's vertical motion is the mean of its section's expanded nodes, as ccx prints it.
+// body's moduli adds (K_body); flexible_body.stiffness_proportional_damping_s β as β·K_body. Then
+// (K + iηK_body + iωC − ω²M) u = f per frequency by sparse LU (UMFPACK). A beam node's vertical
+// motion is the mean of its section's expanded nodes, as ccx prints it.
 harmonic_frf calculix_direct_floor_acceleration_frf(const config::FeBody& body,
                                                     const std::string& vehicle_preset_or_path,
                                                     const std::string& contact,
