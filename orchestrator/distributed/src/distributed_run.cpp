@@ -344,7 +344,10 @@ run_result run_distributed(const run_options& o) {
                  result.run_id, result.domain, ids.size(), steps, d.grant_window);
     const auto start = std::chrono::steady_clock::now();
     co.run();
-    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto end = std::chrono::steady_clock::now();
+    result.wall_s = std::chrono::duration<double>(end - start).count();
+    result.stepping_s =
+        std::chrono::duration<double>(co.last_step_completed().value_or(end) - start).count();
     result.latency_p50_us = co.latency().quantile_us(0.50);
     result.latency_p99_us = co.latency().quantile_us(0.99);
     result.latency_max_us = co.latency().max_us();

@@ -23,6 +23,10 @@ runtime::pacing pacing_of(const std::string& kind) {
   return p;
 }
 
+common::step_index steps_per_sample(const common::distributed_setup& d) {
+  return d.realtime.factor > 0 ? 1 : 16;
+}
+
 std::string component_id(const component_options& o) {
   if (!o.id.empty()) return o.id;
   return o.kind == "sensor" ? "sensor-" + o.seat : o.kind;

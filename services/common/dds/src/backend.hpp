@@ -103,25 +103,29 @@ std::unique_ptr<base> make_endpoint(topic_type type, args&&... a) {
 }
 }  // namespace detail
 
-#define BUSRIDE_DDS_FIELDS_wheel_input(F) \
-  F(run, run)                             \
-  F(k, k) F(time_ns, time_ns) F(elevation_m, elevation_m) F(elevation_rate_mps, elevation_rate_mps)
-#define BUSRIDE_DDS_FIELDS_floor_motion(F)                                                    \
-  F(run, run)                                                                                 \
-  F(k, k)                                                                                     \
-  F(time_ns, time_ns)                                                                         \
-  F(source, source)                                                                           \
-  F(displacement_valid, displacement_valid) F(seat, seat) F(z_m, z_m) F(z_dot_mps, z_dot_mps) \
-      F(z_ddot_mps2, z_ddot_mps2) F(x_ddot_mps2, x_ddot_mps2) F(y_ddot_mps2, y_ddot_mps2)
+#define BUSRIDE_DDS_FIELDS_wheel_input(F)                                                   \
+  F(run, run)                                                                               \
+  F(k, k)                                                                                   \
+  F(time_ns, time_ns) F(elevation_m, elevation_m) F(elevation_rate_mps, elevation_rate_mps) \
+      F(steps, steps)
+#define BUSRIDE_DDS_FIELDS_floor_motion(F)                                      \
+  F(run, run)                                                                   \
+  F(k, k)                                                                       \
+  F(time_ns, time_ns)                                                           \
+  F(source, source)                                                             \
+  F(displacement_valid, displacement_valid)                                     \
+  F(seat, seat) F(z_m, z_m) F(z_dot_mps, z_dot_mps) F(z_ddot_mps2, z_ddot_mps2) \
+      F(x_ddot_mps2, x_ddot_mps2) F(y_ddot_mps2, y_ddot_mps2) F(steps, steps)
 #define BUSRIDE_DDS_FIELDS_seat_force(F) \
   F(run, run) F(k, k) F(time_ns, time_ns) F(seat, seat) F(force_n, force_n)
-#define BUSRIDE_DDS_FIELDS_body_response(F)                                         \
-  F(run, run)                                                                       \
-  F(k, k)                                                                           \
-  F(time_ns, time_ns)                                                               \
-  F(source, source)                                                                 \
-  F(point, point) F(seat, seat) F(acc_mps2, acc_mps2) F(seat_force_n, seat_force_n) \
-      F(floor_acc_mps2, floor_acc_mps2)
+#define BUSRIDE_DDS_FIELDS_body_response(F)                         \
+  F(run, run)                                                       \
+  F(k, k)                                                           \
+  F(time_ns, time_ns)                                               \
+  F(source, source)                                                 \
+  F(point, point)                                                   \
+  F(seat, seat) F(acc_mps2, acc_mps2) F(seat_force_n, seat_force_n) \
+      F(floor_acc_mps2, floor_acc_mps2) F(steps, steps)
 #define BUSRIDE_DDS_FIELDS_metric(F) \
   F(run, run)                        \
   F(scenario, scenario) F(seat, seat) F(point, point) F(name, name) F(value, value) F(unit, unit)

@@ -213,6 +213,14 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
   }
 }
 
+bool component_runtime::poll(const std::function<bool()>& pred) {
+  pump(std::chrono::nanoseconds(0));
+  for (auto& d : drains_) d();
+  if (!pred()) return false;
+  woke_ = clock::now();
+  return true;
+}
+
 void component_runtime::completed(common::step_index k) {
   if (!policy_) return;
   if (woke_ != clock::time_point{})
@@ -405,6 +413,7 @@ void coordinator::grant_if_due() {
     }
   const auto now = clock::now();
   const auto now_ns = realtime_ ? monotonic_ns() : 0;
+  if (completed >= policy_.last_step() && !last_step_completed_) last_step_completed_ = now;
   std::size_t retired = 0;
   while (retired < in_flight_.size() && in_flight_[retired].first <= completed) {
     const auto step = in_flight_[retired].first;

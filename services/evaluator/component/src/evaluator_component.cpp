@@ -130,7 +130,9 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
     m.value = r.value;
     out.write(m);
   }
-  out.wait_for_acks(std::chrono::seconds(5));
+  // No wait for acknowledgements here (a heartbeat period: 55 ms on Fast DDS, 113 ms on Cyclone,
+  // issue 9): the writer is reliable and this process lives on until the shutdown grant, which
+  // the orchestrator sends only once it holds as many metrics as `finish` tells it.
   rt.finish(std::to_string(rated.size()));
 }
 

@@ -4,6 +4,7 @@
 #include "busride/occupant/occupant_component.hpp"
 
 #include "busride/common/error.hpp"
+#include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
 #include "busride/occupant/occupant_stage.hpp"
 
@@ -72,24 +73,38 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
       },
       runtime::grant_policy(d.grant_window, steps));
 
+  // Body responses go to sinks only (the evaluator, output devices), which may lag the grant:
+  // they travel a batch of steps per sample, and a step is reported done before its batch is
+  // written. The seat forces of two-way coupling feed the vehicle's next step: one per step.
+  const auto batch = component::steps_per_sample(d);
+  component::clear_steps(body);
   const auto n_points = points.size();
+  const auto n_modelled = modelled.size();
+  std::size_t at = 0;  // the step's slot in `body`
   auto record = [&](std::size_t slot, const body_response& r, const component::seat_floor& f) {
-    for (std::size_t j = 0; j < n_points; ++j) body.acc_mps2[slot * n_points + j] = r.acc_mps2[j];
-    body.floor_acc_mps2[3 * slot] = f.x_ddot_mps2;
-    body.floor_acc_mps2[3 * slot + 1] = f.y_ddot_mps2;
-    body.floor_acc_mps2[3 * slot + 2] = f.z_ddot_mps2;
-    body.seat_force_n[slot] = r.seat_force_n;
+    const auto v = at * n_modelled + slot;
+    for (std::size_t j = 0; j < n_points; ++j) body.acc_mps2[v * n_points + j] = r.acc_mps2[j];
+    body.floor_acc_mps2[3 * v] = f.x_ddot_mps2;
+    body.floor_acc_mps2[3 * v + 1] = f.y_ddot_mps2;
+    body.floor_acc_mps2[3 * v + 2] = f.z_ddot_mps2;
+    body.seat_force_n[v] = r.seat_force_n;
     force.force_n[slot] = -r.seat_force_n;  // topic convention: positive pushes the floor down
   };
-  auto publish = [&](common::step_index k) {
-    body.k = force.k = k;
-    body.time_ns = force.time_ns = common::step_time(k, d.s.step_ns);
+  auto flush = [&] {
+    if (body.steps == 0) return;
     bodies.write(body);
+    component::clear_steps(body);
+  };
+  auto publish = [&](common::step_index k) {
+    force.k = k;
+    force.time_ns = common::step_time(k, d.s.step_ns);
     if (forces) forces->write(force);
+    if (body.steps >= batch) flush();
     rt.completed(k);
   };
 
   rt.wait([&] { return rt.granted() >= 0 && floors_at(0); }, "floor motion 0 of every seat");
+  at = component::add_step(body, 0, d.s.step_ns, true);
   for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
     const int i = modelled[slot];
     const auto& f = floors.inbox().at(seats[i], 0);
@@ -99,6 +114,7 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
   for (common::step_index k = 0; k < steps; ++k) {
     rt.wait([&] { return rt.granted() >= k + 1 && floors_at(k + 1); },
             "floor motion " + std::to_string(k + 1) + " of every seat");
+    at = component::add_step(body, k + 1, d.s.step_ns, true);
     for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
       const int i = modelled[slot];
       const auto& f = floors.inbox().at(seats[i], k + 1);
@@ -108,6 +124,7 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     publish(k + 1);
     floors.inbox().release_before(k + 1);
   }
+  flush();
   rt.finish();
 }
 

@@ -1,14 +1,14 @@
 // Road process: publishes the wheel inputs of every granted step (no inputs).
 #include "busride/road/road_component.hpp"
 
+#include <algorithm>
+
+#include "busride/component/component_host.hpp"
+#include "busride/component/seat_samples.hpp"
 #include "busride/road/road_stage.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::road {
-namespace {
-// How far it may run ahead: enough to stay clear of a strict step, little to buffer.
-constexpr common::step_index road_lead_steps = 32;
-}  // namespace
 
 void run_road_component(dds::participant& p, runtime::component_runtime& rt,
                         const common::distributed_setup& d) {
@@ -27,20 +27,28 @@ void run_road_component(dds::participant& p, runtime::component_runtime& rt,
            },
            runtime::grant_policy(d.grant_window, steps));
 
-  // A simulated road depends on nothing: it runs ahead of the grant (the vehicle waits for it),
-  // except in real time, where a sink of the road topic must see it on the clock.
-  if (d.realtime.factor <= 0) rt.set_lead(road_lead_steps);
+  // A simulated road depends on nothing: it runs ahead of the grant by two batches, so the
+  // vehicle always holds the next step's input when its grant comes, and it writes a batch of
+  // steps per sample. In real time, where a sink of the road topic must see it on the clock, it
+  // writes each step when it is granted.
+  const auto batch = component::steps_per_sample(d);
+  if (batch > 1) rt.set_lead(2 * batch);
   Eigen::VectorXd u;
   const auto n = static_cast<std::size_t>(stage.size() / 2);
-  for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return rt.granted() >= k; }, "the grant of step " + std::to_string(k));
-    stage.sample(k, u);
-    sample.k = k;
-    sample.time_ns = common::step_time(k, d.s.step_ns);
-    sample.elevation_m.assign(u.data(), u.data() + n);
-    sample.elevation_rate_mps.assign(u.data() + n, u.data() + 2 * n);
+  for (common::step_index first = 0; first <= steps; first += batch) {
+    const auto last = std::min(first + batch - 1, steps);
+    rt.wait([&] { return rt.granted() >= last; }, "the grant of step " + std::to_string(last));
+    component::clear_steps(sample);
+    for (auto k = first; k <= last; ++k) {
+      stage.sample(k, u);
+      const auto at = component::add_step(sample, k, d.s.step_ns, n) * n;
+      std::copy(u.data(), u.data() + n,
+                sample.elevation_m.begin() + static_cast<std::ptrdiff_t>(at));
+      std::copy(u.data() + n, u.data() + 2 * n,
+                sample.elevation_rate_mps.begin() + static_cast<std::ptrdiff_t>(at));
+    }
     out.write(sample);
-    rt.completed(k);
+    for (auto k = first; k <= last; ++k) rt.completed(k);
   }
   rt.finish();
 }

@@ -4,6 +4,7 @@
 #include "busride/vehicle/vehicle_component.hpp"
 
 #include "busride/common/error.hpp"
+#include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/vehicle/vehicle_stage.hpp"
@@ -49,8 +50,12 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
       served_seats.push_back(seats[i]);
     }
 
-  runtime::subscription<dds::wheel_input> wheels(p, dds::topic::wheel_input, rt.run(),
-                                                 [](const dds::wheel_input&) { return ""; });
+  runtime::subscription<dds::wheel_input> wheels(
+      p, dds::topic::wheel_input, rt.run(),
+      runtime::subscription<dds::wheel_input>::file_fn(
+          [step_ns = d.s.step_ns](dds::wheel_input& w, auto& in) {
+            component::file_steps(w, in, step_ns);
+          }));
   std::optional<runtime::subscription<dds::seat_force, double>> forces;
   if (two_way)
     forces.emplace(p, dds::topic::seat_force, rt.run(),
@@ -75,33 +80,47 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
         return wheels.inbox().has("", runtime::probe_step) &&
                (!forces || forces_at(runtime::probe_step));
       },
-      [&] {
-        auto probe = sample;
-        probe.k = runtime::probe_step;
-        out.write(probe);
-      },
+      [&, probe =
+              [&] {  // one step, made once: `sample` is a batch being filled by then
+                auto one = sample;
+                one.k = runtime::probe_step;
+                return one;
+              }()] { out.write(probe); },
       runtime::grant_policy(d.grant_window, steps));
+  // Steps computed from inputs already in go out together (up to a batch); what it holds is
+  // written before it waits, so the occupant never waits for a step that is computed.
+  const auto batch = component::steps_per_sample(d);
+  component::clear_steps(sample);
+  auto flush = [&] {
+    if (sample.steps == 0) return;
+    out.write(sample);
+    component::clear_steps(sample);
+  };
   auto publish = [&](common::step_index k, const Eigen::VectorXd& y) {
-    sample.k = k;
-    sample.time_ns = common::step_time(k, d.s.step_ns);
+    const auto at = component::add_step(sample, k, d.s.step_ns) * served.size();
     for (std::size_t slot = 0; slot < served.size(); ++slot) {
       const auto f = floor_of(y, served[slot]);
-      sample.z_m[slot] = f.z_m;
-      sample.z_dot_mps[slot] = f.z_dot_mps;
-      sample.z_ddot_mps2[slot] = f.z_ddot_mps2;
-      sample.x_ddot_mps2[slot] = f.x_ddot_mps2;
-      sample.y_ddot_mps2[slot] = f.y_ddot_mps2;
+      sample.z_m[at + slot] = f.z_m;
+      sample.z_dot_mps[at + slot] = f.z_dot_mps;
+      sample.z_ddot_mps2[at + slot] = f.z_ddot_mps2;
+      sample.x_ddot_mps2[at + slot] = f.x_ddot_mps2;
+      sample.y_ddot_mps2[at + slot] = f.y_ddot_mps2;
     }
-    out.write(sample);
+    if (sample.steps >= batch) flush();
     rt.completed(k);
   };
+  auto wait = [&](const std::function<bool()>& inputs_in, const std::string& what) {
+    if (rt.poll(inputs_in)) return;
+    flush();
+    rt.wait(inputs_in, what);
+  };
 
-  rt.wait([&] { return rt.granted() >= 0 && wheels.inbox().has("", 0); }, "wheel input 0");
+  wait([&] { return rt.granted() >= 0 && wheels.inbox().has("", 0); }, "wheel input 0");
   Eigen::VectorXd u_k = wheel_vector(wheels.inbox().at("", 0), contacts);
   publish(0, stage.initial(u_k));
   Eigen::VectorXd f_k = Eigen::VectorXd::Zero(n_seats);
   for (common::step_index k = 0; k < steps; ++k) {
-    rt.wait(
+    wait(
         [&] {
           return rt.granted() >= k + 1 && wheels.inbox().has("", k + 1) &&
                  (!two_way || forces_at(k));
@@ -116,6 +135,7 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
     wheels.inbox().release_before(k + 1);
     if (forces) forces->inbox().release_before(k + 1);
   }
+  flush();
   rt.finish();
 }
 

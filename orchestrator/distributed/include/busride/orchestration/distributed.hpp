@@ -52,6 +52,9 @@ struct run_result {
   int domain = 0;
   std::vector<dds::metric> metrics;  // seat × point × evaluator::body_point_metrics() order
   double wall_s = 0;                 // from the first grant to the last report
+  // From the first grant to the last step's completion by the end of the chain: wall_s without
+  // the sinks' end of run (the evaluator's rating and metrics).
+  double stepping_s = 0;
   common::step_index steps = 0;
   // Grant-to-completion latency (one sample per grant: every step in strict lockstep).
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;

@@ -35,6 +35,12 @@ using component_body = std::function<void(dds::participant&, runtime::component_
 // The orchestrator and the component process both take it from here.
 runtime::pacing pacing_of(const std::string& kind);
 
+// The most steps a component puts in one sample of WheelInput, FloorMotion or BodyResponse: one
+// in real time (a sink or device downstream sees every step on the clock), else a batch, so a
+// pipelined chain sends a sample per batch instead of per step. Writers on the critical path
+// still write what they hold before they wait (component_runtime::poll).
+common::step_index steps_per_sample(const common::distributed_setup& d);
+
 // The id a component of these options takes part under (also its participant name).
 std::string component_id(const component_options& options);
 

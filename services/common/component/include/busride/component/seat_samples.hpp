@@ -9,10 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "busride/common/time.hpp"
 #include "busride/dds/topics.hpp"
 #include "busride/runtime/step_inbox.hpp"
 
 namespace busride::component {
+
+// The most steps one sample of a batched topic may hold: bounds a sample's size (29 seats'
+// body responses of 32 steps are 60 kB) and a reader's work on one sample.
+inline constexpr std::int64_t max_steps_per_sample = 32;
 
 // One seat's floor motion as a reader keeps it.
 struct seat_floor {
@@ -34,10 +39,14 @@ struct seat_body {
   bool operator==(const seat_body&) const = default;
 };
 
-// Files every seat of a sample by (seat, k). A sample whose per-seat fields differ in length
-// throws std::runtime_error naming the topic, the step and the source.
+// Files every seat of every step of a sample by (seat, k). A sample whose per-seat fields do not
+// hold `steps` × seats values, or whose `steps` is below 1, throws std::runtime_error naming the
+// topic, the step and the source.
 void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in);
 void file_seats(dds::seat_force& s, runtime::step_inbox<double>& in);
+// Files each step of a wheel-input sample as a one-step sample under key "".
+void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
+                common::time_ns step_ns);
 
 // Files body responses with their accelerations in the order of `points`. A sample that lacks
 // one of them throws common::input_error naming the point, the source and the points it has.
@@ -52,13 +61,26 @@ class body_filer {
   std::vector<std::size_t> index_;  // ... and where each of points_ sits among them
 };
 
-// Samples sized for `seats` (values zero), for a writer to fill and reuse step after step;
-// with_floor: a body sample that also carries the floor x, y, z at each seat.
+// Samples of one step sized for `seats` (values zero), for a writer to fill and reuse step after
+// step; with_floor: a body sample that also carries the floor x, y, z at each seat.
 dds::floor_motion floor_sample(const std::string& run, const std::string& source,
                                const std::vector<std::string>& seats, bool displacement_valid);
 dds::seat_force force_sample(const std::string& run, const std::vector<std::string>& seats);
 dds::body_response body_sample(const std::string& run, const std::string& source,
                                const std::vector<std::string>& points,
                                const std::vector<std::string>& seats, bool with_floor = false);
+
+// A writer that sends several steps per sample: clear_steps empties the sample (steps = 0, the
+// per-step fields empty, their capacity kept); add_step appends step k (the first of the sample,
+// or the one after its last), values zero, and returns its slot s: its seat i sits at
+// s · seats + i of the per-seat fields (body: acc_mps2 at (s · seats + i) · points + j).
+void clear_steps(dds::floor_motion& s);
+void clear_steps(dds::body_response& s);
+void clear_steps(dds::wheel_input& s);
+std::size_t add_step(dds::floor_motion& s, common::step_index k, common::time_ns step_ns);
+std::size_t add_step(dds::body_response& s, common::step_index k, common::time_ns step_ns,
+                     bool with_floor);
+std::size_t add_step(dds::wheel_input& s, common::step_index k, common::time_ns step_ns,
+                     std::size_t contacts);
 
 }  // namespace busride::component

@@ -17,12 +17,16 @@ struct wheel_input {
   std::int64_t time_ns = 0;
   std::vector<double> elevation_m;
   std::vector<double> elevation_rate_mps;
+  // Steps k .. k + steps - 1; elevation_m and elevation_rate_mps are step-major (step s, contact
+  // c at s · contacts + c).
+  std::int64_t steps = 1;
   bool operator==(const wheel_input&) const = default;
 };
 
 // Vehicle (or a floor sensor) → occupant: the floor motion of every seat its publisher serves at
-// step k, in one sample (unkeyed; readers file each seat by (seat, k), see
-// component/seat_samples.hpp). seat, z_m, z_dot_mps and z_ddot_mps2 have one entry per seat.
+// steps k .. k + steps - 1, in one sample (unkeyed; readers file each seat by (seat, k), see
+// component/seat_samples.hpp). seat, z_m, z_dot_mps and z_ddot_mps2 have one entry per seat and
+// step.
 struct floor_motion {
   std::string run;
   std::int64_t k = 0;
@@ -37,6 +41,9 @@ struct floor_motion {
   // Fore-aft and lateral, as a floor-fixed accelerometer senses them (0 from a z-only sensor).
   std::vector<double> x_ddot_mps2;
   std::vector<double> y_ddot_mps2;
+  // Steps k .. k + steps - 1; the per-seat fields are step-major (step s, seat i at
+  // s · seat.size() + i).
+  std::int64_t steps = 1;
   bool operator==(const floor_motion&) const = default;
 };
 
@@ -52,7 +59,7 @@ struct seat_force {
 
 // Occupant (or body-worn sensors) → evaluator: vertical accelerations (m/s²) at the publisher's
 // named points of every seat it serves; acc_mps2 is seat-major (seat i, point j at
-// i · point.size() + j), seat_force_n has one entry per seat.
+// i · point.size() + j, then the next step's seats), seat_force_n has one entry per seat and step.
 struct body_response {
   std::string run;
   std::int64_t k = 0;
@@ -64,6 +71,8 @@ struct body_response {
   std::vector<double> seat_force_n;
   // x, y, z per seat (seat-major) of the floor the model was driven by; empty from a sensor.
   std::vector<double> floor_acc_mps2;
+  // Steps k .. k + steps - 1; acc_mps2, seat_force_n and floor_acc_mps2 are step-major.
+  std::int64_t steps = 1;
   bool operator==(const body_response&) const = default;
 };
 

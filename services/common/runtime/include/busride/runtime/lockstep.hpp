@@ -186,6 +186,9 @@ class component_runtime {
   // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
   // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
   void wait(const std::function<bool()>& pred, const std::string& what);
+  // Whether pred() holds now, after filing what has arrived; never blocks. A writer that sends
+  // several steps per sample asks before it would wait, and writes what it holds first.
+  bool poll(const std::function<bool()>& pred);
   // The last step it may publish: the grant plus its lead; unbounded for a component paced by
   // its inputs.
   common::step_index granted() const { return granted_; }
@@ -283,6 +286,11 @@ class coordinator {
   common::step_index granted() const { return granted_; }
   // Grant-to-completion latency of every grant of the run (see step_latency.hpp).
   const step_latency& latency() const { return latency_; }
+  // When the components that bound the grant completed the last step (before the sinks' own
+  // end of run: the evaluator's rating and its metrics); empty before.
+  std::optional<std::chrono::steady_clock::time_point> last_step_completed() const {
+    return last_step_completed_;
+  }
 
  private:
   struct member {
@@ -321,6 +329,7 @@ class coordinator {
   // Grants written and not yet completed by the components that bound the grant: (step, when).
   std::vector<std::pair<common::step_index, std::chrono::steady_clock::time_point>> in_flight_;
   step_latency latency_;
+  std::optional<std::chrono::steady_clock::time_point> last_step_completed_;
   bool running_ = false;
   std::optional<realtime_pacing> realtime_;
   std::optional<common::time_ns> t0_;
