@@ -51,6 +51,8 @@ runner setup(CLI::App& app) {
                  "DDS Security: the folder of the run's credentials (made by `busride run "
                  "--secure`); the component presents DIR/<id>.cert.pem");
   app.add_option("--id", c->o.id, "component id (default: the kind; sensor: sensor-<seat>)");
+  app.add_option("--cpu", c->o.cpu,
+                 "run on this CPU only (what `busride run --pin-cpus` gives each component)");
   app.add_option("--csv", c->o.csv, "sensor: recorded floor acceleration CSV");
   app.add_option("--seat", c->o.seat, "sensor: the seat whose floor it replaces");
   app.add_option("--column", c->o.column,

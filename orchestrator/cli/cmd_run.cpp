@@ -25,6 +25,7 @@ struct run_cli {
   int domain = -1;
   bool connect = false;
   bool secure = false;
+  bool pin_cpus = false;
   std::string network = "loopback";
   bool timeseries = false;
   std::string out;
@@ -80,6 +81,10 @@ runner setup(CLI::App& app) {
   app.add_option("--domain", c->domain,
                  "DDS domain id (0-101, 215-232; default: picked from the process id)");
   app.add_option("--run-id", c->run_id, "run id (default: run-<pid>)");
+  app.add_flag("--pin-cpus", c->pin_cpus,
+               "pin the orchestrator, road, evaluator and sinks to one CPU and the vehicle, "
+               "occupant and sensors to another (faster strict lockstep, e.g. for HIL; not for a "
+               "host running other work)");
   app.add_flag("--secure", c->secure,
                "DDS Security: authentication (PKI-DH), access control (signed governance and "
                "permissions) and encryption (AES-GCM) with a CA and certificates made for this "
@@ -219,6 +224,7 @@ runner setup(CLI::App& app) {
     o.domain = c->domain;
     o.connect = c->connect;
     o.secure = c->secure;
+    o.pin_cpus = c->pin_cpus;
     o.network = c->network;
     o.run_id = c->run_id;
     std::filesystem::create_directories(c->out);

@@ -1,13 +1,17 @@
 // Per-step wall time of the distributed chain (road, vehicle, two occupants in one process,
 // evaluator, orchestrator): strict lockstep one-way and two-way and a pipelined one-way run
 // (W = 16), for Fast DDS, Cyclone DDS and both mixed pairings (the vehicle on the other vendor),
+// each with the processes where the scheduler puts them ("any") and pinned (`--pin-cpus`),
 // beside the round trip of a `busride dds-ping` ping-pong between two of the project's processes
-// of the same pairing and beside the same scenario in one process, all measured in this run.
-// Prints mean, p50/p99/max grant-to-completion latency and the ratio to the round trip.
+// of the same pairing (the mean of the medians of one ping before and one after the pairing's
+// runs: the round trip of this VM drifts by tens of per cent within minutes) and beside the same
+// scenario in one process, all measured in this run. Prints mean µs/step, p50/p99/max
+// grant-to-completion latency and the ratio of the mean to the round trip.
 // Figures, not pass/fail. Aims (issue 9): strict ≤ 2 RTT per step, pipelined ≤ 0.5 RTT.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -39,8 +43,9 @@ pid_t spawn(std::vector<std::string> args, const std::string& out_file) {
   return pid;
 }
 
-// Median round trip (µs) of a reliable ping-pong between two busride processes.
-double ping_median_us(const std::string& ping_vendor, const std::string& pong_vendor, int domain) {
+// Median round trip (µs) of a reliable ping-pong between two busride processes; < 0 when the
+// ping failed.
+double ping_once_us(const std::string& ping_vendor, const std::string& pong_vendor, int domain) {
   const std::string out = "/tmp/busride-bench-ping-" + std::to_string(::getpid()) + ".txt";
   const auto d = std::to_string(domain);
   const pid_t pong =
@@ -61,6 +66,19 @@ double ping_median_us(const std::string& ping_vendor, const std::string& pong_ve
   }
   std::remove(out.c_str());
   return median;
+}
+
+// The same, tried up to three times on fresh domains: a Fast DDS writer's first samples to a
+// Cyclone reader can be lost for seconds after the match (services/common/dds transport.hpp),
+// which the ping reports as an echo not in time.
+double ping_median_us(const std::string& ping_vendor, const std::string& pong_vendor,
+                      int& domain_seed) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const double rtt =
+        ping_once_us(ping_vendor, pong_vendor, busride::dds::pick_domain_id(domain_seed++));
+    if (rtt > 0) return rtt;
+  }
+  return -1;
 }
 
 busride::common::scenario bench_scenario() {
@@ -98,8 +116,8 @@ int main() {
       "chain: road, vehicle, occupant (2 seats), evaluator, orchestrator; %.0f steps of "
       "1 ms\nin-process: %.2f us/step (%zu rows)\n\n",
       steps, inproc_us, series.rows());
-  std::printf("%-14s %-8s %3s %9s %8s %8s %9s %8s %9s %10s\n", "vendors", "coupling", "W",
-              "us/step", "p50 us", "p99 us", "max us", "rtt us", "step/rtt", "step/inproc");
+  std::printf("%-14s %-8s %3s %-6s %9s %8s %8s %9s %8s %9s %10s\n", "vendors", "coupling", "W",
+              "cpus", "us/step", "p50 us", "p99 us", "max us", "rtt us", "step/rtt", "step/inproc");
   int domain_seed = ::getpid();
   const pairing pairings[] = {{"fast", "fast", "fast"},
                               {"cyclone", "cyclone", "cyclone"},
@@ -112,30 +130,72 @@ int main() {
   const mode modes[] = {{common::coupling::one_way, 1},
                         {common::coupling::two_way, 1},
                         {common::coupling::one_way, 16}};
-  for (const auto& pr : pairings) {
-    const double rtt = ping_median_us(pr.rest, pr.vehicle, dds::pick_domain_id(domain_seed++));
-    for (const auto& m : modes) {
-      orchestration::run_options o;
-      s.coupling_mode = m.coupling;
-      o.setup.s = s;
-      o.setup.grant_window = m.window;
-      o.default_vendor = dds::parse_vendor(pr.rest);
-      o.vendor["vehicle"] = dds::parse_vendor(pr.vehicle);
-      o.executable = exe;
-      o.domain = dds::pick_domain_id(domain_seed++);
-      o.run_id = std::string("bench-") + pr.name + "-" + std::to_string(m.window);
+  // Pinned runs pin this process too (as `busride run --pin-cpus` pins the orchestrator), so
+  // they run in a child of their own, one after the other, never beside another run.
+  struct outcome {
+    double us = 0, p50 = 0, p99 = 0, max = 0;
+    char error[400] = {};
+  };
+  auto run = [&](const pairing& pr, const mode& m, bool pinned) {
+    orchestration::run_options o;
+    s.coupling_mode = m.coupling;
+    o.setup.s = s;
+    o.setup.grant_window = m.window;
+    o.default_vendor = dds::parse_vendor(pr.rest);
+    o.vendor["vehicle"] = dds::parse_vendor(pr.vehicle);
+    o.executable = exe;
+    o.domain = dds::pick_domain_id(domain_seed++);
+    o.run_id = std::string("bench-") + pr.name + "-" + std::to_string(m.window);
+    o.pin_cpus = pinned;
+    int pipe_fd[2];
+    outcome out;
+    if (::pipe(pipe_fd) != 0) return out;
+    std::fflush(stdout);
+    const pid_t child = ::fork();
+    if (child == 0) {
+      ::close(pipe_fd[0]);
+      outcome r;
       try {
-        const auto r = orchestration::run_distributed(o);
-        const double us = 1e6 * r.wall_s / steps;
-        std::printf("%-14s %-8s %3d %9.1f %8.0f %8.0f %9.0f %8.1f %9.2f %10.1f\n", pr.name,
-                    common::to_string(m.coupling).c_str(), m.window, us, r.latency_p50_us,
-                    r.latency_p99_us, r.latency_max_us, rtt, us / rtt, us / inproc_us);
+        const auto res = orchestration::run_distributed(o);
+        r.us = 1e6 * res.wall_s / steps;
+        r.p50 = res.latency_p50_us, r.p99 = res.latency_p99_us, r.max = res.latency_max_us;
       } catch (const std::exception& e) {
-        std::printf("%-14s %-8s %3d failed: %s\n", pr.name, common::to_string(m.coupling).c_str(),
-                    m.window, e.what());
+        std::snprintf(r.error, sizeof r.error, "%s", e.what());
       }
-      std::fflush(stdout);
+      const bool sent = ::write(pipe_fd[1], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
+      ::_exit(sent ? 0 : 1);
     }
+    ::close(pipe_fd[1]);
+    if (::read(pipe_fd[0], &out, sizeof out) != static_cast<ssize_t>(sizeof out))
+      std::snprintf(out.error, sizeof out.error, "the run's process ended without a result");
+    ::close(pipe_fd[0]);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return out;
+  };
+  for (const auto& pr : pairings) {
+    const double rtt_before = ping_median_us(pr.rest, pr.vehicle, domain_seed);
+    std::vector<std::pair<std::string, outcome>> rows;
+    for (const auto& m : modes)
+      for (const bool pinned : {false, true}) {
+        char label[64];
+        std::snprintf(label, sizeof label, "%-14s %-8s %3d %-6s", pr.name,
+                      common::to_string(m.coupling).c_str(), m.window, pinned ? "pinned" : "any");
+        rows.emplace_back(label, run(pr, m, pinned));
+      }
+    const double rtt_after = ping_median_us(pr.rest, pr.vehicle, domain_seed);
+    const double rtt = rtt_before > 0 && rtt_after > 0 ? (rtt_before + rtt_after) / 2
+                                                       : std::max(rtt_before, rtt_after);
+    for (const auto& [label, r] : rows) {
+      if (r.error[0] != 0)
+        std::printf("%s failed: %s\n", label.c_str(), r.error);
+      else
+        std::printf("%s %9.1f %8.0f %8.0f %9.0f %8.1f %9.2f %10.1f\n", label.c_str(), r.us, r.p50,
+                    r.p99, r.max, rtt, r.us / rtt, r.us / inproc_us);
+    }
+    std::printf("%-14s round trip %.1f us before and %.1f us after its runs\n", pr.name, rtt_before,
+                rtt_after);
+    std::fflush(stdout);
   }
   return 0;
 }

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
@@ -181,6 +182,20 @@ run_result run_distributed(const run_options& o) {
     spdlog::info("run {}: DDS Security on (a CA of its own, {} identities, in {})", result.run_id,
                  identities.size(), credentials->path.string());
   }
+  std::optional<common::cpu_placement> cpus;
+  if (o.pin_cpus) {
+    cpus = common::place_on(common::allowed_cpus());
+    if (!cpus) {
+      spdlog::warn("run {}: --pin-cpus needs two CPUs, this process may use one: not pinned",
+                   result.run_id);
+    } else {
+      common::pin_to_cpu(cpus->control, "--pin-cpus");  // before the participant's threads
+      spdlog::info(
+          "run {}: orchestrator, road, evaluator and sinks on CPU {}; vehicle, occupant "
+          "and sensors on CPU {}",
+          result.run_id, cpus->control, cpus->chain);
+    }
+  }
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
@@ -316,6 +331,7 @@ run_result run_distributed(const run_options& o) {
         if (!net.is_loopback())
           argv.insert(argv.end(), {"--network", std::filesystem::absolute(net.source).string()});
         if (credentials) argv.insert(argv.end(), {"--secure-dir", credentials->path.string()});
+        if (cpus) argv.insert(argv.end(), {"--cpu", std::to_string(cpus->of(c.kind))});
         if (c.kind == "sensor" && !common::find_sensor(d, c.id)) {  // a recorded floor CSV
           argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
           if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});

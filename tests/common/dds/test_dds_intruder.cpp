@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
     tap<dds::metric> t5(*p, dds::topic::metric, qos_kind::control);
     tap<dds::step_grant> t6(*p, dds::topic::step_grant, qos_kind::control);
     tap<dds::step_grant> t7(*p, dds::topic::run_control, qos_kind::control);
+    tap<dds::step_grant> t6b(*p, dds::topic::lead_grant, qos_kind::control);
     tap<dds::step_report> t8(*p, dds::topic::step_report, qos_kind::control);
     tap<dds::announcement> t9(*p, dds::topic::announcement, qos_kind::state);
     tap<dds::scenario_assignment> t10(*p, dds::topic::scenario_assignment, qos_kind::state);
@@ -150,7 +151,8 @@ int main(int argc, char** argv) {
       }
       t1.pump(*p, run, forge), t2.pump(*p, run, forge), t3.pump(*p, run, forge);
       t4.pump(*p, run, forge), t5.pump(*p, run, forge), t6.pump(*p, run, forge);
-      t7.pump(*p, run, forge), t8.pump(*p, run, forge), t9.pump(*p, run, forge);
+      t6b.pump(*p, run, forge), t7.pump(*p, run, forge), t8.pump(*p, run, forge);
+      t9.pump(*p, run, forge);
       t10.pump(*p, run, forge);
     }
   } catch (const std::exception& e) {

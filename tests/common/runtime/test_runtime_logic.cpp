@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <vector>
 
 #include "busride/runtime/grant_policy.hpp"
 #include "busride/runtime/step_inbox.hpp"
@@ -37,6 +38,27 @@ TEST(GrantPolicy, WindowPipelinesAndThinsGrantsToTheStride) {
   EXPECT_FALSE(p.should_report(9, 15));
   EXPECT_TRUE(p.should_report(15, 15));
   EXPECT_TRUE(p.should_report(1000, 1000));
+}
+
+TEST(GrantPolicy, ALeadingSourceHearsEverySixteenthStrictGrantAndIsNeverShort) {
+  // Strict lockstep grants 0, 1, 2, ...: the lead-grant topic carries 0, 16, 32, ... and the
+  // last step. A source leading by 2 · 16 then may always publish beyond the next step.
+  constexpr common::step_index last = 100, stride = 16, lead = 2 * stride;
+  common::step_index last_lead = -1;
+  std::vector<common::step_index> sent;
+  for (common::step_index g = 0; g <= last; ++g) {
+    if (grant_policy::lead_grant_due(g, last_lead, last, stride)) {
+      sent.push_back(g);
+      last_lead = g;
+    }
+    // The step after the grant, and all of its batch of 16, is within the source's reach.
+    const auto batch_end = (g + 1) / stride * stride + stride - 1;
+    EXPECT_GE(last_lead + lead, std::min(batch_end, last)) << "grant " << g;
+  }
+  EXPECT_EQ(sent, (std::vector<common::step_index>{0, 16, 32, 48, 64, 80, 96, 100}));
+  // A pipelined window grants in strides: a lead grant as soon as 16 steps have passed.
+  EXPECT_FALSE(grant_policy::lead_grant_due(31, 16, 1000, stride));
+  EXPECT_TRUE(grant_policy::lead_grant_due(35, 16, 1000, stride));
 }
 
 TEST(GrantPolicy, EveryComponentReachingTheGrantAlwaysYieldsTheNextGrant) {

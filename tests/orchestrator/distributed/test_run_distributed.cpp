@@ -142,6 +142,11 @@ TEST(RunDistributed, TwoWayEqualsInProcessTwoWay) {
                             "twoway-cyc");
 }
 
+TEST(RunDistributed, PinnedToTwoCpusEqualsInProcess) {
+  // --pin-cpus (issue 9) moves processes between CPUs, never a result.
+  expect_matches_in_process({"--dds", "cyclone", "--pin-cpus"}, {}, "pinned");
+}
+
 TEST(RunDistributed, AnOccupantModelWithItsOwnPointNamesRunsOverDds) {
   // BodyResponse carries the model's own point names: a model whose points are not the source
   // model's (seat, pelvis, chest, head) runs, is rated and streams as in process, mixed vendors.

@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 
 namespace busride::component {
@@ -11,6 +12,7 @@ runtime::pacing pacing_of(const std::string& kind) {
   runtime::pacing p;
   // The vehicle reads grants too: the road may lead them (set_lead), the vehicle may not.
   p.reads_grants = kind == "road" || kind == "sensor" || kind == "vehicle";
+  p.leads = kind == "road";  // a simulated road leads the grant (road_component.cpp)
   if (kind == "occupant") {
     p.slack = 0;
   } else if (kind == "evaluator" || kind == "sink") {
@@ -35,6 +37,7 @@ std::string component_id(const component_options& o) {
 void host_component(const component_options& o, const component_body& body) {
   if (o.run.empty()) throw common::input_error("--run", "a run id is required");
   const std::string id = component_id(o);
+  if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");  // before the participant's threads exist
   auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.run));
   runtime::component_runtime rt(*p, id, o.kind, o.run, o.timeouts, pacing_of(o.kind));
   try {

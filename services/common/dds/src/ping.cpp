@@ -59,12 +59,22 @@ ping_stats run_ping(participant& p, int count, int warmup, std::chrono::nanoseco
   std::vector<wheel_input> got;
   for (int i = 0; i < warmup + count; ++i) {
     s.k = i;
-    const auto t0 = clock::now();
+    auto t0 = clock::now();
+    const auto deadline = t0 + timeout;
     e.out.write(s);
     bool echoed = false;
     while (!echoed) {
-      if (!p.wait_for_data(timeout))
-        throw std::runtime_error("ping: no echo of sample " + std::to_string(i) + " in time");
+      // A warm-up sample is written again until its echo comes: a Fast DDS writer's first
+      // samples can be dropped by a Cyclone reader for a while after the match (transport.hpp).
+      const bool resend = i < warmup;
+      const auto wait = resend ? std::chrono::nanoseconds(std::chrono::milliseconds(100)) : timeout;
+      if (!p.wait_for_data(wait)) {
+        if (!resend || clock::now() > deadline)
+          throw std::runtime_error("ping: no echo of sample " + std::to_string(i) + " in time");
+        t0 = clock::now();
+        e.out.write(s);
+        continue;
+      }
       got.clear();
       e.in.take(got);
       for (const auto& r : got) echoed = echoed || r.k == i;

@@ -23,6 +23,11 @@ std::optional<common::step_index> grant_policy::next_grant(common::step_index mi
   return std::nullopt;
 }
 
+bool grant_policy::lead_grant_due(common::step_index next, common::step_index last_lead,
+                                  common::step_index last_step, common::step_index stride) {
+  return last_lead < 0 || next == last_step || next - last_lead >= stride;
+}
+
 bool grant_policy::should_report(common::step_index k, common::step_index granted) const {
   return k >= granted || k == last_step_ || k % stride_ == 0;
 }

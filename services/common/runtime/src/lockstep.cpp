@@ -56,8 +56,8 @@ component_runtime::component_runtime(dds::participant& p, std::string id, std::s
                                                              dds::qos_kind::state)),
       guard_(p, run_) {
   if (pacing_.reads_grants)
-    grants_.emplace(
-        p.create_reader<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control));
+    grants_.emplace(p.create_reader<dds::step_grant>(
+        pacing_.leads ? dds::topic::lead_grant : dds::topic::step_grant, dds::qos_kind::control));
   else
     granted_ = std::numeric_limits<common::step_index>::max();  // its inputs pace it
   grant_synced_ = !pacing_.reads_grants;
@@ -182,7 +182,9 @@ void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, const 
 void component_runtime::pump(std::chrono::nanoseconds timeout) {
   (void)timeout;
   take_grants(control_, dds::topic::run_control, control_synced_, false);
-  if (grants_) take_grants(*grants_, dds::topic::step_grant, grant_synced_, true);
+  if (grants_)
+    take_grants(*grants_, pacing_.leads ? dds::topic::lead_grant : dds::topic::step_grant,
+                grant_synced_, true);
   for (const auto& e : p_.take_peer_events()) {
     if (e.name != participant_name(orchestrator_id, run_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;
@@ -285,6 +287,8 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
       policy_(policy),
       timeouts_(t),
       grants_(p.create_writer<dds::step_grant>(dds::topic::step_grant, dds::qos_kind::control)),
+      lead_grants_(
+          p.create_writer<dds::step_grant>(dds::topic::lead_grant, dds::qos_kind::control)),
       control_(p.create_writer<dds::step_grant>(dds::topic::run_control, dds::qos_kind::control)),
       reports_(p.create_reader<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
       announcements_(
@@ -298,6 +302,12 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
 
 void coordinator::set_pacing(const std::string& component, const pacing& pace) {
   members_.at(component).pace = pace;
+}
+
+int coordinator::leading_sources() const {
+  return static_cast<int>(std::count_if(members_.begin(), members_.end(), [](const auto& m) {
+    return m.second.pace.reads_grants && m.second.pace.leads;
+  }));
 }
 
 void coordinator::assign(const dds::scenario_assignment& a) {
@@ -458,6 +468,12 @@ void coordinator::grant_if_due() {
     g.run = run_;
     g.up_to_step = *next;
     grants_.write(g);
+    if (leading_sources() > 0 &&
+        (realtime_ || grant_policy::lead_grant_due(*next, lead_granted_, policy_.last_step(),
+                                                   lead_grant_stride))) {
+      lead_grants_.write(g);
+      lead_granted_ = *next;
+    }
     if (granted_ < 0) control_.write(g);  // tells every component the run is on (no more probes)
     granted_ = *next;
     in_flight_.emplace_back(*next, clock::now());
@@ -512,8 +528,11 @@ void coordinator::wait(const std::function<bool()>& pred, const std::string& wha
 
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
   const auto n = static_cast<int>(members_.size());
-  const auto sources = static_cast<int>(std::count_if(
-      members_.begin(), members_.end(), [](const auto& m) { return m.second.pace.reads_grants; }));
+  const auto leading = leading_sources();
+  const auto sources =
+      static_cast<int>(std::count_if(members_.begin(), members_.end(),
+                                     [](const auto& m) { return m.second.pace.reads_grants; })) -
+      leading;
   const auto deadline = clock::now() + timeouts_.start;
   auto all = [&](bool member::*flag) {
     return std::all_of(members_.begin(), members_.end(),
@@ -525,7 +544,8 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
     for (auto& d : drains_) d();
     if (watchdog_) watchdog_();
     if (all(&member::ready) && all(&member::synced) && grants_.matched() >= sources &&
-        control_.matched() >= n && reports_.matched() >= n && own_matched())
+        lead_grants_.matched() >= leading && control_.matched() >= n && reports_.matched() >= n &&
+        own_matched())
       return;
     // A probe goes out on a topic only once every reader of it is matched: a reader that
     // matches a writer while a probe is still unacknowledged by the others can strand that probe
@@ -537,6 +557,7 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
       g.up_to_step = grant_probe;
       if (control_.matched() >= n) control_.write(g);
       if (sources > 0 && grants_.matched() >= sources) grants_.write(g);
+      if (leading > 0 && lead_grants_.matched() >= leading) lead_grants_.write(g);
       last_probe = clock::now();
     }
     if (clock::now() > deadline) {

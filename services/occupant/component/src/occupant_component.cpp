@@ -75,7 +75,8 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
 
   // Body responses go to sinks only (the evaluator, output devices), which may lag the grant:
   // they travel a batch of steps per sample, and a step is reported done before its batch is
-  // written. The seat forces of two-way coupling feed the vehicle's next step: one per step.
+  // written (a batch written before the report made every 16th strict step 100 µs slower). The seat
+  // forces of two-way coupling feed the vehicle's next step: one per step.
   const auto batch = component::steps_per_sample(d);
   component::clear_steps(body);
   const auto n_points = points.size();
@@ -99,8 +100,8 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     force.k = k;
     force.time_ns = common::step_time(k, d.s.step_ns);
     if (forces) forces->write(force);
+    rt.completed(k);  // first: the report is on the grant's critical path, the batch is not
     if (body.steps >= batch) flush();
-    rt.completed(k);
   };
 
   rt.wait([&] { return rt.granted() >= 0 && floors_at(0); }, "floor motion 0 of every seat");

@@ -32,7 +32,8 @@ void run_road_component(dds::participant& p, runtime::component_runtime& rt,
   // steps per sample. In real time, where a sink of the road topic must see it on the clock, it
   // writes each step when it is granted.
   const auto batch = component::steps_per_sample(d);
-  if (batch > 1) rt.set_lead(2 * batch);
+  // It hears of the grant every lead_grant_stride steps (every step in real time).
+  if (batch > 1) rt.set_lead(2 * std::max(batch, runtime::lead_grant_stride));
   Eigen::VectorXd u;
   const auto n = static_cast<std::size_t>(stage.size() / 2);
   for (common::step_index first = 0; first <= steps; first += batch) {

@@ -40,6 +40,9 @@ struct run_options {
   // told about. Same-vendor runs only; not with `connect` (hand-started components have no way
   // to the run's credentials).
   bool secure = false;
+  // Pins the orchestrator and the components it spawns to two CPUs (common/cpu_affinity.hpp):
+  // the compute chain on one, the rest on the other. Ignored, with a warning, on one CPU.
+  bool pin_cpus = false;
   // With setup.timeseries: where the floor and body rows go, step by step as they complete
   // (memory does not grow with the duration). end() is called after the last step.
   timeseries_sink* series = nullptr;

@@ -23,6 +23,7 @@ struct component_options {
   std::string seat;    // sensor: the seat it stands in for
   std::string column;  // sensor: CSV column (empty: "<seat>.floor.acc_z" or the only z channel)
   runtime::timeouts timeouts{};
+  int cpu = -1;  // >= 0: runs on this CPU only (common/cpu_affinity.hpp)
 };
 
 // What a component does once its run is assigned, on an already started participant.

@@ -255,7 +255,9 @@ inline constexpr const char* body_response = "busride_body_response";
 // BodyResponse of a body sensor beside the occupant model (--side-by-side), for the evaluator.
 inline constexpr const char* measured_body = "busride_measured_body";
 inline constexpr const char* metric = "busride_metric";
-inline constexpr const char* step_grant = "busride_step_grant";    // sources only
+inline constexpr const char* step_grant = "busride_step_grant";  // sources only
+// StepGrant for sources that lead the grant (a simulated road): only every few grants.
+inline constexpr const char* lead_grant = "busride_lead_grant";
 inline constexpr const char* run_control = "busride_run_control";  // StepGrant: probe/end/abort
 inline constexpr const char* step_report = "busride_step_report";
 inline constexpr const char* announcement = "busride_announcement";

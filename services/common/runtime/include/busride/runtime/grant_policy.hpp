@@ -28,6 +28,12 @@ class grant_policy {
                                                common::step_index current) const;
   // Whether a component that just completed step k under grant `granted` reports it.
   bool should_report(common::step_index k, common::step_index granted) const;
+  // Whether grant `next` also goes to the sources that lead the grant (lead_grant topic), which
+  // last got `last_lead` (−1: none yet): the first, the last step's, and one at least every
+  // `stride` steps. A source that leads by two strides or more then always holds the step after
+  // the grant (it may publish up to last_lead + lead > next + stride).
+  static bool lead_grant_due(common::step_index next, common::step_index last_lead,
+                             common::step_index last_step, common::step_index stride);
 
  private:
   int window_;

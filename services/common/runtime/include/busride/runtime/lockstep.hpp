@@ -64,12 +64,19 @@ inline constexpr const char* orchestrator_id = "orchestrator";
 // How one component takes part in the lockstep (see "Pacing" above).
 struct pacing {
   bool reads_grants = true;  // a source: waits for step grants (else paced by its inputs)
+  // A source that leads the grant (set_lead, by at least 2 · lead_grant_stride): it reads the
+  // lead-grant topic, which carries only every lead_grant_stride-th grant, so it does not wake
+  // (nor take CPU from the components on the critical path) at every strict step.
+  bool leads = false;
   // How far its reported step may lag the grant before it holds the grant back; < 0: never (its
   // progress is implied by a component downstream).
   common::step_index slack = 0;
   // Report every this many steps when it does not bound the grant (slack != 0).
   common::step_index report_every = 64;
 };
+
+// How often a leading source hears of the grant, outside real time (there: every grant).
+inline constexpr common::step_index lead_grant_stride = 16;
 
 // Wall-clock pacing of the grants (issue 10, DCP's soft / hard real-time classes): step k is
 // granted no earlier than t0 + k·h / factor on CLOCK_MONOTONIC; its deadline is the grant time of
@@ -196,7 +203,7 @@ class component_runtime {
   // `steps` beyond the grant: its samples are then in before the grant reaches the component
   // they feed, which reads the grant itself, so a strict step starts there (one hop less) while
   // nothing stateful runs ahead of the grant. Not for anything paced by a device or the clock.
-  void set_lead(common::step_index steps);
+  void set_lead(common::step_index steps);  // a source with pacing.leads: >= 2 · stride
   // Step k is published: report it when the policy says so.
   void completed(common::step_index k);
   // Reports its step work latency (from a wait() that let a step go on to its completed(): the
@@ -305,6 +312,7 @@ class coordinator {
   };
   void pump(std::chrono::nanoseconds timeout);
   void grant_if_due();
+  int leading_sources() const;  // members that read the lead-grant topic
   // Realtime: when step k may be granted (CLOCK_MONOTONIC ns); requires t0_ set.
   common::time_ns due(common::step_index k) const;
   // Blocks until data arrives or `timeout` passes; in real time not past the next grant's time.
@@ -315,8 +323,9 @@ class coordinator {
   std::vector<std::string> components_;
   grant_policy policy_;
   timeouts timeouts_;
-  dds::writer<dds::step_grant> grants_;   // step grants, to the sources
-  dds::writer<dds::step_grant> control_;  // probe, shutdown, abort, to everyone
+  dds::writer<dds::step_grant> grants_;       // step grants, to the sources
+  dds::writer<dds::step_grant> lead_grants_;  // every lead_grant_stride-th, to leading sources
+  dds::writer<dds::step_grant> control_;      // probe, shutdown, abort, to everyone
   dds::reader<dds::step_report> reports_;
   dds::reader<dds::announcement> announcements_;
   dds::writer<dds::scenario_assignment> assignments_;
@@ -326,6 +335,7 @@ class coordinator {
   std::vector<std::function<void()>> drains_;
   std::function<void()> watchdog_;
   common::step_index granted_ = -1;
+  common::step_index lead_granted_ = -1;  // the last grant on the lead-grant topic
   // Grants written and not yet completed by the components that bound the grant: (step, when).
   std::vector<std::pair<common::step_index, std::chrono::steady_clock::time_point>> in_flight_;
   step_latency latency_;
