@@ -246,13 +246,14 @@ runner setup(CLI::App& app) {
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
     summary.set_metrics_csv((dir / "metrics.csv").string());
     orchestration::write_summary_json(summary, dir / "summary.json");
+    spdlog::info("run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step), {} metrics in {}",
+                 r.run_id, r.domain, r.steps, r.wall_s,
+                 r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0,
+                 r.metrics.size(), (dir / "metrics.csv").string());
     spdlog::info(
-        "run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step; stepping {:.3f} s, {:.1f} "
-        "us/step, then {:.3f} s to rate), {} metrics in {}",
-        r.run_id, r.domain, r.steps, r.wall_s,
-        r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0, r.stepping_s,
-        r.steps > 0 ? 1e6 * r.stepping_s / static_cast<double>(r.steps) : 0.0,
-        r.wall_s - r.stepping_s, r.metrics.size(), (dir / "metrics.csv").string());
+        "to the last step's completion {:.3f} s, {:.1f} us per step; then {:.3f} s of rating",
+        r.stepping_s, r.steps > 0 ? 1e6 * r.stepping_s / static_cast<double>(r.steps) : 0.0,
+        r.wall_s - r.stepping_s);
     spdlog::info(
         "grant-to-completion latency over {} grants: p50 {:.0f} us, p99 {:.0f} us, max "
         "{:.0f} us",
