@@ -27,13 +27,13 @@ TEST(GrantPolicy, StrictLockstepGrantsOneStepAfterEveryReport) {
 
 TEST(GrantPolicy, WindowPipelinesAndThinsGrantsToTheStride) {
   const grant_policy p(16, 1000);
-  EXPECT_EQ(p.stride(), 4);
+  EXPECT_EQ(p.stride(), 8);
   EXPECT_EQ(p.next_grant(-1, -1), 15);           // steps 0..15 in flight at once
-  EXPECT_EQ(p.next_grant(2, 15), std::nullopt);  // only 3 new steps: below the stride
-  EXPECT_EQ(p.next_grant(3, 15), 19);
+  EXPECT_EQ(p.next_grant(6, 15), std::nullopt);  // only 7 new steps: below the stride
+  EXPECT_EQ(p.next_grant(7, 15), 23);
   EXPECT_EQ(p.next_grant(990, 1000), std::nullopt);
   EXPECT_EQ(p.next_grant(986, 999), 1000);  // the end is in reach: granted at once
-  // Reports: every 4th step, the grant, and the last step.
+  // Reports: every 8th step, the grant, and the last step.
   EXPECT_TRUE(p.should_report(8, 15));
   EXPECT_FALSE(p.should_report(9, 15));
   EXPECT_TRUE(p.should_report(15, 15));

@@ -7,7 +7,7 @@
 namespace busride::runtime {
 
 grant_policy::grant_policy(int window, common::step_index last_step)
-    : window_(window), stride_(std::max(1, window / 4)), last_step_(last_step) {
+    : window_(window), stride_(std::max(1, window / 2)), last_step_(last_step) {
   if (window < 1)
     throw std::invalid_argument("grant window must be at least 1, got " + std::to_string(window));
   if (last_step < 0)

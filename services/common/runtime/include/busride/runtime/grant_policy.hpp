@@ -4,7 +4,8 @@
 // The grant g means: steps 0..g may be published. The orchestrator keeps g = min(done) + W, where
 // done is the last step every component reported, capped at the last step of the run: W = 1 is
 // strict lockstep (one step in flight), W > 1 lets a one-way chain pipeline W steps. Reports and
-// grants are thinned to every `stride` steps (W/4) so their cost does not grow with W; a component
+// grants are thinned to every `stride` steps (W/2: at W = 16, 10 % fewer µs per step than W/4 on
+// a mixed-vendor chain, issue 9) so their cost does not grow with W; a component
 // always reports when it reaches its grant, so the minimum always reaches g and the next grant
 // follows: no deadlock as long as every component can reach g from its inputs.
 #include <optional>
