@@ -99,8 +99,11 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
   auto publish = [&](common::step_index k) {
     force.k = k;
     force.time_ns = common::step_time(k, d.s.step_ns);
+    // The report first: it is the longer way to the vehicle's next step (occupant → orchestrator
+    // → grant → vehicle) than the seat force (occupant → vehicle), and the body batch is on
+    // neither.
+    rt.completed(k);
     if (forces) forces->write(force);
-    rt.completed(k);  // first: the report is on the grant's critical path, the batch is not
     if (body.steps >= batch) flush();
   };
 
