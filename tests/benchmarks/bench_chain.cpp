@@ -23,39 +23,26 @@
 #include "busride/orchestration/distributed.hpp"
 
 #include "bench_util.hpp"
+#include "child_process.hpp"
 
 namespace {
 
 const std::string& exe = busride::bench::busride_exe;
 using busride::bench::use_loopback_profiles;
 
-pid_t spawn(std::vector<std::string> args, const std::string& out_file) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);  // or the child inherits and repeats the buffered table
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (!out_file.empty() && !std::freopen(out_file.c_str(), "w", stdout)) ::_exit(126);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
 // Median round trip (µs) of a reliable ping-pong between two busride processes; < 0 when the
 // ping failed.
 double ping_once_us(const std::string& ping_vendor, const std::string& pong_vendor, int domain) {
   const std::string out = "/tmp/busride-bench-ping-" + std::to_string(::getpid()) + ".txt";
   const auto d = std::to_string(domain);
-  const pid_t pong =
-      spawn({exe, "dds-ping", "--role", "pong", "--dds", pong_vendor, "--domain", d}, "");
-  const pid_t ping = spawn({exe, "dds-ping", "--role", "ping", "--dds", ping_vendor, "--domain", d,
-                            "--count", "2000", "--warmup", "200"},
-                           out);
-  int status = 0;
-  ::waitpid(ping, &status, 0);
-  ::waitpid(pong, &status, 0);
+  using busride::test::spawn, busride::test::wait_for;
+  const auto pong =
+      spawn({exe, "dds-ping", "--role", "pong", "--dds", pong_vendor, "--domain", d}, {});
+  const auto ping = spawn({exe, "dds-ping", "--role", "ping", "--dds", ping_vendor, "--domain", d,
+                           "--count", "2000", "--warmup", "200"},
+                          out);
+  wait_for(ping, std::chrono::seconds(60));
+  wait_for(pong, std::chrono::seconds(15));
   std::FILE* f = std::fopen(out.c_str(), "r");
   double median = -1;
   if (f) {

@@ -25,6 +25,7 @@
 
 #include "busride/dds/security.hpp"
 #include "busride/dds/transport.hpp"
+#include "child_process.hpp"
 
 namespace dds = busride::dds;
 namespace fs = std::filesystem;
@@ -84,35 +85,12 @@ intruder_result run_intruder(const std::vector<std::string>& args, double second
       fs::temp_directory_path() / ("busride-sec-intruder-" + std::to_string(::getpid()) + ".txt");
   std::vector<std::string> argv{BUSRIDE_DDS_INTRUDER, "--seconds", std::to_string(seconds)};
   argv.insert(argv.end(), args.begin(), args.end());
-  std::vector<char*> c;
-  for (auto& a : argv) c.push_back(a.data());
-  c.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execv(c[0], c.data());
-    ::_exit(127);
-  }
+  const auto ch = busride::test::spawn(std::move(argv), out);
   during();
   intruder_result r;
-  int status = 0;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds + 20);
-  while (::waitpid(pid, &status, WNOHANG) != pid) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      break;
-    }
-    std::this_thread::sleep_for(10ms);
-  }
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(out);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output = s.str();
+  r.rc = busride::test::wait_for(
+      ch, std::chrono::milliseconds(static_cast<long>(1000 * (seconds + 20))));
+  r.output = busride::test::slurp(out);
   fs::remove(out);
   std::smatch m;
   if (std::regex_search(r.output, m, std::regex(R"(read=(\d+) forged=(\d+) matched=(\d+))"))) {

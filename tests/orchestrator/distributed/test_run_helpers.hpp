@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
+
 namespace busride::test {
 
 inline const std::string busride_exe = BUSRIDE_BINARY_DIR "/orchestrator/busride";
@@ -54,55 +56,16 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-struct child {
-  pid_t pid = -1;
-  std::filesystem::path log;  // stdout + stderr
-};
-
 // Starts `argv` (argv[0] looked up in PATH) with the loopback profiles, output to `log`.
 inline child start_command(std::vector<std::string> argv, const std::filesystem::path& log) {
   use_loopback_profiles();
-  std::vector<char*> c;
-  for (auto& a : argv) c.push_back(a.data());
-  c.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execvp(c[0], c.data());
-    ::_exit(127);
-  }
-  return {pid, log};
+  return spawn(std::move(argv), log);
 }
 
 inline child start(const std::vector<std::string>& args, const std::filesystem::path& log) {
   std::vector<std::string> argv{busride_exe};
   argv.insert(argv.end(), args.begin(), args.end());
   return start_command(std::move(argv), log);
-}
-
-// Exit code (or 128 + signal); -1 after the timeout (the child is then killed).
-inline int wait_for(const child& ch, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    int status = 0;
-    if (::waitpid(ch.pid, &status, WNOHANG) == ch.pid)
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(ch.pid, SIGKILL);
-      ::waitpid(ch.pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
-
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // Runs busride to completion; returns the exit code, the log in `log_text`.
