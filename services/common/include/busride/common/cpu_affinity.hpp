@@ -6,9 +6,11 @@
 // wherever the scheduler puts them. Pinning the compute chain (vehicle, occupant, a sensor in
 // their place) to one CPU and the orchestrator with the processes off the critical path (road,
 // evaluator, sinks) to another makes the vehicle → occupant hand-over local and keeps the
-// others from waking on the chain's CPU. Measured on 2 vCPUs (bench_chain, one run): a strict
-// one-way step on Cyclone 190 -> 158 µs, Fast DDS 386 -> 330 µs; two-way 200 -> 135 and
-// 393 -> 310 µs. Opt-in: a sweep's parallel runs or a busy host would crowd one CPU.
+// others from waking on the chain's CPU. Measured on 2 vCPUs (bench_chain, two runs): a strict
+// Cyclone step 14–33 % faster (145 -> 125 µs one-way, 139 -> 116 two-way in the quieter run);
+// Fast DDS and the mixed pairings from 15–33 % faster to 15 % slower, from run to run (Fast DDS
+// has more threads of its own to share the two CPUs). Opt-in: a sweep's parallel runs or a busy
+// host would crowd one CPU.
 #include <optional>
 #include <string>
 #include <vector>
