@@ -59,7 +59,7 @@ ping_stats run_ping(participant& p, int count, int warmup, std::chrono::nanoseco
   std::vector<wheel_input> got;
   for (int i = 0; i < warmup + count; ++i) {
     s.k = i;
-    auto t0 = clock::now();
+    const auto t0 = clock::now();
     const auto deadline = t0 + timeout;
     e.out.write(s);
     bool echoed = false;
@@ -71,7 +71,6 @@ ping_stats run_ping(participant& p, int count, int warmup, std::chrono::nanoseco
       if (!p.wait_for_data(wait)) {
         if (!resend || clock::now() > deadline)
           throw std::runtime_error("ping: no echo of sample " + std::to_string(i) + " in time");
-        t0 = clock::now();
         e.out.write(s);
         continue;
       }

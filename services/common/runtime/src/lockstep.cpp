@@ -49,6 +49,7 @@ component_runtime::component_runtime(dds::participant& p, std::string id, std::s
       timeouts_(t),
       pacing_(pace),
       control_(p.create_reader<dds::step_grant>(dds::topic::run_control, dds::qos_kind::control)),
+      grant_topic_(pacing_.leads ? dds::topic::lead_grant : dds::topic::step_grant),
       reports_(p.create_writer<dds::step_report>(dds::topic::step_report, dds::qos_kind::control)),
       announcements_(
           p.create_writer<dds::announcement>(dds::topic::announcement, dds::qos_kind::state)),
@@ -56,8 +57,7 @@ component_runtime::component_runtime(dds::participant& p, std::string id, std::s
                                                              dds::qos_kind::state)),
       guard_(p, run_) {
   if (pacing_.reads_grants)
-    grants_.emplace(p.create_reader<dds::step_grant>(
-        pacing_.leads ? dds::topic::lead_grant : dds::topic::step_grant, dds::qos_kind::control));
+    grants_.emplace(p.create_reader<dds::step_grant>(grant_topic_, dds::qos_kind::control));
   else
     granted_ = std::numeric_limits<common::step_index>::max();  // its inputs pace it
   grant_synced_ = !pacing_.reads_grants;
@@ -182,9 +182,7 @@ void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, const 
 void component_runtime::pump(std::chrono::nanoseconds timeout) {
   (void)timeout;
   take_grants(control_, dds::topic::run_control, control_synced_, false);
-  if (grants_)
-    take_grants(*grants_, pacing_.leads ? dds::topic::lead_grant : dds::topic::step_grant,
-                grant_synced_, true);
+  if (grants_) take_grants(*grants_, grant_topic_, grant_synced_, true);
   for (const auto& e : p_.take_peer_events()) {
     if (e.name != participant_name(orchestrator_id, run_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;

@@ -81,20 +81,15 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
   component::clear_steps(body);
   const auto n_points = points.size();
   const auto n_modelled = modelled.size();
-  std::size_t at = 0;  // the step's slot in `body`
+  // Into the last step added to `body`.
   auto record = [&](std::size_t slot, const body_response& r, const component::seat_floor& f) {
-    const auto v = at * n_modelled + slot;
+    const auto v = static_cast<std::size_t>(body.steps - 1) * n_modelled + slot;
     for (std::size_t j = 0; j < n_points; ++j) body.acc_mps2[v * n_points + j] = r.acc_mps2[j];
     body.floor_acc_mps2[3 * v] = f.x_ddot_mps2;
     body.floor_acc_mps2[3 * v + 1] = f.y_ddot_mps2;
     body.floor_acc_mps2[3 * v + 2] = f.z_ddot_mps2;
     body.seat_force_n[v] = r.seat_force_n;
     force.force_n[slot] = -r.seat_force_n;  // topic convention: positive pushes the floor down
-  };
-  auto flush = [&] {
-    if (body.steps == 0) return;
-    bodies.write(body);
-    component::clear_steps(body);
   };
   auto publish = [&](common::step_index k) {
     force.k = k;
@@ -104,11 +99,11 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     // neither.
     rt.completed(k);
     if (forces) forces->write(force);
-    if (body.steps >= batch) flush();
+    if (body.steps >= batch) component::write_steps(bodies, body);
   };
 
   rt.wait([&] { return rt.granted() >= 0 && floors_at(0); }, "floor motion 0 of every seat");
-  at = component::add_step(body, 0, d.s.step_ns, true);
+  component::add_step(body, 0, d.s.step_ns, true);
   for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
     const int i = modelled[slot];
     const auto& f = floors.inbox().at(seats[i], 0);
@@ -118,7 +113,7 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
   for (common::step_index k = 0; k < steps; ++k) {
     rt.wait([&] { return rt.granted() >= k + 1 && floors_at(k + 1); },
             "floor motion " + std::to_string(k + 1) + " of every seat");
-    at = component::add_step(body, k + 1, d.s.step_ns, true);
+    component::add_step(body, k + 1, d.s.step_ns, true);
     for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
       const int i = modelled[slot];
       const auto& f = floors.inbox().at(seats[i], k + 1);
@@ -128,7 +123,7 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     publish(k + 1);
     floors.inbox().release_before(k + 1);
   }
-  flush();
+  component::write_steps(bodies, body);
   rt.finish();
 }
 

@@ -36,10 +36,10 @@ void run_road_component(dds::participant& p, runtime::component_runtime& rt,
   if (batch > 1) rt.set_lead(2 * std::max(batch, runtime::lead_grant_stride));
   Eigen::VectorXd u;
   const auto n = static_cast<std::size_t>(stage.size() / 2);
+  component::clear_steps(sample);
   for (common::step_index first = 0; first <= steps; first += batch) {
     const auto last = std::min(first + batch - 1, steps);
     rt.wait([&] { return rt.granted() >= last; }, "the grant of step " + std::to_string(last));
-    component::clear_steps(sample);
     for (auto k = first; k <= last; ++k) {
       stage.sample(k, u);
       const auto at = component::add_step(sample, k, d.s.step_ns, n) * n;
@@ -48,7 +48,7 @@ void run_road_component(dds::participant& p, runtime::component_runtime& rt,
       std::copy(u.data() + n, u.data() + 2 * n,
                 sample.elevation_rate_mps.begin() + static_cast<std::ptrdiff_t>(at));
     }
-    out.write(sample);
+    component::write_steps(out, sample);
     for (auto k = first; k <= last; ++k) rt.completed(k);
   }
   rt.finish();

@@ -78,12 +78,8 @@ void run_output_component(dds::participant& p, runtime::component_runtime& rt,
       auto& x = tyres[i].y_m > 0 ? left_x : right_x;
       if (tyres[i].x_m > x) index = i, x = tyres[i].x_m;
     }
-    runtime::subscription<dds::wheel_input> in(
-        p, dds::topic::wheel_input, rt.run(),
-        runtime::subscription<dds::wheel_input>::file_fn(
-            [step_ns = d.s.step_ns](dds::wheel_input& w, auto& inbox) {
-              component::file_steps(w, inbox, step_ns);
-            }));
+    runtime::subscription<dds::wheel_input> in(p, dds::topic::wheel_input, rt.run(),
+                                               component::wheel_steps_filer(d.s.step_ns));
     stream_topic<dds::wheel_input, dds::wheel_input>(
         rt, d, *o, in, "", "time_s,left_m,right_m,left_rate_mps,right_rate_mps",
         [=](const dds::wheel_input& w, std::string& line) {

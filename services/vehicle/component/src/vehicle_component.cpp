@@ -50,12 +50,8 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
       served_seats.push_back(seats[i]);
     }
 
-  runtime::subscription<dds::wheel_input> wheels(
-      p, dds::topic::wheel_input, rt.run(),
-      runtime::subscription<dds::wheel_input>::file_fn(
-          [step_ns = d.s.step_ns](dds::wheel_input& w, auto& in) {
-            component::file_steps(w, in, step_ns);
-          }));
+  runtime::subscription<dds::wheel_input> wheels(p, dds::topic::wheel_input, rt.run(),
+                                                 component::wheel_steps_filer(d.s.step_ns));
   std::optional<runtime::subscription<dds::seat_force, double>> forces;
   if (two_way)
     forces.emplace(p, dds::topic::seat_force, rt.run(),
@@ -91,11 +87,6 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
   // written before it waits, so the occupant never waits for a step that is computed.
   const auto batch = component::steps_per_sample(d);
   component::clear_steps(sample);
-  auto flush = [&] {
-    if (sample.steps == 0) return;
-    out.write(sample);
-    component::clear_steps(sample);
-  };
   auto publish = [&](common::step_index k, const Eigen::VectorXd& y) {
     const auto at = component::add_step(sample, k, d.s.step_ns) * served.size();
     for (std::size_t slot = 0; slot < served.size(); ++slot) {
@@ -106,12 +97,12 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
       sample.x_ddot_mps2[at + slot] = f.x_ddot_mps2;
       sample.y_ddot_mps2[at + slot] = f.y_ddot_mps2;
     }
-    if (sample.steps >= batch) flush();
+    if (sample.steps >= batch) component::write_steps(out, sample);
     rt.completed(k);
   };
   auto wait = [&](const std::function<bool()>& inputs_in, const std::string& what) {
     if (rt.poll(inputs_in)) return;
-    flush();
+    component::write_steps(out, sample);
     rt.wait(inputs_in, what);
   };
 
@@ -135,7 +126,7 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
     wheels.inbox().release_before(k + 1);
     if (forces) forces->inbox().release_before(k + 1);
   }
-  flush();
+  component::write_steps(out, sample);
   rt.finish();
 }
 

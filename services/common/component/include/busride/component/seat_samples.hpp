@@ -47,6 +47,12 @@ void file_seats(dds::seat_force& s, runtime::step_inbox<double>& in);
 // Files each step of a wheel-input sample as a one-step sample under key "".
 void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
                 common::time_ns step_ns);
+// file_steps for a subscription's filer, at the run's step.
+inline auto wheel_steps_filer(common::time_ns step_ns) {
+  return [step_ns](dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in) {
+    file_steps(s, in, step_ns);
+  };
+}
 
 // Files body responses with their accelerations in the order of `points`. A sample that lacks
 // one of them throws common::input_error naming the point, the source and the points it has.
@@ -82,5 +88,12 @@ std::size_t add_step(dds::body_response& s, common::step_index k, common::time_n
                      bool with_floor);
 std::size_t add_step(dds::wheel_input& s, common::step_index k, common::time_ns step_ns,
                      std::size_t contacts);
+// Writes the steps the sample holds, if any, on `out` (a dds::writer of it) and empties it.
+template <class writer, class sample>
+void write_steps(writer& out, sample& s) {
+  if (s.steps == 0) return;
+  out.write(s);
+  clear_steps(s);
+}
 
 }  // namespace busride::component

@@ -228,6 +228,7 @@ class component_runtime {
   timeouts timeouts_;
   pacing pacing_;
   dds::reader<dds::step_grant> control_;
+  const char* grant_topic_;  // step_grant, or lead_grant for a source that leads
   std::optional<dds::reader<dds::step_grant>> grants_;
   dds::writer<dds::step_report> reports_;
   dds::writer<dds::announcement> announcements_;
