@@ -3,7 +3,9 @@
 // the backend factories, and the field lists that map topics.hpp onto the generated IDL types.
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -13,7 +15,8 @@
 
 namespace busride::dds {
 
-// Listeners run on vendor threads: they only flip flags and notify, never call back into DDS.
+// Listeners run on vendor threads: they flip flags and notify, and call the data hook (if one is
+// set) with no lock of ours held; nothing else of theirs calls back into DDS.
 struct participant::notifier {
   std::mutex mutex;
   std::condition_variable cv;
@@ -22,14 +25,18 @@ struct participant::notifier {
   std::uint64_t generation = 0;  // bumped by every event, so wait_until never misses one
   std::vector<peer_event> events;
   std::map<std::string, std::string> names;  // GUID prefix -> participant name, never erased
+  std::shared_ptr<const std::function<void()>> data_hook;
 
   void notify_data() {
+    std::shared_ptr<const std::function<void()>> hook;
     {
       std::lock_guard lock(mutex);
       data = true;
       ++generation;
+      hook = data_hook;
     }
     cv.notify_all();
+    if (hook) (*hook)();
   }
   void notify_status() {
     {

@@ -53,7 +53,15 @@ std::shared_ptr<entity> domain_for(int domain_id, const std::string& config_file
                                                  slot.second);
     return d;
   }
-  const std::string uri = "file://" + config_file;
+  // First (so a profile may still override it): writer-history watermarks far above what a
+  // lockstep window leaves unacknowledged. Steps are written from the receive thread
+  // (runtime::listener_stepper), and a writer throttled at the default 30 kB would block that
+  // thread, which then cannot take the acknowledgements that free it ("write failed: Timeout").
+  const std::string uri =
+      "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>16MB</WhcHigh>"
+      "<WhcHighInit>16MB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
+      "</Domain></CycloneDDS>,file://" +
+      config_file;
   const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain_id), uri.c_str());
   if (d < 0)
     throw common::input_error(config_file, "Cyclone DDS cannot create domain " +

@@ -47,6 +47,12 @@ participant::participant(vendor v, int domain_id, std::string name)
       domain_id_(domain_id),
       name_(std::move(name)) {}
 
+void participant::set_data_hook(std::function<void()> hook) {
+  std::lock_guard lock(notifier_->mutex);
+  notifier_->data_hook =
+      hook ? std::make_shared<const std::function<void()>>(std::move(hook)) : nullptr;
+}
+
 wait_result participant::wait_for_data(std::chrono::nanoseconds timeout) {
   std::unique_lock lock(notifier_->mutex);
   notifier_->cv.wait_for(lock, timeout, [&] { return notifier_->data || notifier_->peers; });

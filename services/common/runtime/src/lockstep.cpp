@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "busride/runtime/listener_stepper.hpp"
+
 namespace busride::runtime {
 namespace {
 
@@ -219,6 +221,47 @@ bool component_runtime::poll(const std::function<bool()>& pred) {
   if (!pred()) return false;
   woke_ = clock::now();
   return true;
+}
+
+void component_runtime::run_steps(common::step_index first, common::step_index last,
+                                  const std::function<bool(common::step_index)>& ready,
+                                  const std::function<void(common::step_index)>& step,
+                                  const std::function<void()>& before_wait,
+                                  const std::function<std::string(common::step_index)>& what) {
+  auto next = first;
+  if (!steps_on_receive_thread()) {
+    for (; next <= last; ++next) {
+      const auto in = [&] { return ready(next); };
+      if (!poll(in)) {
+        before_wait();
+        wait(in, what(next));
+      }
+      step(next);
+    }
+    return;
+  }
+  listener_stepper stepper(
+      p_,
+      [&](bool) {
+        pump(std::chrono::nanoseconds(0));
+        for (auto& d : drains_) d();
+        while (next <= last && ready(next)) {
+          woke_ = clock::now();
+          step(next);
+          ++next;
+        }
+        if (next > last) return;
+        if (!started_) probe_if_due();  // downstream may still wait for our probes
+        if (shutdown_)
+          throw run_failure(id_ + ": the orchestrator ended the run while waiting for " +
+                            what(next));
+        before_wait();
+      },
+      [&] { return next > last; });
+  stepper.run(max_block * 4, timeouts_.idle, [&] {
+    throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
+                      " while waiting for " + what(next));
+  });
 }
 
 void component_runtime::completed(common::step_index k) {
@@ -515,13 +558,17 @@ void coordinator::wait(const std::function<bool()>& pred, const std::string& wha
     if (idle_wait(max_block)) {
       idle_deadline = clock::now() + timeouts_.idle;
     } else if (clock::now() > idle_deadline) {
-      std::string status;
-      for (const auto& [name, m] : members_)
-        status += (status.empty() ? "" : ", ") + where(name) + (m.finished ? " (finished)" : "");
-      throw run_failure("no progress for " + seconds_text(timeouts_.idle) + " while waiting for " +
-                        what + " (" + status + ")");
+      throw_stalled(what);
     }
   }
+}
+
+void coordinator::throw_stalled(const std::string& what) const {
+  std::string status;
+  for (const auto& [name, m] : members_)
+    status += (status.empty() ? "" : ", ") + where(name) + (m.finished ? " (finished)" : "");
+  throw run_failure("no progress for " + seconds_text(timeouts_.idle) + " while waiting for " +
+                    what + " (" + status + ")");
 }
 
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
@@ -573,12 +620,28 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
 
 void coordinator::run() {
   running_ = true;
-  wait(
-      [&] {
-        return std::all_of(members_.begin(), members_.end(),
-                           [](const auto& m) { return m.second.finished; });
-      },
-      "every component to finish");
+  const auto all_finished = [&] {
+    return std::all_of(members_.begin(), members_.end(),
+                       [](const auto& m) { return m.second.finished; });
+  };
+  const std::string what = "every component to finish";
+  if (realtime_ || !steps_on_receive_thread()) {
+    // In real time the grants follow the clock, so this thread sleeps to each step's time.
+    wait(all_finished, what);
+  } else {
+    // Grants go out from the receive thread that delivered the report (listener_stepper); the
+    // watchdog runs on this thread's ticks.
+    listener_stepper stepper(
+        p_,
+        [&](bool owner_tick) {
+          pump(max_block);
+          grant_if_due();
+          for (auto& d : drains_) d();
+          if (owner_tick && watchdog_) watchdog_();
+        },
+        all_finished);
+    stepper.run(watchdog_period, timeouts_.idle, [&] { throw_stalled(what); });
+  }
   running_ = false;
 }
 

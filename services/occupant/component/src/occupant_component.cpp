@@ -102,27 +102,24 @@ void run_occupant_component(dds::participant& p, runtime::component_runtime& rt,
     if (body.steps >= batch) component::write_steps(bodies, body);
   };
 
-  rt.wait([&] { return rt.granted() >= 0 && floors_at(0); }, "floor motion 0 of every seat");
-  component::add_step(body, 0, d.s.step_ns, true);
-  for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
-    const int i = modelled[slot];
-    const auto& f = floors.inbox().at(seats[i], 0);
-    record(slot, stage.initial(i, floor_value(f)), f);
-  }
-  publish(0);
-  for (common::step_index k = 0; k < steps; ++k) {
-    rt.wait([&] { return rt.granted() >= k + 1 && floors_at(k + 1); },
-            "floor motion " + std::to_string(k + 1) + " of every seat");
-    component::add_step(body, k + 1, d.s.step_ns, true);
-    for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
-      const int i = modelled[slot];
-      const auto& f = floors.inbox().at(seats[i], k + 1);
-      record(slot, stage.advance(i, floor_value(floors.inbox().at(seats[i], k)), floor_value(f)),
-             f);
-    }
-    publish(k + 1);
-    floors.inbox().release_before(k + 1);
-  }
+  rt.run_steps(
+      0, steps, [&](common::step_index k) { return rt.granted() >= k && floors_at(k); },
+      [&](common::step_index k) {
+        component::add_step(body, k, d.s.step_ns, true);
+        for (std::size_t slot = 0; slot < modelled.size(); ++slot) {
+          const int i = modelled[slot];
+          const auto& f = floors.inbox().at(seats[i], k);
+          record(slot,
+                 k == 0 ? stage.initial(i, floor_value(f))
+                        : stage.advance(i, floor_value(floors.inbox().at(seats[i], k - 1)),
+                                        floor_value(f)),
+                 f);
+        }
+        publish(k);
+        if (k > 0) floors.inbox().release_before(k);
+      },
+      [] {},  // the body batch goes to sinks only: nothing on the way of a step waits for it
+      [](common::step_index k) { return "floor motion " + std::to_string(k) + " of every seat"; });
   component::write_steps(bodies, body);
   rt.finish();
 }

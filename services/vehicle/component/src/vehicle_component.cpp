@@ -100,32 +100,34 @@ void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
     if (sample.steps >= batch) component::write_steps(out, sample);
     rt.completed(k);
   };
-  auto wait = [&](const std::function<bool()>& inputs_in, const std::string& what) {
-    if (rt.poll(inputs_in)) return;
-    component::write_steps(out, sample);
-    rt.wait(inputs_in, what);
-  };
-
-  wait([&] { return rt.granted() >= 0 && wheels.inbox().has("", 0); }, "wheel input 0");
-  Eigen::VectorXd u_k = wheel_vector(wheels.inbox().at("", 0), contacts);
-  publish(0, stage.initial(u_k));
+  Eigen::VectorXd u_k;
   Eigen::VectorXd f_k = Eigen::VectorXd::Zero(n_seats);
-  for (common::step_index k = 0; k < steps; ++k) {
-    wait(
-        [&] {
-          return rt.granted() >= k + 1 && wheels.inbox().has("", k + 1) &&
-                 (!two_way || forces_at(k));
-        },
-        two_way ? "wheel input " + std::to_string(k + 1) + " and seat forces " + std::to_string(k)
-                : "wheel input " + std::to_string(k + 1));
-    const Eigen::VectorXd u_k1 = wheel_vector(wheels.inbox().at("", k + 1), contacts);
-    if (two_way)  // the topic's force pushes the floor down; the stage takes it positive up
-      for (int i = 0; i < n_seats; ++i) f_k(i) = -forces->inbox().at(seats[i], k);
-    publish(k + 1, stage.advance(u_k, u_k1, f_k));
-    u_k = u_k1;
-    wheels.inbox().release_before(k + 1);
-    if (forces) forces->inbox().release_before(k + 1);
-  }
+  rt.run_steps(
+      0, steps,
+      [&](common::step_index k) {  // k's wheel input and, two-way, the seat forces of k − 1
+        return rt.granted() >= k && wheels.inbox().has("", k) &&
+               (k == 0 || !two_way || forces_at(k - 1));
+      },
+      [&](common::step_index k) {
+        if (k == 0) {
+          u_k = wheel_vector(wheels.inbox().at("", 0), contacts);
+          publish(0, stage.initial(u_k));
+          return;
+        }
+        const Eigen::VectorXd u_k1 = wheel_vector(wheels.inbox().at("", k), contacts);
+        if (two_way)  // the topic's force pushes the floor down; the stage takes it positive up
+          for (int i = 0; i < n_seats; ++i) f_k(i) = -forces->inbox().at(seats[i], k - 1);
+        publish(k, stage.advance(u_k, u_k1, f_k));
+        u_k = u_k1;
+        wheels.inbox().release_before(k);
+        if (forces) forces->inbox().release_before(k);
+      },
+      [&] { component::write_steps(out, sample); },
+      [&](common::step_index k) {
+        return two_way && k > 0 ? "wheel input " + std::to_string(k) + " and seat forces " +
+                                      std::to_string(k - 1)
+                                : "wheel input " + std::to_string(k);
+      });
   component::write_steps(out, sample);
   rt.finish();
 }

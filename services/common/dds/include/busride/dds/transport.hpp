@@ -202,6 +202,12 @@ class participant {
   // The name of the participant with GUID prefix `guid` (this one or a discovered remote one,
   // also after its loss); "" when it was never discovered. For messages about senders.
   std::string peer_name(const std::string& guid) const;
+  // Calls `hook` on the vendor thread that delivered data to any reader of this participant,
+  // after waking wait_for_data (issue 9: a step taken there saves the wake-up of a thread of
+  // ours). The hook may take and write, but must not block, and may run on several vendor
+  // threads at once: it serializes itself. An empty hook detaches; a call already under way
+  // may still be running when this returns (runtime::listener_stepper waits it out).
+  void set_data_hook(std::function<void()> hook);
 
   vendor which() const { return vendor_; }
   int domain_id() const { return domain_id_; }

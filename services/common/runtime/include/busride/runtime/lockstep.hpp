@@ -196,6 +196,16 @@ class component_runtime {
   // Whether pred() holds now, after filing what has arrived; never blocks. A writer that sends
   // several steps per sample asks before it would wait, and writes what it holds first.
   bool poll(const std::function<bool()>& pred);
+  // Steps first..last in order: step(k) runs once ready(k) holds (k's inputs are in and within
+  // the grant); before_wait() runs whenever the next step is not ready (write a part-filled
+  // batch); what(k) names step k's inputs for messages. The steps run on the DDS receive thread
+  // that delivered the last input (listener_stepper), or on this thread with
+  // BUSRIDE_STEP_THREAD=own; the failures are those of wait().
+  void run_steps(common::step_index first, common::step_index last,
+                 const std::function<bool(common::step_index)>& ready,
+                 const std::function<void(common::step_index)>& step,
+                 const std::function<void()>& before_wait,
+                 const std::function<std::string(common::step_index)>& what);
   // The last step it may publish: the grant plus its lead; unbounded for a component paced by
   // its inputs.
   common::step_index granted() const { return granted_; }
@@ -313,6 +323,7 @@ class coordinator {
   };
   void pump(std::chrono::nanoseconds timeout);
   void grant_if_due();
+  [[noreturn]] void throw_stalled(const std::string& what) const;  // run_failure with status
   int leading_sources() const;  // members that read the lead-grant topic
   // Realtime: when step k may be granted (CLOCK_MONOTONIC ns); requires t0_ set.
   common::time_ns due(common::step_index k) const;

@@ -1,0 +1,55 @@
+#pragma once
+// Steps taken on the DDS thread that delivered their input (issue 9).
+//
+// A strict lockstep step is a chain of hand-overs (grant → vehicle → occupant → report → grant).
+// Waiting for data on a thread of our own costs every hand-over a second wake-up: the vendor's
+// receive thread takes the datagram and then has to wake ours (about 22 µs of a 48 µs hand-over
+// on the 2-CPU test machine). A listener_stepper instead runs the owner's pass (take what came,
+// step as far as it allows, write) from the participant's data hook, on the receive thread,
+// and its owner's thread only ticks: it runs a pass of its own now and then (so nothing depends
+// on a hook call) and watches for the end, a failure or a stall.
+//
+// One pass at a time, whichever thread calls: a call that finds a pass running leaves a mark,
+// and the running pass goes round once more. So a pass never runs concurrently with another
+// and never re-enters (a write inside a pass may deliver locally and call the hook). Writes in a
+// pass must not block for long: a blocked receive thread cannot process the acknowledgements
+// that would free it (the Cyclone profile raises the writer-history watermarks for this).
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "busride/dds/transport.hpp"
+
+namespace busride::runtime {
+
+// Whether steps run on the DDS receive thread (the default) or on the component's own thread:
+// BUSRIDE_STEP_THREAD=own selects the latter (a baseline for bench_chain, or a fallback).
+bool steps_on_receive_thread();
+
+class listener_stepper {
+ public:
+  // pass(owner_tick) takes, steps and writes, and throws to end the run; owner_tick is true on
+  // the owner's own periodic pass. done() is asked after every pass, in the same exclusion.
+  listener_stepper(dds::participant& p, std::function<void(bool owner_tick)> pass,
+                   std::function<bool()> done);
+  ~listener_stepper();  // detaches from the participant and waits out a pass under way
+  listener_stepper(const listener_stepper&) = delete;
+  listener_stepper& operator=(const listener_stepper&) = delete;
+
+  // Ticks every `tick` until done() is true, and rethrows what a pass threw. `stalled()` runs
+  // (in the exclusion) when no data arrived for `idle`: it throws, naming what was awaited.
+  void run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
+           const std::function<void()>& stalled);
+
+ private:
+  struct shared;
+  std::shared_ptr<shared> s_;
+  dds::participant& p_;
+};
+
+}  // namespace busride::runtime
