@@ -1,12 +1,17 @@
 // Per-step wall time of the distributed chain (road, vehicle, two occupants in one process,
 // evaluator, orchestrator): strict lockstep one-way and two-way and a pipelined one-way run
 // (W = 16), for Fast DDS, Cyclone DDS and both mixed pairings (the vehicle on the other vendor),
-// each with the processes where the scheduler puts them ("any") and pinned (`--pin-cpus`),
+// each with the processes where the scheduler puts them ("any") and pinned (`--pin-cpus`, column
+// "how"),
 // beside the round trip of a `busride dds-ping` ping-pong between two of the project's processes
 // of the same pairing (the mean of the medians of one ping before and one after the pairing's
 // runs: the round trip of this VM drifts by tens of per cent within minutes) and beside the same
 // scenario in one process, all measured in this run. Prints mean µs/step, p50/p99/max
-// grant-to-completion latency and the ratio of the mean to the round trip.
+// grant-to-completion latency and the ratio of the mean to the round trip. The strict runs also
+// go once with BUSRIDE_STEP_THREAD=own ("own": each step on the component's own thread, woken by
+// the listener, as before issue 9's receive-thread stepping): the baseline of the same run.
+// The ping-pong is between two application threads (each woken by its listener): what an
+// ordinary DDS request-reply costs, and the figure the step cost is set against.
 // Figures, not pass/fail. Aims (issue 9): strict ≤ 2 RTT per step, pipelined ≤ 0.5 RTT.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -104,7 +109,7 @@ int main() {
       "1 ms\nin-process: %.2f us/step (%zu rows)\n\n",
       steps, inproc_us, series.rows());
   std::printf("%-14s %-8s %3s %-6s %9s %8s %8s %9s %8s %9s %10s\n", "vendors", "coupling", "W",
-              "cpus", "us/step", "p50 us", "p99 us", "max us", "rtt us", "step/rtt", "step/inproc");
+              "how", "us/step", "p50 us", "p99 us", "max us", "rtt us", "step/rtt", "step/inproc");
   int domain_seed = ::getpid();
   const pairing pairings[] = {{"fast", "fast", "fast"},
                               {"cyclone", "cyclone", "cyclone"},
@@ -123,7 +128,13 @@ int main() {
     double us = 0, p50 = 0, p99 = 0, max = 0;
     char error[400] = {};
   };
-  auto run = [&](const pairing& pr, const mode& m, bool pinned) {
+  struct variant {
+    const char* label;
+    bool pinned;
+    bool own_thread;  // BUSRIDE_STEP_THREAD=own: the baseline
+  };
+  const variant variants[] = {{"any", false, false}, {"pinned", true, false}, {"own", false, true}};
+  auto run = [&](const pairing& pr, const mode& m, const variant& v) {
     orchestration::run_options o;
     s.coupling_mode = m.coupling;
     o.setup.s = s;
@@ -133,7 +144,7 @@ int main() {
     o.executable = exe;
     o.domain = dds::pick_domain_id(domain_seed++);
     o.run_id = std::string("bench-") + pr.name + "-" + std::to_string(m.window);
-    o.pin_cpus = pinned;
+    o.pin_cpus = v.pinned;
     int pipe_fd[2];
     outcome out;
     if (::pipe(pipe_fd) != 0) return out;
@@ -141,6 +152,7 @@ int main() {
     const pid_t child = ::fork();
     if (child == 0) {
       ::close(pipe_fd[0]);
+      if (v.own_thread) ::setenv("BUSRIDE_STEP_THREAD", "own", 1);  // the components inherit it
       outcome r;
       try {
         const auto res = orchestration::run_distributed(o);
@@ -164,11 +176,12 @@ int main() {
     const double rtt_before = ping_median_us(pr.rest, pr.vehicle, domain_seed);
     std::vector<std::pair<std::string, outcome>> rows;
     for (const auto& m : modes)
-      for (const bool pinned : {false, true}) {
+      for (const auto& v : variants) {
+        if (v.own_thread && m.window > 1) continue;  // the baseline of the strict runs
         char label[64];
         std::snprintf(label, sizeof label, "%-14s %-8s %3d %-6s", pr.name,
-                      common::to_string(m.coupling).c_str(), m.window, pinned ? "pinned" : "any");
-        rows.emplace_back(label, run(pr, m, pinned));
+                      common::to_string(m.coupling).c_str(), m.window, v.label);
+        rows.emplace_back(label, run(pr, m, v));
       }
     const double rtt_after = ping_median_us(pr.rest, pr.vehicle, domain_seed);
     const double rtt = rtt_before > 0 && rtt_after > 0 ? (rtt_before + rtt_after) / 2

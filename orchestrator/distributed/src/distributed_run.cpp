@@ -23,6 +23,7 @@
 #include "busride/orchestration/distributed.hpp"
 #include "busride/orchestration/process.hpp"
 #include "busride/orchestration/results.hpp"
+#include "busride/runtime/listener_stepper.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
 #include "busride/sensors/sensor_source.hpp"
 
@@ -124,6 +125,7 @@ run_result run_distributed(const run_options& o) {
   distributed_setup d = o.setup;
   validate(d);
   // Input errors surface here, before anything is spawned.
+  runtime::steps_on_receive_thread();  // a bad BUSRIDE_STEP_THREAD (the components read it too)
   const auto models = load_chain_models(d.s);
   const auto points = models.occupant->point_names();
   const auto steps = d.s.steps();

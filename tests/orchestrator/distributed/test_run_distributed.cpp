@@ -147,6 +147,35 @@ TEST(RunDistributed, PinnedToTwoCpusEqualsInProcess) {
   expect_matches_in_process({"--dds", "cyclone", "--pin-cpus"}, {}, "pinned");
 }
 
+// BUSRIDE_STEP_THREAD for the processes this test starts (they inherit it), reset at the end.
+class step_thread_env {
+ public:
+  explicit step_thread_env(const char* value) { ::setenv("BUSRIDE_STEP_THREAD", value, 1); }
+  ~step_thread_env() { ::unsetenv("BUSRIDE_STEP_THREAD"); }
+};
+
+TEST(RunDistributed, StepsOnTheComponentsOwnThreadsEqualInProcess) {
+  // The steps are taken on the DDS receive thread by default (issue 9); on the components' own
+  // threads (the baseline) the results are the same, mixed vendors and two-way included.
+  const step_thread_env own("own");
+  expect_matches_in_process({"--dds", "cyclone", "--dds-vehicle", "fast"}, {}, "own-thread");
+  expect_matches_in_process({"--dds", "fast", "--dds-occupant", "cyclone"},
+                            {"--coupling", "two-way"}, "own-thread-two-way");
+}
+
+TEST(RunDistributed, AnUnknownStepThreadIsNamedBeforeAnythingStarts) {
+  const step_thread_env bad("listener");
+  const auto dir = fresh_dir("bad-step-thread");
+  std::string log;
+  EXPECT_NE(run(with(with({"run"}, scenario_args), {"--dds", "cyclone", "--out", dir.string()}),
+                dir, log),
+            0);
+  EXPECT_NE(log.find("BUSRIDE_STEP_THREAD: is 'listener': expected 'receive'"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("busride component"), std::string::npos) << log;  // nothing was spawned
+  EXPECT_FALSE(std::filesystem::exists(dir / "metrics.csv"));
+}
+
 TEST(RunDistributed, AnOccupantModelWithItsOwnPointNamesRunsOverDds) {
   // BodyResponse carries the model's own point names: a model whose points are not the source
   // model's (seat, pelvis, chest, head) runs, is rated and streams as in process, mixed vendors.
