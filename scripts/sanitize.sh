@@ -24,7 +24,11 @@ failed=0
 for t in "${targets[@]}"; do
   exe="$(find "$build/tests" -type f -name "$t" -perm -u+x | head -n 1)"
   echo "== sanitized: $t"
-  if (cd "$(dirname "$exe")" && "$exe" --gtest_brief=1); then
+  options="$ASAN_OPTIONS"
+  # Fast DDS 2.9 itself deletes an RTPSWriter member with a mismatched size (~RTPSWriter, seen by
+  # ASan's sized delete): not our code, and the only finding there; everything else stays on.
+  [[ $t == test_listener_stepper ]] && options="$options:new_delete_type_mismatch=0"
+  if (cd "$(dirname "$exe")" && ASAN_OPTIONS="$options" "$exe" --gtest_brief=1); then
     passed=$((passed + 1))
   else
     failed=$((failed + 1))
