@@ -9,8 +9,11 @@
 // others from waking on the chain's CPU. Measured on 2 vCPUs (bench_chain, two runs): a strict
 // Cyclone step 14–33 % faster (145 -> 125 µs one-way, 139 -> 116 two-way in the quieter run);
 // Fast DDS and the mixed pairings from 15–33 % faster to 15 % slower, from run to run (Fast DDS
-// has more threads of its own to share the two CPUs). Opt-in: a sweep's parallel runs or a busy
-// host would crowd one CPU.
+// has more threads of its own to share the two CPUs). Those figures were taken with each step on
+// the component's own thread (now BUSRIDE_STEP_THREAD=own). With steps on the receive thread (the
+// default since, runtime/listener_stepper.hpp) pinning was no faster, and up to 35 % slower in two
+// of three bench_chain runs: the chain's two receive threads then share one CPU. Opt-in: a
+// sweep's parallel runs or a busy host would crowd one CPU.
 #include <optional>
 #include <string>
 #include <vector>
