@@ -84,8 +84,8 @@ runner setup(CLI::App& app) {
   app.add_flag("--pin-cpus", c->pin_cpus,
                "pin the orchestrator, road, evaluator and sinks to one CPU and the vehicle, "
                "occupant and sensors to another (faster strict lockstep with "
-               "BUSRIDE_STEP_THREAD=own, no faster with the default; not for a host running other "
-               "work)");
+               "BUSRIDE_STEP_THREAD=own, either way with the default; not for a host running "
+               "other work)");
   app.add_flag("--secure", c->secure,
                "DDS Security: authentication (PKI-DH), access control (signed governance and "
                "permissions) and encryption (AES-GCM) with a CA and certificates made for this "

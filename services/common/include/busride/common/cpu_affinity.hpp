@@ -11,9 +11,9 @@
 // Fast DDS and the mixed pairings from 15–33 % faster to 15 % slower, from run to run (Fast DDS
 // has more threads of its own to share the two CPUs). Those figures were taken with each step on
 // the component's own thread (now BUSRIDE_STEP_THREAD=own). With steps on the receive thread (the
-// default since, runtime/listener_stepper.hpp) pinning was no faster, and up to 35 % slower in two
-// of three bench_chain runs: the chain's two receive threads then share one CPU. Opt-in: a
-// sweep's parallel runs or a busy host would crowd one CPU.
+// default since, runtime/listener_stepper.hpp) pinning went either way, from 24 % faster to 85 %
+// slower from case to case and run to run in three bench_chain runs (the chain's two receive
+// threads then share one CPU). Opt-in: a sweep's parallel runs or a busy host would crowd one CPU.
 #include <optional>
 #include <string>
 #include <vector>
