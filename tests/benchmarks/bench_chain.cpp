@@ -73,6 +73,15 @@ double ping_median_us(const std::string& ping_vendor, const std::string& pong_ve
   return -1;
 }
 
+// Simulated seconds per run: BUSRIDE_BENCH_CHAIN_S, default 10. A 3 s run (the default before)
+// carries start-up transients — first touches, discovery traffic — worth 5–23 % of its µs/step
+// (bench_lockstep_growth: 3 s against 60 s); 10 s is closer to the steady state at 1 kHz.
+double bench_seconds() {
+  const char* env = std::getenv("BUSRIDE_BENCH_CHAIN_S");
+  const double s = env ? std::atof(env) : 10.0;
+  return s > 0 ? s : 10.0;
+}
+
 busride::common::scenario bench_scenario() {
   busride::common::scenario s;
   s.id = "bench-chain";
@@ -80,7 +89,7 @@ busride::common::scenario bench_scenario() {
   s.road.mutable_sine()->set_wavelength_m(5.0);
   s.speed_kmh = 40;
   s.seats = {"front_passenger", "row3"};
-  s.duration_ns = 3 * busride::common::ns_per_second;
+  s.duration_ns = static_cast<busride::common::time_ns>(bench_seconds() * 1e9);
   s.step_ns = 1'000'000;
   return s;
 }

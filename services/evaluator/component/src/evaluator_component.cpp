@@ -68,35 +68,40 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
     model_series[i].resize(points.size());
     measured_series[i].resize(points.size());
   }
-  for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return all_in(k); }, "body responses " + std::to_string(k) + " of every seat" +
-                                           (beside.empty() ? "" : " and the measured ones"));
-    for (std::size_t i = 0; i < seats.size(); ++i) {
-      const auto& b = bodies.inbox().at(seats[i], k);
-      for (std::size_t j = 0; j < points.size(); ++j) stage.record(i, j, b.acc_mps2[j]);
-    }
-    for (std::size_t i = 0; i < beside.size(); ++i) {
-      const auto& m = measured->inbox().at(beside[i], k);
-      const auto& b = bodies.inbox().at(beside[i], k);
-      for (std::size_t j = 0; j < points.size(); ++j) {
-        const double x = m.acc_mps2[j];
-        measured_stage.record(i, j, x);
-        measured_series[i][j].push_back(x);
-        model_series[i][j].push_back(b.acc_mps2[j]);
-      }
-    }
-    for (std::size_t i = 0; i < floor_seats.size(); ++i) {
-      const auto& b = bodies.inbox().at(floor_seats[i], k);
-      if (!b.has_floor)
-        throw runtime::run_failure("evaluator: the body response of " + floor_seats[i] +
-                                   " at step " + std::to_string(k) +
-                                   " carries no floor acceleration to rate");
-      stage.record_floor(i, b.floor_acc_mps2[0], b.floor_acc_mps2[1], b.floor_acc_mps2[2]);
-    }
-    bodies.inbox().release_before(k + 1);
-    if (measured) measured->inbox().release_before(k + 1);
-    rt.completed(k);
-  }
+  rt.run_steps(
+      0, steps, all_in,
+      [&](common::step_index k) {
+        for (std::size_t i = 0; i < seats.size(); ++i) {
+          const auto& b = bodies.inbox().at(seats[i], k);
+          for (std::size_t j = 0; j < points.size(); ++j) stage.record(i, j, b.acc_mps2[j]);
+        }
+        for (std::size_t i = 0; i < beside.size(); ++i) {
+          const auto& m = measured->inbox().at(beside[i], k);
+          const auto& b = bodies.inbox().at(beside[i], k);
+          for (std::size_t j = 0; j < points.size(); ++j) {
+            const double x = m.acc_mps2[j];
+            measured_stage.record(i, j, x);
+            measured_series[i][j].push_back(x);
+            model_series[i][j].push_back(b.acc_mps2[j]);
+          }
+        }
+        for (std::size_t i = 0; i < floor_seats.size(); ++i) {
+          const auto& b = bodies.inbox().at(floor_seats[i], k);
+          if (!b.has_floor)
+            throw runtime::run_failure("evaluator: the body response of " + floor_seats[i] +
+                                       " at step " + std::to_string(k) +
+                                       " carries no floor acceleration to rate");
+          stage.record_floor(i, b.floor_acc_mps2[0], b.floor_acc_mps2[1], b.floor_acc_mps2[2]);
+        }
+        bodies.inbox().release_before(k + 1);
+        if (measured) measured->inbox().release_before(k + 1);
+        rt.completed(k);
+      },
+      [] {},  // it writes nothing before the end
+      [&](common::step_index k) {
+        return "body responses " + std::to_string(k) + " of every seat" +
+               (beside.empty() ? "" : " and the measured ones");
+      });
 
   std::vector<metric_row> rated;
   try {

@@ -37,20 +37,24 @@ void run_road_component(dds::participant& p, runtime::component_runtime& rt,
   Eigen::VectorXd u;
   const auto n = static_cast<std::size_t>(stage.size() / 2);
   component::clear_steps(sample);
-  for (common::step_index first = 0; first <= steps; first += batch) {
-    const auto last = std::min(first + batch - 1, steps);
-    rt.wait([&] { return rt.granted() >= last; }, "the grant of step " + std::to_string(last));
-    for (auto k = first; k <= last; ++k) {
-      stage.sample(k, u);
-      const auto at = component::add_step(sample, k, d.s.step_ns, n) * n;
-      std::copy(u.data(), u.data() + n,
-                sample.elevation_m.begin() + static_cast<std::ptrdiff_t>(at));
-      std::copy(u.data() + n, u.data() + 2 * n,
-                sample.elevation_rate_mps.begin() + static_cast<std::ptrdiff_t>(at));
-    }
-    component::write_steps(out, sample);
-    for (auto k = first; k <= last; ++k) rt.completed(k);
-  }
+  // Batch b holds steps b·batch .. its last; run_steps goes through the batches.
+  const auto last_of = [&](common::step_index b) { return std::min(b * batch + batch - 1, steps); };
+  rt.run_steps(
+      0, steps / batch, [&](common::step_index b) { return rt.granted() >= last_of(b); },
+      [&](common::step_index b) {
+        for (auto k = b * batch; k <= last_of(b); ++k) {
+          stage.sample(k, u);
+          const auto at = component::add_step(sample, k, d.s.step_ns, n) * n;
+          std::copy(u.data(), u.data() + n,
+                    sample.elevation_m.begin() + static_cast<std::ptrdiff_t>(at));
+          std::copy(u.data() + n, u.data() + 2 * n,
+                    sample.elevation_rate_mps.begin() + static_cast<std::ptrdiff_t>(at));
+        }
+        component::write_steps(out, sample);
+        for (auto k = b * batch; k <= last_of(b); ++k) rt.completed(k);
+      },
+      [] {},  // a batch is written whole
+      [&](common::step_index b) { return "the grant of step " + std::to_string(last_of(b)); });
   rt.finish();
 }
 

@@ -196,11 +196,11 @@ class component_runtime {
   // Whether pred() holds now, after filing what has arrived; never blocks. A writer that sends
   // several steps per sample asks before it would wait, and writes what it holds first.
   bool poll(const std::function<bool()>& pred);
-  // Steps first..last in order: step(k) runs once ready(k) holds (k's inputs are in and within
-  // the grant); before_wait() runs whenever the next step is not ready (write a part-filled
-  // batch); what(k) names step k's inputs for messages. The steps run on the DDS receive thread
-  // that delivered the last input (listener_stepper), or on this thread with
-  // BUSRIDE_STEP_THREAD=own; the failures are those of wait().
+  // Steps first..last in order (a component's own steps, or its batches of steps): step(k) runs
+  // once ready(k) holds (k's inputs are in and within the grant); before_wait() runs whenever the
+  // next step is not ready (write a part-filled batch); what(k) names k's inputs for messages. The
+  // steps run on the DDS receive thread that delivered the last input (listener_stepper), or on
+  // this thread with BUSRIDE_STEP_THREAD=own; the failures are those of wait().
   void run_steps(common::step_index first, common::step_index last,
                  const std::function<bool(common::step_index)>& ready,
                  const std::function<void(common::step_index)>& step,
