@@ -203,16 +203,24 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
       woke_ = clock::now();
       return;
     }
-    if (!started_) probe_if_due();  // downstream may still wait for our probes
-    if (shutdown_)
-      throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what);
+    check_while_waiting([&] { return what; });
     if (p_.wait_for_data(granted_ < 0 ? max_block : max_block * 4)) {
       idle_deadline = clock::now() + timeouts_.idle;
     } else if (clock::now() > idle_deadline) {
-      throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
-                        " while waiting for " + what);
+      throw_idle(what);
     }
   }
+}
+
+void component_runtime::check_while_waiting(const std::function<std::string()>& what) {
+  if (!started_) probe_if_due();  // downstream may still wait for our probes
+  if (shutdown_)
+    throw run_failure(id_ + ": the orchestrator ended the run while waiting for " + what());
+}
+
+void component_runtime::throw_idle(const std::string& what) const {
+  throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
+                    " while waiting for " + what);
 }
 
 bool component_runtime::poll(const std::function<bool()>& pred) {
@@ -251,17 +259,11 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
           ++next;
         }
         if (next > last) return;
-        if (!started_) probe_if_due();  // downstream may still wait for our probes
-        if (shutdown_)
-          throw run_failure(id_ + ": the orchestrator ended the run while waiting for " +
-                            what(next));
+        check_while_waiting([&] { return what(next); });
         before_wait();
       },
       [&] { return next > last; });
-  stepper.run(max_block * 4, timeouts_.idle, [&] {
-    throw run_failure(id_ + ": nothing arrived for " + seconds_text(timeouts_.idle) +
-                      " while waiting for " + what(next));
-  });
+  stepper.run(max_block * 4, timeouts_.idle, [&] { throw_idle(what(next)); });
 }
 
 void component_runtime::completed(common::step_index k) {

@@ -193,9 +193,6 @@ class component_runtime {
   // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
   // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
   void wait(const std::function<bool()>& pred, const std::string& what);
-  // Whether pred() holds now, after filing what has arrived; never blocks. A writer that sends
-  // several steps per sample asks before it would wait, and writes what it holds first.
-  bool poll(const std::function<bool()>& pred);
   // Steps first..last in order (a component's own steps, or its batches of steps): step(k) runs
   // once ready(k) holds (k's inputs are in and within the grant); before_wait() runs whenever the
   // next step is not ready (write a part-filled batch); what(k) names k's inputs for messages. The
@@ -228,6 +225,13 @@ class component_runtime {
   void announce(const std::string& state);
   void report(common::step_index k, dds::step_status status, const std::string& message);
   void pump(std::chrono::nanoseconds timeout);
+  // Whether pred() holds now, after filing what has arrived; never blocks (run_steps asks it
+  // before it would wait, so that what a component holds goes out first).
+  bool poll(const std::function<bool()>& pred);
+  // What every wait does before it blocks: probe until the run is on, end on the shutdown grant
+  // (what() names what was awaited; it is built only then).
+  void check_while_waiting(const std::function<std::string()>& what);
+  [[noreturn]] void throw_idle(const std::string& what) const;  // nothing arrived for idle
 
   // Files the samples of one grant topic; `step_grants`: this topic carries the step grants.
   void take_grants(dds::reader<dds::step_grant>& reader, const char* topic, bool& probe_seen,
