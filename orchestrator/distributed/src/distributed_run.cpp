@@ -243,6 +243,8 @@ run_result run_distributed(const run_options& o) {
         w.set_p99_us(p99);
         w.set_max_us(max);
         w.set_count(count);
+        double peak_kib = 0;
+        if (work >> peak_kib) part.set_peak_rss_mb(peak_kib / 1024.0);
       }
     }
   };

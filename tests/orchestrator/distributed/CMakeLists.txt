@@ -1,7 +1,7 @@
 # The distributed run: two-way coupling error against the monolithic system, then the chain as
 # real processes on loopback (equality with the in-process run, vendors, isolation, kills).
 busride_test(test_run_coupling SOURCES test_run_coupling.cpp LIBS busride_orchestration)
-busride_test(test_run_distributed DDS SOURCES test_run_distributed.cpp LIBS busride_evaluator)
+busride_test(test_run_distributed DDS SOURCES test_run_distributed.cpp LIBS busride_evaluator busride_config_proto)
 add_dependencies(test_run_distributed busride fmu_source4dof_archive fmu_source4dof_fails_archive)
 target_compile_definitions(test_run_distributed PRIVATE
   BUSRIDE_TEST_FMU_DIR="${CMAKE_BINARY_DIR}/tests/occupant/fmu")

@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <google/protobuf/util/json_util.h>
+
 #include "busride/evaluator/metrics.hpp"
+#include "run_summary.pb.h"
 #include "test_run_helpers.hpp"
 
 namespace busride::test {
@@ -205,6 +208,42 @@ TEST(RunDistributed, MixedVendorsGiveTheSameResults) {
   expect_matches_in_process({"--dds", "cyclone", "--dds-vehicle", "cyclone", "--dds-occupant",
                              "fast", "--dds-orchestrator", "fast"},
                             {"--coupling", "two-way"}, "mixed-cyc-fast");
+}
+
+// Every component's peak resident memory (summary.json) after a strict run of `seconds`.
+std::map<std::string, double> peak_memory_mb(const std::string& vendor, const std::string& seconds,
+                                             const std::string& name) {
+  const auto dir = fresh_dir(name);
+  std::string log;
+  EXPECT_EQ(run({"run", "--dds", vendor, "--seats", "front_passenger,row3", "--duration-s", seconds,
+                 "--out", dir.string()},
+                dir, log, std::chrono::seconds(120)),
+            0)
+      << log;
+  config::RunSummary summary;
+  EXPECT_TRUE(
+      google::protobuf::util::JsonStringToMessage(slurp(dir / "summary.json"), &summary).ok());
+  std::map<std::string, double> peaks;
+  for (const auto& c : summary.components()) peaks[c.component()] = c.peak_rss_mb();
+  return peaks;
+}
+
+// A run's memory does not depend on its length (issue 9): 20 000 strict steps end at the peak of
+// 2 000 in every process. A Cyclone writer asks for acknowledgements only once half its high
+// watermark is unacknowledged, so with a high mark of 16 MB each writer held 8 MB of samples and
+// the vehicle grew by about 5 kB a step (75 → 148 MB in six seconds).
+TEST(RunDistributed, MemoryOfEachProcessDoesNotGrowWithTheRunsLength) {
+  for (const std::string vendor : {"cyclone", "fast"}) {
+    const auto short_run = peak_memory_mb(vendor, "2", "memory-short-" + vendor);
+    const auto long_run = peak_memory_mb(vendor, "20", "memory-long-" + vendor);
+    ASSERT_EQ(short_run.size(), 4u) << vendor;  // road, vehicle, occupant, evaluator
+    for (const auto& [component, mb] : long_run) {
+      std::cout << "[ " << vendor << " ] " << component << ": peak " << short_run.at(component)
+                << " MB after 2 s, " << mb << " MB after 20 s\n";
+      EXPECT_GT(short_run.at(component), 1.0) << vendor << " " << component;  // it was reported
+      EXPECT_LT(mb - short_run.at(component), 8.0) << vendor << " " << component;
+    }
+  }
 }
 
 TEST(RunDistributed, TwoRunsStartedTogetherDoNotSeeEachOther) {

@@ -53,13 +53,18 @@ std::shared_ptr<entity> domain_for(int domain_id, const std::string& config_file
                                                  slot.second);
     return d;
   }
-  // First (so a profile may still override it): writer-history watermarks far above what a
-  // lockstep window leaves unacknowledged. Steps are written from the receive thread
-  // (runtime::listener_stepper), and a writer throttled at the default 30 kB would block that
-  // thread, which then cannot take the acknowledgements that free it ("write failed: Timeout").
+  // First (so a profile may still override it): the writer-history watermarks. Steps are written
+  // from the receive thread (runtime::listener_stepper), and a writer throttled at its high mark
+  // blocks that thread, which then cannot take the acknowledgements that free it ("write failed:
+  // Timeout"; the default 30 kB mark did that in a mixed run). A continuously writing Cyclone
+  // writer asks for acknowledgements only once half its high mark is unacknowledged, so a fixed
+  // high mark far above the traffic (16 MB, before) let every writer hold 8 MB of samples: up to
+  // 100 MB per process and page faults on every write, 40 % of a strict step. So the mark starts
+  // at 256 kB (acknowledged every 128 kB) and adapts up to 16 MB when a reader is slow to
+  // acknowledge, rather than throttling (bench_chain; RunDistributed.MemoryOfEachProcessDoes...).
   const std::string uri =
       "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>16MB</WhcHigh>"
-      "<WhcHighInit>16MB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
+      "<WhcHighInit>256kB</WhcHighInit><WhcAdaptive>true</WhcAdaptive></Watermarks></Internal>"
       "</Domain></CycloneDDS>,file://" +
       config_file;
   const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain_id), uri.c_str());

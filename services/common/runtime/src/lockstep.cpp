@@ -1,5 +1,6 @@
 #include "busride/runtime/lockstep.hpp"
 
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -281,9 +282,12 @@ void component_runtime::completed(common::step_index k) {
 
 void component_runtime::finish(const std::string& message) {
   char work[96];
-  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu", work_.quantile_us(0.5),
+  // With the process's peak resident memory (KiB): a run's memory must not grow with its length.
+  rusage usage{};
+  const long peak_kib = ::getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
+  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld", work_.quantile_us(0.5),
                 work_.quantile_us(0.99), work_.max_us(),
-                static_cast<unsigned long long>(work_.count()));
+                static_cast<unsigned long long>(work_.count()), peak_kib);
   report(last_reported_, dds::step_status::work, work);
   report(policy_ ? policy_->last_step() : last_reported_, dds::step_status::finished, message);
   announce("finished");

@@ -299,8 +299,8 @@ class coordinator {
 
   common::step_index last_reported(const std::string& component) const;
   const std::string& finish_message(const std::string& component) const;
-  // The component's own step work latency as it reported it ("p50 p99 max count" in µs; empty
-  // before it finished).
+  // The component's own step work latency as it reported it ("p50 p99 max count" in µs), then its
+  // process's peak resident memory in KiB; empty before it finished.
   const std::string& work_report(const std::string& component) const;
   // "vehicle at step 12" for a component, as used in failure messages.
   std::string where(const std::string& component) const;
