@@ -322,6 +322,47 @@ INSTANTIATE_TEST_SUITE_P(vendors, dds_exchange,
 // ---------------------------------------------------------------------------------------------
 // Two runs on one host: a participant on domain A gets the echo of its own peer on A, while a
 // participant on domain B, served by a peer on B, never sees A's samples nor A's participants.
+// participant::writers_in_sync: a Fast DDS writer whose samples a Cyclone reader could still lose
+// for good (it has not acknowledged them, so it saw no heartbeat yet) is not in sync until that
+// reader acknowledges; a stopped peer cannot, a continued one does. Without a Cyclone peer, and
+// for a Cyclone writer, there is nothing to wait for.
+TEST(dds_sync, a_writer_is_in_sync_once_a_cyclone_reader_acknowledged_what_it_wrote) {
+  struct case_t {
+    dds::vendor local, peer;
+    bool waits;  // for the peer's acknowledgement
+  };
+  for (const auto& c : {case_t{dds::vendor::fast, dds::vendor::cyclone, true},
+                        case_t{dds::vendor::fast, dds::vendor::fast, false},
+                        case_t{dds::vendor::cyclone, dds::vendor::fast, false}}) {
+    const std::string label =
+        std::string(dds::to_string(c.local)) + " -> " + dds::to_string(c.peer);
+    const int domain = test_domain(40 + static_cast<int>(c.local) * 2 + static_cast<int>(c.peer));
+    child peer(peer_args(c.peer, domain, "sync-peer"));
+    ASSERT_GT(peer.pid(), 0);
+    auto p = dds::make_participant(c.local, domain, "sync-test");
+    auto w =
+        p->create_writer<dds::step_grant>(to_peer(dds::topic::step_grant), dds::qos_kind::control);
+    auto r = p->create_reader<dds::step_grant>(from_peer(dds::topic::step_grant),
+                                               dds::qos_kind::control);
+    ASSERT_TRUE(p->wait_until([&] { return w.matched() && r.matched(); }, 15s)) << label;
+    EXPECT_TRUE(p->writers_in_sync()) << label << ": nothing written yet";
+
+    ASSERT_EQ(::kill(peer.pid(), SIGSTOP), 0);
+    w.write(dds::step_grant{probe_run, 1});
+    // Several of the writer's 50 ms heartbeats go unanswered; well within the 1 s lease.
+    std::this_thread::sleep_for(300ms);
+    const bool before_ack = p->writers_in_sync();
+    ASSERT_EQ(::kill(peer.pid(), SIGCONT), 0);
+    EXPECT_EQ(before_ack, !c.waits) << label;
+    // Acknowledgements wake no one: look every 10 ms.
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!p->writers_in_sync() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(10ms);
+    EXPECT_TRUE(p->writers_in_sync()) << label;
+    EXPECT_TRUE(w.wait_for_acks(5s)) << label;
+  }
+}
+
 TEST(dds_isolation, two_domains_do_not_see_each_other) {
   const int da = test_domain(20), db = test_domain(21);
   ASSERT_NE(da, db);

@@ -272,6 +272,9 @@ class cyc_writer final : public writer_impl {
   bool wait_for_acks(std::chrono::nanoseconds t) override {
     return dds_wait_for_acks(w_, static_cast<dds_duration_t>(t.count())) == DDS_RETCODE_OK;
   }
+  // A Cyclone reader takes a Cyclone writer's data only after its first heartbeat, and every
+  // other reader repairs from the first sequence number on (participant::writers_in_sync).
+  bool in_sync() override { return true; }
 
  private:
   std::shared_ptr<core> c_;

@@ -15,6 +15,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <set>
@@ -39,7 +40,9 @@ Duration_t to_duration(std::chrono::nanoseconds ns) {
 
 class listener final : public fdds::DomainParticipantListener {
  public:
-  listener(std::shared_ptr<participant::notifier> n) : n_(std::move(n)) {}
+  listener(std::shared_ptr<participant::notifier> n,
+           std::shared_ptr<std::atomic<bool>> cyclone_peer)
+      : n_(std::move(n)), cyclone_peer_(std::move(cyclone_peer)) {}
   void on_data_available(fdds::DataReader*) override { n_->notify_data(); }
   void on_data_on_readers(fdds::Subscriber*) override { n_->notify_data(); }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus&) override {
@@ -62,6 +65,10 @@ class listener final : public fdds::DomainParticipantListener {
       default:
         return;
     }
+    // Eclipse Cyclone DDS is vendor 1.16 (OMG DDSI-RTPS vendor ids).
+    if (e.kind == peer_event_kind::discovered && info.info.m_VendorId[0] == 0x01 &&
+        info.info.m_VendorId[1] == 0x10)
+      cyclone_peer_->store(true);
     const auto& ud = info.info.m_userData.data_vec();
     e.name.assign(ud.begin(), ud.end());
     e.guid = guid_hex(info.info.m_guid.guidPrefix.value, 12);
@@ -70,6 +77,7 @@ class listener final : public fdds::DomainParticipantListener {
 
  private:
   std::shared_ptr<participant::notifier> n_;
+  std::shared_ptr<std::atomic<bool>> cyclone_peer_;
 };
 
 // Owns the vendor participant; shared with every endpoint so none dangles.
@@ -80,6 +88,9 @@ struct core {
   std::unique_ptr<listener> lst;
   std::map<std::string, fdds::Topic*> topics;
   std::set<std::string> types;
+  // A Cyclone DDS participant was discovered: its readers can lose this one's samples for good
+  // before they saw a heartbeat (participant::writers_in_sync).
+  std::shared_ptr<std::atomic<bool>> cyclone_peer = std::make_shared<std::atomic<bool>>(false);
   ~core() {
     if (dp) {
       dp->set_listener(nullptr);
@@ -209,6 +220,14 @@ class fast_writer final : public writer_impl {
   bool wait_for_acks(std::chrono::nanoseconds t) override {
     return w_->wait_for_acknowledgments(to_duration(t)) == ReturnCode_t::RETCODE_OK;
   }
+  // Every reader that acknowledged has seen a heartbeat (participant::writers_in_sync). Called
+  // from the thread that writes (probing), never concurrently with write().
+  // Only a Cyclone reader loses samples that way: without one in the domain it is in sync.
+  bool in_sync() override {
+    if (!in_sync_ && written_ && c_->cyclone_peer->load())
+      in_sync_ = w_->wait_for_acknowledgments(Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
+    return in_sync_ || !written_ || !c_->cyclone_peer->load();
+  }
 
  private:
   // See the comment above the class. Runs before each write, on the writing thread (a writer is
@@ -233,6 +252,7 @@ class fast_writer final : public writer_impl {
   typename fast_type<N>::sample s_;
   const bool volatile_keep_all_;
   bool written_ = false;
+  bool in_sync_ = false;
   bool stranded_possible_ = false;
   int32_t matches_seen_ = 0;
 };
@@ -315,7 +335,7 @@ class fast_participant final : public participant {
     // or a sender the load delayed by most of a lease plus a lost one (issue 14: with four, 5 %
     // loss on a loaded machine expired leases of live components).
     disc.leaseDuration_announcementperiod = to_duration(opt.lease / 8);
-    c_->lst = std::make_unique<listener>(notifier_);
+    c_->lst = std::make_unique<listener>(notifier_, c_->cyclone_peer);
     c_->dp = factory->create_participant(domain_id, qos, c_->lst.get(), fdds::StatusMask::all());
     if (!c_->dp)
       throw std::runtime_error(

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <set>
 
 #include "backend.hpp"
 #include "busride/common/error.hpp"
@@ -41,11 +43,41 @@ int pick_domain_id(std::uint64_t seed) {
   return i < static_cast<int>(low) ? i : 215 + (i - static_cast<int>(low));
 }
 
+namespace detail {
+// The live writers of a participant; shared with them, since a writer may outlive its
+// participant object.
+struct writer_registry {
+  std::mutex mutex;
+  std::set<writer_impl*> live;
+};
+
+writer_impl::~writer_impl() {
+  if (!registry_) return;
+  std::lock_guard lock(registry_->mutex);
+  registry_->live.erase(this);
+}
+}  // namespace detail
+
 participant::participant(vendor v, int domain_id, std::string name)
     : notifier_(std::make_shared<notifier>()),
+      writers_(std::make_shared<detail::writer_registry>()),
       vendor_(v),
       domain_id_(domain_id),
       name_(std::move(name)) {}
+
+std::unique_ptr<detail::writer_impl> participant::listed(std::unique_ptr<detail::writer_impl> w) {
+  std::lock_guard lock(writers_->mutex);
+  writers_->live.insert(w.get());
+  w->registry_ = writers_;
+  return w;
+}
+
+bool participant::writers_in_sync() {
+  std::lock_guard lock(writers_->mutex);
+  bool all = true;
+  for (auto* w : writers_->live) all = w->in_sync() && all;  // each gets its check
+  return all;
+}
 
 void participant::set_data_hook(std::function<void()> hook) {
   std::lock_guard lock(notifier_->mutex);

@@ -141,12 +141,16 @@ void component_runtime::start(const std::function<bool()>& matched,
     pump(max_block);
     for (auto& d : drains_) d();
     probe_if_due();
-    if (control_synced_ && grant_synced_ && inputs_synced()) break;
+    // Ready once a probe came in on every input and every probe it wrote was acknowledged
+    // (dds::participant::writers_in_sync: a step it writes can then no longer be lost for good).
+    const bool in_sync = p_.writers_in_sync();
+    if (control_synced_ && grant_synced_ && inputs_synced() && in_sync) break;
     if (clock::now() > deadline)
       throw run_failure(id_ + ": no probe came through on " +
-                        (!control_synced_ ? std::string("the run-control topic")
-                         : !grant_synced_ ? std::string("the grant topic")
-                                          : std::string("its inputs")) +
+                        (!control_synced_   ? std::string("the run-control topic")
+                         : !grant_synced_   ? std::string("the grant topic")
+                         : !inputs_synced() ? std::string("its inputs")
+                                            : std::string("its outputs (not acknowledged)")) +
                         " within " + seconds_text(timeouts_.start));
     p_.wait_for_data(max_block);
   }
@@ -157,6 +161,9 @@ void component_runtime::probe_if_due() {
   const auto now = clock::now();
   if (now - last_probe_ < max_block) return;
   last_probe_ = now;
+  // Checked just before the next probes, when the last ones had the longest time to be
+  // acknowledged (the check is sticky per writer).
+  (void)p_.writers_in_sync();
   if (probe_) probe_();
   report(probe_step, dds::step_status::ok, "probe");
 }
@@ -594,15 +601,18 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
     pump(max_block);
     for (auto& d : drains_) d();
     if (watchdog_) watchdog_();
+    // Its own probes acknowledged too (dds::participant::writers_in_sync), so no grant can be
+    // lost for good.
     if (all(&member::ready) && all(&member::synced) && grants_.matched() >= sources &&
         lead_grants_.matched() >= leading && control_.matched() >= n && reports_.matched() >= n &&
-        own_matched())
+        own_matched() && p_.writers_in_sync())
       return;
     // A probe goes out on a topic only once every reader of it is matched: a reader that
     // matches a writer while a probe is still unacknowledged by the others can strand that probe
     // in Fast DDS 2.9's KEEP_ALL history for the whole run (issue 9; see fast_writer in
     // services/common/dds/src/fastdds_backend.cpp).
     if (clock::now() - last_probe >= max_block) {
+      (void)p_.writers_in_sync();  // just before the next probes (see component_runtime)
       dds::step_grant g;
       g.run = run_;
       g.up_to_step = grant_probe;
@@ -617,7 +627,8 @@ void coordinator::wait_ready(const std::function<bool()>& own_matched) {
         if (!m.ready || !m.synced)
           missing += (missing.empty() ? "" : ", ") + name + (m.ready ? " (no probe report)" : "");
       throw run_failure("components not ready within " + seconds_text(timeouts_.start) +
-                        (missing.empty() ? std::string(" (the orchestrator's inputs not in sync)")
+                        (missing.empty() ? std::string(" (the orchestrator's inputs or its "
+                                                       "unacknowledged probes not in sync)")
                                          : " (missing: " + missing + ")"));
     }
     p_.wait_for_data(max_block);

@@ -82,6 +82,8 @@ struct wait_result {
   explicit operator bool() const { return data || peer_events; }
 };
 
+class participant;
+
 namespace detail {
 enum class topic_type {
   wheel_input,
@@ -112,13 +114,22 @@ BUSRIDE_DDS_TOPIC_TYPE(announcement)
 BUSRIDE_DDS_TOPIC_TYPE(scenario_assignment)
 #undef BUSRIDE_DDS_TOPIC_TYPE
 
+struct writer_registry;
+
 // Type-erased endpoints: `sample` points at the vendor-neutral struct of the endpoint's type.
 class writer_impl {
  public:
-  virtual ~writer_impl() = default;
+  virtual ~writer_impl();
   virtual void write(const void* sample) = 0;
   virtual int matched() const = 0;
   virtual bool wait_for_acks(std::chrono::nanoseconds timeout) = 0;
+  // Whether a sample this writer writes now, if lost, is repaired (see
+  // participant::writers_in_sync); may change from false to true, never back.
+  virtual bool in_sync() = 0;
+
+ private:
+  friend class dds::participant;
+  std::shared_ptr<writer_registry> registry_;  // its participant's, which lists it while it lives
 };
 class reader_impl {
  public:
@@ -183,7 +194,7 @@ class participant {
 
   template <class T>
   writer<T> create_writer(const std::string& topic_name, qos_kind qos) {
-    return writer<T>(make_writer(detail::topic_type_of<T>::value, topic_name, qos));
+    return writer<T>(listed(make_writer(detail::topic_type_of<T>::value, topic_name, qos)));
   }
   template <class T>
   reader<T> create_reader(const std::string& topic_name, qos_kind qos) {
@@ -208,6 +219,17 @@ class participant {
   // threads at once: it serializes itself. An empty hook detaches; a call already under way
   // may still be running when this returns (runtime::listener_stepper waits it out).
   void set_data_hook(std::function<void()> hook);
+  // True when every live writer of this participant is in sync: a sample it writes now, if lost,
+  // will be repaired. A Cyclone 0.10 reader takes a Fast DDS writer's samples as they come until
+  // it sees that writer's first heartbeat, and then gives up every sample up to the heartbeat's
+  // last one that has not arrived (q_receive.c, handle_Heartbeat: gap_end_seq = lastseq + 1): a
+  // step lost on the way before that is never resent and the run stalls (lossy mixed runs, seen
+  // as a grant that never came). A reader acknowledges only after a heartbeat, so a Fast DDS
+  // writer is in sync once a check finds all it wrote acknowledged by every matched reader (a
+  // writer that wrote nothing yet counts as in sync: nothing to prove it with). A Cyclone writer
+  // always is (its readers wait for its first heartbeat). Call it between probes: before a run
+  // starts, components write probes until this holds.
+  bool writers_in_sync();
 
   vendor which() const { return vendor_; }
   int domain_id() const { return domain_id_; }
@@ -227,6 +249,9 @@ class participant {
   std::shared_ptr<notifier> notifier_;
 
  private:
+  std::unique_ptr<detail::writer_impl> listed(std::unique_ptr<detail::writer_impl> w);
+
+  std::shared_ptr<detail::writer_registry> writers_;
   vendor vendor_;
   int domain_id_;
   std::string name_;
@@ -234,10 +259,14 @@ class participant {
 
 // KNOWN INTEROP LIMIT (measured, Fast DDS 2.9 writer -> Cyclone 0.10 volatile reader): matching
 // is seen separately on each side, and even after BOTH sides report the match the Cyclone reader
-// can drop the Fast writer's first samples for up to ~3 s (it syncs on a later heartbeat and then
-// starts after it). Volatile data must therefore not be relied on until an echo has proven the
-// path in sync: e.g. the orchestrator repeats a probe grant until each component reports it.
-// (Same-vendor pairs and Cyclone -> Fast were not seen to lose samples.)
+// can drop the Fast writer's first samples for up to ~3 s. The cause (q_receive.c,
+// handle_Heartbeat): on the first heartbeat it sees from a non-Cyclone writer, a Cyclone reader
+// gives up every sample up to that heartbeat's last one that it does not hold, so whatever did
+// not arrive before that heartbeat (not matched yet, or lost on a lossy link) is never resent.
+// Volatile data must therefore not be relied on until an echo has proven the path, and step data
+// not be written until the writer is acknowledged (participant::writers_in_sync): the
+// orchestrator repeats a probe grant until each component reports it, and components probe until
+// their writers are in sync. (Same-vendor pairs and Cyclone -> Fast were not seen to lose samples.)
 //
 // KNOWN VENDOR LIMIT (measured, Fast DDS 2.9 volatile KEEP_ALL writer, issue 9): a reader that
 // matches while a sample is not yet acknowledged by the earlier readers can leave that sample in
