@@ -56,15 +56,16 @@ std::shared_ptr<entity> domain_for(int domain_id, const std::string& config_file
   // First (so a profile may still override it): the writer-history watermarks. Steps are written
   // from the receive thread (runtime::listener_stepper), and a writer throttled at its high mark
   // blocks that thread, which then cannot take the acknowledgements that free it ("write failed:
-  // Timeout"; the default 30 kB mark did that in a mixed run). A continuously writing Cyclone
-  // writer asks for acknowledgements only once half its high mark is unacknowledged, so a fixed
-  // high mark far above the traffic (16 MB, before) let every writer hold 8 MB of samples: up to
-  // 100 MB per process and page faults on every write, 40 % of a strict step. So the mark starts
-  // at 256 kB (acknowledged every 128 kB) and adapts up to 16 MB when a reader is slow to
-  // acknowledge, rather than throttling (bench_chain; RunDistributed.MemoryOfEachProcessDoes...).
+  // Timeout"). A continuously writing Cyclone writer asks for acknowledgements only once half
+  // its high mark is unacknowledged (q_transmit.c), so the mark also sets how much every writer
+  // holds: at 16 MB each held 8 MB of samples, up to 100 MB per process, and the page faults of new
+  // samples cost 40 % of a strict step. 512 kB is acknowledged every 256 kB and leaves 256 kB for
+  // the acknowledgement to come back: about 1200 steps of a 2-seat floor motion, eight 16-step
+  // body batches of 29 seats. Not adaptive: each retransmission would cut the mark to 80 %
+  // (ddsi_writer_set_retransmitting), and on a lossy link it fell to 2 kB and throttled.
   const std::string uri =
-      "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>16MB</WhcHigh>"
-      "<WhcHighInit>256kB</WhcHighInit><WhcAdaptive>true</WhcAdaptive></Watermarks></Internal>"
+      "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>512kB</WhcHigh>"
+      "<WhcHighInit>512kB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
       "</Domain></CycloneDDS>,file://" +
       config_file;
   const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain_id), uri.c_str());

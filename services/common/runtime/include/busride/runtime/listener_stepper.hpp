@@ -13,7 +13,7 @@
 // and the running pass goes round once more. So a pass never runs concurrently with another
 // and never re-enters (a write inside a pass may deliver locally and call the hook). Writes in a
 // pass must not block for long: a blocked receive thread cannot process the acknowledgements
-// that would free it (the Cyclone backend lets writer-history watermarks adapt upwards for this).
+// that would free it (the Cyclone backend sets writer-history watermarks far above a window).
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
