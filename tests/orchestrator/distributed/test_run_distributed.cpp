@@ -211,15 +211,14 @@ TEST(RunDistributed, MixedVendorsGiveTheSameResults) {
 }
 
 // Every component's peak resident memory (summary.json) after a strict run of `seconds`.
-std::map<std::string, double> peak_memory_mb(const std::string& vendor, const std::string& seconds,
-                                             const std::string& name) {
+std::map<std::string, double> peak_memory_mb(const std::vector<std::string>& vendors,
+                                             const std::string& seconds, const std::string& name) {
   const auto dir = fresh_dir(name);
   std::string log;
-  EXPECT_EQ(run({"run", "--dds", vendor, "--seats", "front_passenger,row3", "--duration-s", seconds,
-                 "--out", dir.string()},
-                dir, log, std::chrono::seconds(120)),
-            0)
-      << log;
+  std::vector<std::string> args{
+      "run", "--seats", "front_passenger,row3", "--duration-s", seconds, "--out", dir.string()};
+  args.insert(args.end(), vendors.begin(), vendors.end());
+  EXPECT_EQ(run(args, dir, log, std::chrono::seconds(120)), 0) << log;
   config::RunSummary summary;
   EXPECT_TRUE(
       google::protobuf::util::JsonStringToMessage(slurp(dir / "summary.json"), &summary).ok());
@@ -229,19 +228,27 @@ std::map<std::string, double> peak_memory_mb(const std::string& vendor, const st
 }
 
 // A run's memory does not depend on its length (issue 9): 20 000 strict steps end at the peak of
-// 2 000 in every process. A Cyclone writer asks for acknowledgements only once half its high
-// watermark is unacknowledged, so with a high mark of 16 MB each writer held 8 MB of samples and
-// the vehicle grew by about 5 kB a step (75 → 148 MB in six seconds).
+// 2 000 in every process, for both vendors and both mixed pairings. A Cyclone writer asks for
+// acknowledgements only once half its high watermark is unacknowledged, so with a high mark of
+// 16 MB each writer held 8 MB of samples and the vehicle grew by about 5 kB a step (75 → 148 MB
+// in six seconds). The 20 s mixed runs also write several times the 512 kB mark from Cyclone to
+// Fast DDS, which only works if the Fast DDS readers answer the heartbeats (fastdds_backend.cpp).
 TEST(RunDistributed, MemoryOfEachProcessDoesNotGrowWithTheRunsLength) {
-  for (const std::string vendor : {"cyclone", "fast"}) {
-    const auto short_run = peak_memory_mb(vendor, "2", "memory-short-" + vendor);
-    const auto long_run = peak_memory_mb(vendor, "20", "memory-long-" + vendor);
-    ASSERT_EQ(short_run.size(), 4u) << vendor;  // road, vehicle, occupant, evaluator
+  const std::vector<std::pair<std::string, std::vector<std::string>>> pairings{
+      {"cyclone", {"--dds", "cyclone"}},
+      {"fast", {"--dds", "fast"}},
+      {"cyc+fast-veh", {"--dds", "cyclone", "--dds-vehicle", "fast"}},
+      {"fast+cyc-veh", {"--dds", "fast", "--dds-vehicle", "cyclone"}}};
+  for (const auto& [label, vendors] : pairings) {
+    const auto short_run = peak_memory_mb(vendors, "2", "memory-short-" + label);
+    const auto long_run = peak_memory_mb(vendors, "20", "memory-long-" + label);
+    ASSERT_EQ(short_run.size(), 4u) << label;  // road, vehicle, occupant, evaluator
+    ASSERT_EQ(long_run.size(), 4u) << label;
     for (const auto& [component, mb] : long_run) {
-      std::cout << "[ " << vendor << " ] " << component << ": peak " << short_run.at(component)
+      std::cout << "[ " << label << " ] " << component << ": peak " << short_run.at(component)
                 << " MB after 2 s, " << mb << " MB after 20 s\n";
-      EXPECT_GT(short_run.at(component), 1.0) << vendor << " " << component;  // it was reported
-      EXPECT_LT(mb - short_run.at(component), 8.0) << vendor << " " << component;
+      EXPECT_GT(short_run.at(component), 1.0) << label << " " << component;  // it was reported
+      EXPECT_LT(mb - short_run.at(component), 8.0) << label << " " << component;
     }
   }
 }

@@ -16,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <atomic>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
@@ -265,6 +266,13 @@ class fast_reader final : public reader_impl {
     apply_qos(q, rq.reliability(), rq.history(), rq.durability(), rq.liveliness(),
               rq.resource_limits());
     rq.data_sharing().off();
+    // Answer a heartbeat at once. Fast DDS 2.9 restarts its response delay (default 5 ms) on
+    // every heartbeat, and a Cyclone writer that writes more often than that (a road batch every
+    // 16 steps, a floor motion every step) piggybacks one on each write: the answer never came,
+    // the writer reached its high watermark and, throttled on its receive thread, failed with
+    // "write failed: Timeout" (3 of 12 20 s runs with a Cyclone road and a Fast vehicle, 0 of 12
+    // with no delay).
+    rq.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
     rq.endpoint().history_memory_policy =
         eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     r_ =
