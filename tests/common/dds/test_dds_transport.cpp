@@ -320,8 +320,6 @@ INSTANTIATE_TEST_SUITE_P(vendors, dds_exchange,
                          });
 
 // ---------------------------------------------------------------------------------------------
-// Two runs on one host: a participant on domain A gets the echo of its own peer on A, while a
-// participant on domain B, served by a peer on B, never sees A's samples nor A's participants.
 // participant::writers_in_sync: a Fast DDS writer whose samples a Cyclone reader could still lose
 // for good (it has not acknowledged them, so it saw no heartbeat yet) is not in sync until that
 // reader acknowledges; a stopped peer cannot, a continued one does. Without a Cyclone peer, and
@@ -363,6 +361,9 @@ TEST(dds_sync, a_writer_is_in_sync_once_a_cyclone_reader_acknowledged_what_it_wr
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Two runs on one host: a participant on domain A gets the echo of its own peer on A, while a
+// participant on domain B, served by a peer on B, never sees A's samples nor A's participants.
 TEST(dds_isolation, two_domains_do_not_see_each_other) {
   const int da = test_domain(20), db = test_domain(21);
   ASSERT_NE(da, db);

@@ -16,7 +16,6 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <atomic>
-#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
@@ -221,13 +220,13 @@ class fast_writer final : public writer_impl {
   bool wait_for_acks(std::chrono::nanoseconds t) override {
     return w_->wait_for_acknowledgments(to_duration(t)) == ReturnCode_t::RETCODE_OK;
   }
-  // Every reader that acknowledged has seen a heartbeat (participant::writers_in_sync). Called
+  // Every reader that acknowledged has seen a heartbeat (participant::writers_in_sync); only a
+  // Cyclone reader loses samples before that, so without one in the domain it is in sync. Called
   // from the thread that writes (probing), never concurrently with write().
-  // Only a Cyclone reader loses samples that way: without one in the domain it is in sync.
   bool in_sync() override {
-    if (!in_sync_ && written_ && c_->cyclone_peer->load())
-      in_sync_ = w_->wait_for_acknowledgments(Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
-    return in_sync_ || !written_ || !c_->cyclone_peer->load();
+    if (in_sync_ || !written_ || !c_->cyclone_peer->load()) return true;
+    in_sync_ = w_->wait_for_acknowledgments(Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
+    return in_sync_;
   }
 
  private:
