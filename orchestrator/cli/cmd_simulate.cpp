@@ -56,13 +56,11 @@ runner setup(CLI::App& app) {
     // Streamed to the CSV and the metrics as the chain computes: memory does not grow with the
     // duration (an 8-hour exposure runs like a 5 s one).
     orchestration::csv_sink csv(o->out);
-    orchestration::body_point_ratings ratings;
-    orchestration::timeseries_tee out({&csv, &ratings});
-    orchestration::run_in_process(s, out, o->states);
+    const auto ratings = orchestration::run_in_process(s, csv, {.states = o->states, .rate = true});
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // With the CSV on standard output the table goes to standard error.
-    print_summary(o->out == "-" ? std::cerr : std::cout, ratings.rows());
+    print_summary(o->out == "-" ? std::cerr : std::cout, ratings);
     spdlog::info("simulated {} steps of {} seat(s) in {:.3f} s; wrote {}", s.steps(),
                  s.seats.size(), wall, o->out);
     return exit_ok;

@@ -6,7 +6,7 @@ target_include_directories(busride_common PUBLIC include)
 target_link_libraries(busride_common PUBLIC protobuf::libprotobuf)
 busride_warnings(busride_common)
 
-foreach(dir linear dds runtime scenario component)
+foreach(dir linear stage dds runtime scenario component)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -16,5 +16,5 @@ busride_warnings(busride_evaluator)
 
 # The evaluator names the body points as the occupant model does.
 busride_service_parts(evaluator
-  STAGE stage/src/evaluator_stage.cpp STAGE_LINKS PUBLIC busride_evaluator
+  STAGE stage/src/evaluator_stage.cpp STAGE_LINKS PUBLIC busride_evaluator busride_stage
   COMPONENT component/src/evaluator_component.cpp COMPONENT_LINKS PRIVATE busride_occupant)

@@ -20,5 +20,5 @@ busride_warnings(busride_occupant)
 target_include_directories(busride_occupant PRIVATE ${CMAKE_BINARY_DIR}/configs/schema)
 
 busride_service_parts(occupant
-  STAGE stage/src/occupant_stage.cpp STAGE_LINKS PUBLIC busride_occupant busride_scenario
+  STAGE stage/src/occupant_stage.cpp STAGE_LINKS PUBLIC busride_occupant busride_stage busride_scenario
   COMPONENT component/src/occupant_component.cpp)

@@ -9,5 +9,5 @@ target_include_directories(busride_road PUBLIC ${CMAKE_BINARY_DIR}/configs/schem
 
 # The road needs the vehicle's tyre positions.
 busride_service_parts(road
-  STAGE stage/src/road_stage.cpp STAGE_LINKS PUBLIC busride_road busride_scenario Eigen3::Eigen
+  STAGE stage/src/road_stage.cpp STAGE_LINKS PUBLIC busride_road busride_stage busride_scenario Eigen3::Eigen
   COMPONENT component/src/road_component.cpp COMPONENT_LINKS PRIVATE busride_vehicle)

@@ -20,5 +20,5 @@ target_link_libraries(busride_vehicle PRIVATE ${UMFPACK_LIBRARY})
 busride_warnings(busride_vehicle)
 
 busride_service_parts(vehicle
-  STAGE stage/src/vehicle_stage.cpp STAGE_LINKS PUBLIC busride_vehicle busride_scenario Eigen3::Eigen
+  STAGE stage/src/vehicle_stage.cpp STAGE_LINKS PUBLIC busride_vehicle busride_stage busride_scenario Eigen3::Eigen
   COMPONENT component/src/vehicle_component.cpp COMPONENT_LINKS PRIVATE busride_occupant)

@@ -1,7 +1,9 @@
 #include "busride/orchestration/chain.hpp"
 
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/occupant/occupant_stage.hpp"
 #include "busride/road/road_stage.hpp"
+#include "busride/stage/stage_chain.hpp"
 #include "busride/vehicle/vehicle_stage.hpp"
 
 namespace busride::orchestration {
@@ -41,77 +43,78 @@ void fill_row(std::vector<double>& row, const std::vector<vehicle::mount_motion>
   }
 }
 
-namespace {
-
-occupant::floor_motion floor_at(const Eigen::VectorXd& vehicle_outputs, int seat) {
-  const auto f = vehicle::floor_of(vehicle_outputs, seat);
-  return {f.z_m, f.z_dot_mps, f.z_ddot_mps2};
-}
-
-}  // namespace
-
 void run_in_process(const scenario& s, timeseries_sink& out) {
-  run_in_process(s, out, false);
+  run_in_process(s, out, chain_options{});
 }
 
 void run_in_process(const scenario& s, timeseries_sink& out, bool states) {
-  const auto models = load_chain_models(s);
-  road::road_stage road(s, road::contacts_of(models.vehicle.contacts()));
-  vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts,
-                                 vehicle::removes_coupled_mass(s, models.vehicle)
-                                     ? models.occupant->translational_mass_kg()
-                                     : 0.0);
-  occupant::occupant_stage occupants(s, *models.occupant);
-  const int seats = static_cast<int>(models.mounts.size());
-  const auto steps = s.steps();
+  run_in_process(s, out, chain_options{states, false});
+}
 
-  auto names = signal_names(s, occupants.point_names());
-  const auto& dofs = models.vehicle.system().dof_names;
-  if (states) {
-    for (const auto& d : dofs) names.push_back(d);
-    for (const auto& d : dofs) names.push_back(d + ".rate");
-  }
+std::vector<evaluator::metric_row> run_in_process(const scenario& s, timeseries_sink& out,
+                                                  const chain_options& options) {
+  const auto models = load_chain_models(s);
+  // The stages in step order, as the distributed run steps them: road, vehicle, occupants, and
+  // the rating of every seat's body points and floor.
+  std::vector<std::unique_ptr<stage::stage>> stages;
+  stages.push_back(
+      std::make_unique<road::road_stage>(s, road::contacts_of(models.vehicle.contacts())));
+  stages.push_back(std::make_unique<vehicle::vehicle_stage>(
+      s, models.vehicle, models.mounts,
+      vehicle::removes_coupled_mass(s, models.vehicle) ? models.occupant->translational_mass_kg()
+                                                       : 0.0));
+  auto occupants = std::make_unique<occupant::occupant_stage>(s, *models.occupant);
+  const auto points = occupants->point_names();
+  stages.push_back(std::move(occupants));
+  if (options.rate)
+    stages.push_back(std::make_unique<evaluator::evaluator_stage>(
+        s.seats, points, 1e9 / static_cast<double>(s.step_ns), s.seats));
+  stage::stage_chain chain(std::move(stages));
+  auto& vehicle = chain.at(1);
+  auto& body = chain.at(2);
+  const auto floor_port = stage::output_port(vehicle, stage::topic::floor_motion);
+  const auto state_port = stage::output_port(vehicle, stage::topic::vehicle_state);
+  const auto body_port = stage::output_port(body, stage::topic::body_response);
+  const auto force_port = stage::output_port(body, stage::topic::seat_force);
+  const auto seats = s.seats.size();
+  const auto n_floor = stage::floor_motion_signals().size();
+  const auto n_points = points.size();
+
+  auto names = signal_names(s, points);
+  if (options.states)
+    names.insert(names.end(), vehicle.outputs()[state_port].signals.begin(),
+                 vehicle.outputs()[state_port].signals.end());
   out.begin(names);
   std::vector<double> row;
-  // State x = [q; q̇] of the vehicle after the seats' columns.
-  auto add_states = [&] {
-    if (!states) return;
-    const auto& x = vehicle.state();
-    row.insert(row.end(), x.data(), x.data() + 2 * dofs.size());
+  // One row of the series: per seat its floor, its body points and its seat force, then (with
+  // states) the vehicle's x = [q; q̇].
+  auto write_row = [&](common::time_ns t) {
+    row.clear();
+    const auto floor = vehicle.output(floor_port);
+    const auto acc = body.output(body_port);
+    const auto force = body.output(force_port);
+    for (std::size_t i = 0; i < seats; ++i) {
+      row.insert(row.end(), floor.begin() + static_cast<std::ptrdiff_t>(i * n_floor),
+                 floor.begin() + static_cast<std::ptrdiff_t>((i + 1) * n_floor));
+      row.insert(row.end(), acc.begin() + static_cast<std::ptrdiff_t>(i * n_points),
+                 acc.begin() + static_cast<std::ptrdiff_t>((i + 1) * n_points));
+      row.push_back(force[i]);
+    }
+    if (options.states) {
+      const auto x = vehicle.output(state_port);
+      row.insert(row.end(), x.begin(), x.end());
+    }
+    out.row(t, row);
   };
 
-  Eigen::VectorXd u_k, u_k1;
-  road.sample(0, u_k);
-  Eigen::VectorXd y = vehicle.initial(u_k);
-  std::vector<occupant::floor_motion> floors(seats), next_floors(seats);
-  std::vector<vehicle::mount_motion> motion(seats);  // all five floor signals, for the series
-  std::vector<occupant::body_response> bodies(seats);
-  Eigen::VectorXd forces = Eigen::VectorXd::Zero(seats);
-  for (int i = 0; i < seats; ++i) {
-    floors[i] = floor_at(y, i);
-    motion[i] = vehicle::floor_of(y, i);
-    bodies[i] = occupants.initial(i, floors[i]);
-    forces(i) = bodies[i].seat_force_n;
-  }
-  fill_row(row, motion, bodies);
-  add_states();
-  out.row(0, row);
-  for (common::step_index k = 0; k < steps; ++k) {
-    road.sample(k + 1, u_k1);
-    y = vehicle.advance(u_k, u_k1, forces);
-    for (int i = 0; i < seats; ++i) {
-      next_floors[i] = floor_at(y, i);
-      motion[i] = vehicle::floor_of(y, i);
-      bodies[i] = occupants.advance(i, floors[i], next_floors[i]);
-      forces(i) = bodies[i].seat_force_n;
-    }
-    std::swap(floors, next_floors);
-    std::swap(u_k, u_k1);
-    fill_row(row, motion, bodies);
-    add_states();
-    out.row(common::step_time(k + 1, s.step_ns), row);
+  chain.initialize(0);
+  write_row(0);
+  for (common::step_index k = 0; k < s.steps(); ++k) {
+    chain.do_step(common::step_time(k, s.step_ns), s.step_ns);
+    write_row(common::step_time(k + 1, s.step_ns));
   }
   out.end();
+  return chain.finish();
 }
 
 timeseries run_in_process(const scenario& s) {

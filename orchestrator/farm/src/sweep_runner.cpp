@@ -54,13 +54,12 @@ std::vector<std::size_t> shard_selection(std::size_t scenarios, shard part) {
 
 void run_scenario_here(const study_scenario& cell, const fs::path& dir, bool timeseries) {
   // Streamed: metrics (and the series file) as the chain computes its rows.
-  body_point_ratings ratings;
   std::optional<csv_sink> csv;
-  std::vector<timeseries_sink*> sinks{&ratings};
+  std::vector<timeseries_sink*> sinks;
   if (timeseries) sinks.push_back(&csv.emplace(dir / "timeseries.csv"));
   timeseries_tee out(sinks);
-  run_in_process(cell.spec, out);
-  write_metrics_csv(ratings.rows(), dir / "metrics.csv");
+  const auto metrics = run_in_process(cell.spec, out, {.rate = true});
+  write_metrics_csv(metrics, dir / "metrics.csv");
   write_file_atomically(dir / "scenario.textproto", to_text(cell.spec));
 }
 

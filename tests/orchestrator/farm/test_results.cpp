@@ -29,14 +29,34 @@ orch::timeseries sine_run(double f_hz, double a, double seconds, double fs_hz) {
   return ts;
 }
 
+// The evaluator stage's rating of a run's body points, as the in-process chain and the evaluator
+// process rate them: every `<seat>.<point>.acc_z` column but the floor's, step by step.
+std::vector<orch::metric_row> rate_series(const orch::timeseries& ts, double fs_hz) {
+  std::vector<std::string> seats, points;
+  std::vector<std::size_t> columns;
+  for (std::size_t c = 0; c < ts.names.size(); ++c) {
+    const auto& name = ts.names[c];
+    if (!name.ends_with(".acc_z")) continue;
+    const auto dot = name.find('.');
+    if (seats.empty()) seats.push_back(name.substr(0, dot));
+    points.push_back(name.substr(dot + 1, name.size() - dot - 1 - 6));
+    columns.push_back(c);
+  }
+  busride::evaluator::evaluator_stage stage(seats, points, fs_hz);
+  for (std::size_t r = 0; r < ts.rows(); ++r)
+    for (std::size_t j = 0; j < columns.size(); ++j)
+      stage.record(0, j, ts.values[r * ts.columns() + columns[j]]);
+  return stage.finish();
+}
+
 }  // namespace
 
 // ISO 2631-1 Table 3: Wk at 4 Hz is 0.967 (x1000: 967) — hand value of the standard; a_w of a
 // steady sine is its amplitude/√2 times the weighting.
 TEST(Results, WeightedRmsOfASineFollowsTheIsoTable) {
   const double a = 0.5, f = 4.0, wk_4hz = 0.967;
-  const auto rows = orch::evaluate_series(sine_run(f, a, 30.0, 1000.0));
-  // Two acceleration columns × five metrics; the displacement and force columns are skipped.
+  const auto rows = rate_series(sine_run(f, a, 30.0, 1000.0), 1000.0);
+  // Two acceleration columns × five metrics.
   ASSERT_EQ(rows.size(), 10u);
   for (const auto& r : rows) {
     EXPECT_EQ(r.seat, "row3");

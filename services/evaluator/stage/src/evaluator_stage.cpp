@@ -99,6 +99,15 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
       points_(std::move(points)),
       fs_hz_(fs_hz),
       floor_seats_(std::move(floor_seats)) {
+  namespace st = ::busride::stage;
+  inputs_.push_back(
+      {std::string(st::topic::body_response), true, seats_, points_, st::hold::sample});
+  if (!floor_seats_.empty())
+    inputs_.push_back({std::string(st::topic::floor_motion),
+                       true,
+                       floor_seats_,
+                       {"acc_x", "acc_y", "acc_z"},
+                       st::hold::sample});
   channels_.reserve(seats_.size() * points_.size());
   try {
     for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
@@ -108,6 +117,27 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
     throw std::runtime_error("cannot rate body points sampled at " + std::to_string(fs_hz_) +
                              " Hz: " + e.what());
   }
+}
+
+void evaluator_stage::record_all(std::span<const ::busride::stage::input_values> in) {
+  const auto body = in[0].end;
+  const auto n = points_.size();
+  for (std::size_t i = 0; i < seats_.size(); ++i)
+    for (std::size_t j = 0; j < n; ++j) record(i, j, body[i * n + j]);
+  if (floor_seats_.empty()) return;
+  const auto floor = in[1].end;  // acc_x, acc_y, acc_z per floor seat
+  for (std::size_t i = 0; i < floor_seats_.size(); ++i)
+    record_floor(i, floor[3 * i], floor[3 * i + 1], floor[3 * i + 2]);
+}
+
+void evaluator_stage::initialize(common::time_ns,
+                                 std::span<const ::busride::stage::input_values> in) {
+  record_all(in);
+}
+
+void evaluator_stage::do_step(common::time_ns, common::time_ns,
+                              std::span<const ::busride::stage::input_values> in) {
+  record_all(in);
 }
 
 void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps2) {

@@ -1,5 +1,7 @@
 #include "busride/occupant/occupant_stage.hpp"
 
+#include <algorithm>
+
 namespace busride::occupant {
 
 occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& model,
@@ -7,6 +9,42 @@ occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& 
     : point_names_(model.point_names()) {
   for (std::size_t i = 0; i < s.seats.size(); ++i)
     seats_.push_back(model.make_seat(s.method, s.step_ns, mode));
+  namespace st = ::busride::stage;
+  inputs_.push_back({std::string(st::topic::floor_motion),
+                     true,
+                     s.seats,
+                     {"z", "vel_z", "acc_z"},
+                     st::hold::first_order});
+  outputs_.push_back({std::string(st::topic::body_response), true, s.seats, point_names_});
+  outputs_.push_back({std::string(st::topic::seat_force), true, s.seats, {"force_z"}});
+  body_.assign(s.seats.size() * point_names_.size(), 0.0);
+  force_.assign(s.seats.size(), 0.0);
+}
+
+namespace {
+
+floor_motion floor_item(std::span<const double> values, std::size_t seat) {
+  return {values[3 * seat], values[3 * seat + 1], values[3 * seat + 2]};
+}
+
+}  // namespace
+
+void occupant_stage::publish(std::size_t seat, const body_response& r) {
+  std::copy(r.acc_mps2.begin(), r.acc_mps2.end(),
+            body_.begin() + static_cast<std::ptrdiff_t>(seat * point_names_.size()));
+  force_[seat] = r.seat_force_n;
+}
+
+void occupant_stage::initialize(common::time_ns,
+                                std::span<const ::busride::stage::input_values> in) {
+  for (std::size_t i = 0; i < seats_.size(); ++i)
+    publish(i, seats_[i]->initial(floor_item(in[0].begin, i)));
+}
+
+void occupant_stage::do_step(common::time_ns, common::time_ns,
+                             std::span<const ::busride::stage::input_values> in) {
+  for (std::size_t i = 0; i < seats_.size(); ++i)
+    publish(i, seats_[i]->advance(floor_item(in[0].begin, i), floor_item(in[0].end, i)));
 }
 
 body_response occupant_stage::initial(int seat, const floor_motion& floor) {

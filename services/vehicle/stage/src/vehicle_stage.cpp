@@ -30,7 +30,67 @@ vehicle_stage::vehicle_stage(const common::scenario& s, const vehicle_model& veh
     : simulator_(vehicle, mounts, s.method, s.step_ns, s.coupling_mode == common::coupling::two_way,
                  std::vector<double>(mounts.size(), coupled_mass_kg)),
       mounts_(mounts.size()),
-      two_way_(s.coupling_mode == common::coupling::two_way) {}
+      two_way_(s.coupling_mode == common::coupling::two_way) {
+  namespace st = ::busride::stage;
+  std::vector<std::string> contacts, seats, dofs;
+  for (const auto& c : vehicle.contacts()) contacts.push_back(c.name);
+  for (const auto& m : mounts) seats.push_back(m.id);
+  for (const auto& d : vehicle.system().dof_names) dofs.push_back(d);
+  for (const auto& d : vehicle.system().dof_names) dofs.push_back(d + ".rate");
+  inputs_.push_back({std::string(st::topic::wheel_input),
+                     false,
+                     {},
+                     st::wheel_input_signals(contacts),
+                     st::hold::first_order});
+  if (two_way_)
+    inputs_.push_back(
+        {std::string(st::topic::seat_force), true, seats, {"force_z"}, st::hold::zero_order});
+  outputs_.push_back(
+      {std::string(st::topic::floor_motion), true, seats, st::floor_motion_signals()});
+  outputs_.push_back({std::string(st::topic::vehicle_state), false, {}, dofs});
+  floor_.assign(mounts_ * st::floor_motion_signals().size(), 0.0);
+  f_k_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mounts_));
+}
+
+namespace {
+
+void assign(Eigen::VectorXd& into, std::span<const double> values) {
+  into = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+}  // namespace
+
+void vehicle_stage::publish(const Eigen::VectorXd& y) {
+  for (std::size_t i = 0; i < mounts_; ++i) {
+    const auto f = floor_of(y, static_cast<int>(i));
+    double* at = floor_.data() + 5 * i;
+    at[0] = f.z_m;
+    at[1] = f.z_dot_mps;
+    at[2] = f.z_ddot_mps2;
+    at[3] = f.x_ddot_mps2;
+    at[4] = f.y_ddot_mps2;
+  }
+}
+
+void vehicle_stage::initialize(common::time_ns,
+                               std::span<const ::busride::stage::input_values> in) {
+  assign(u_k_, in[0].begin);
+  publish(initial(u_k_));
+}
+
+void vehicle_stage::do_step(common::time_ns, common::time_ns,
+                            std::span<const ::busride::stage::input_values> in) {
+  assign(u_k_, in[0].begin);
+  assign(u_k1_, in[0].end);
+  if (two_way_) assign(f_k_, in[1].begin);
+  publish(advance(u_k_, u_k1_, f_k_));
+}
+
+std::span<const double> vehicle_stage::output(std::size_t port) const {
+  if (port == 0) return floor_;
+  const auto& x = simulator_.state();
+  return {x.data(), static_cast<std::size_t>(x.size())};
+}
 
 Eigen::VectorXd vehicle_stage::input(const Eigen::VectorXd& wheel_input,
                                      const Eigen::VectorXd& forces) const {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "busride/common/scenario.hpp"
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
 #include "busride/orchestration/timeseries.hpp"
@@ -34,6 +35,19 @@ std::vector<std::string> signal_names(const scenario& s, const std::vector<std::
 // One row (time t_k) of every seat's floor motion and body response, in signal_names() order.
 void fill_row(std::vector<double>& row, const std::vector<vehicle::mount_motion>& floors,
               const std::vector<occupant::body_response>& bodies);
+
+// What run_in_process does beside the series: the vehicle's states after the seats' columns
+// (`<body>.<dof>`, m or rad, deviation from static equilibrium, and `<body>.<dof>.rate`, in the
+// vehicle's DOF order), and the rating of every seat's body points and floor by the evaluator
+// stage (the metrics of `busride run`, in the same order).
+struct chain_options {
+  bool states = false;
+  bool rate = false;
+};
+// The chain through the stage interface (stage::stage_chain): rows go to `out` as they are
+// computed (memory does not grow with the duration); returns the metrics when options.rate.
+std::vector<evaluator::metric_row> run_in_process(const scenario& s, timeseries_sink& out,
+                                                  const chain_options& options);
 
 // The whole chain in this process: the reference for the distributed run. Rows go to `out` as
 // they are computed (memory does not grow with the duration); end() after the last step.

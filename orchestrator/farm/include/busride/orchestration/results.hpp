@@ -19,40 +19,6 @@ namespace busride::orchestration {
 // One line of a scenario's metrics.csv (what the evaluator stage produces).
 using evaluator::metric_row;
 
-// ISO 2631-1 (Wk, vertical) figures of every body point `<seat>.<point>.acc_z` of a run, through
-// evaluator::rate_body_point, each seat's followed by the three-axis floor of that seat where it
-// has `<seat>.floor.acc_x`, `acc_y` and `acc_z` (evaluator::floor_rating): the set, order and
-// units of the metrics.csv of `busride run`. Seats and points in column order.
-std::vector<metric_row> evaluate_series(const timeseries& series);
-
-// The same figures as evaluate_series, taken from rows as a run streams them (memory does not
-// depend on the run's duration). rows() is valid after end().
-class body_point_ratings final : public timeseries_sink {
- public:
-  void begin(const std::vector<std::string>& names) override;
-  void row(common::time_ns t, std::span<const double> values) override;
-  void end() override;
-  const std::vector<metric_row>& rows() const { return rows_; }
-
- private:
-  struct channel {
-    std::string seat, point;
-    std::size_t column;
-    std::optional<evaluator::channel_accumulator> acc;  // created once the rate is known
-  };
-  std::vector<channel> channels_;
-  struct floor_channels {
-    std::string seat;
-    std::size_t x, y, z;  // columns
-    std::optional<evaluator::floor_rating> rating;
-  };
-  std::vector<floor_channels> floors_;
-  common::time_ns first_t_ = 0;
-  std::vector<double> first_row_;
-  std::size_t rows_seen_ = 0;
-  std::vector<metric_row> rows_;
-};
-
 // seat,point,metric,value,unit with round-trip precision.
 void write_metrics_csv(const std::vector<metric_row>& rows, const std::filesystem::path& path);
 // Throws common::input_error naming file:line for a malformed file.

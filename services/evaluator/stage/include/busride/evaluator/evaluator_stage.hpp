@@ -6,20 +6,16 @@
 // the evaluator process (evaluator/component). No DDS.
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "busride/evaluator/metrics.hpp"
+#include "busride/stage/stage.hpp"
 
 namespace busride::evaluator {
 
 // One line of a scenario's metrics.csv: seat,point,metric,value,unit.
-struct metric_row {
-  std::string seat;
-  std::string point;
-  std::string metric;
-  double value = 0;
-  std::string unit;
-};
+using metric_row = ::busride::stage::metric_row;
 
 // Metrics reported per seat and body point, in this order.
 struct metric_def {
@@ -64,7 +60,10 @@ std::vector<metric_row> comparison_rows(const std::string& seat, const std::stri
                                         std::span<const double> model,
                                         std::span<const double> measured);
 
-class evaluator_stage {
+// As a stage: inputs body_response per seat (the points; sampled at each step's end) and, when
+// there are floor seats, floor_motion per floor seat (acc_x, acc_y, acc_z; sampled); no outputs;
+// finish() rates (rate()).
+class evaluator_stage final : public ::busride::stage::stage {
  public:
   // floor_seats: the seats whose floor is rated beside the body points (floor_rating).
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz,
@@ -79,7 +78,15 @@ class evaluator_stage {
   // std::runtime_error naming the seat and point when a channel cannot be rated.
   std::vector<metric_row> rate() const;
 
+  std::string_view kind() const override { return "evaluator"; }
+  void initialize(common::time_ns t0, std::span<const ::busride::stage::input_values> in) override;
+  void do_step(common::time_ns t, common::time_ns h,
+               std::span<const ::busride::stage::input_values> in) override;
+  std::span<const double> output(std::size_t) const override { return {}; }
+  std::vector<metric_row> finish() override { return rate(); }
+
  private:
+  void record_all(std::span<const ::busride::stage::input_values> in);
   std::vector<std::string> seats_;
   std::vector<std::string> points_;
   double fs_hz_;

@@ -4,15 +4,20 @@
 // (orchestrator/chain) and the occupant process (occupant/component). No DDS.
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "busride/common/scenario.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
+#include "busride/stage/stage.hpp"
 
 namespace busride::occupant {
 
-class occupant_stage {
+// As a stage: input floor_motion per seat (z, vel_z, acc_z; first-order hold); outputs
+// body_response per seat (the acceleration of every body point, named as the model names them)
+// and seat_force per seat ("force_z": the seat's force on the floor, positive up).
+class occupant_stage final : public ::busride::stage::stage {
  public:
   // One simulator per seat of `s`, all of `model`.
   occupant_stage(const common::scenario& s, const occupant_model& model,
@@ -22,9 +27,19 @@ class occupant_stage {
   const std::vector<std::string>& point_names() const;
   int seats() const { return static_cast<int>(seats_.size()); }
 
+  std::string_view kind() const override { return "occupant"; }
+  void initialize(common::time_ns t0, std::span<const ::busride::stage::input_values> in) override;
+  void do_step(common::time_ns t, common::time_ns h,
+               std::span<const ::busride::stage::input_values> in) override;
+  std::span<const double> output(std::size_t port) const override {
+    return port == 0 ? std::span<const double>(body_) : std::span<const double>(force_);
+  }
+
  private:
+  void publish(std::size_t seat, const body_response& r);
   std::vector<std::unique_ptr<seat_dynamics>> seats_;
   std::vector<std::string> point_names_;
+  std::vector<double> body_, force_;  // the outputs, seat-major
 };
 
 }  // namespace busride::occupant

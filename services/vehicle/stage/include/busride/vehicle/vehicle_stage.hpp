@@ -5,9 +5,11 @@
 // vehicle process (vehicle/component). No DDS.
 #include <Eigen/Dense>
 
+#include <string_view>
 #include <vector>
 
 #include "busride/common/scenario.hpp"
+#include "busride/stage/stage.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 #include "busride/vehicle/vehicle_simulator.hpp"
 
@@ -21,7 +23,11 @@ std::vector<seat_mount> scenario_mounts(const common::scenario& s, const vehicle
 // body that includes its occupants): only then does the caller need the occupant model's mass.
 bool removes_coupled_mass(const common::scenario& s, const vehicle_model& vehicle);
 
-class vehicle_stage {
+// As a stage: inputs wheel_input (first-order hold; signals as the road names them) and, two-way,
+// seat_force per seat ("force_z", the seat's force on the floor, positive up; zero-order hold: the
+// explicit coupling); outputs floor_motion per seat (stage::floor_motion_signals) and vehicle_state
+// (one item: every DOF, then every DOF's ".rate").
+class vehicle_stage final : public ::busride::stage::stage {
  public:
   // Two-way: `coupled_mass_kg` is the mass of the occupant model coupled at each mount (see
   // vehicle_model::with_seat_forces); the same for every seat of a scenario.
@@ -35,11 +41,20 @@ class vehicle_stage {
   // The vehicle's state x = [q; q̇] after the last step (system().dof_names order).
   const Eigen::VectorXd& state() const { return simulator_.state(); }
 
+  std::string_view kind() const override { return "vehicle"; }
+  void initialize(common::time_ns t0, std::span<const ::busride::stage::input_values> in) override;
+  void do_step(common::time_ns t, common::time_ns h,
+               std::span<const ::busride::stage::input_values> in) override;
+  std::span<const double> output(std::size_t port) const override;
+
  private:
   Eigen::VectorXd input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces) const;
+  void publish(const Eigen::VectorXd& outputs);
   vehicle_simulator simulator_;
   std::size_t mounts_;
   bool two_way_;
+  Eigen::VectorXd u_k_, u_k1_, f_k_;  // the stage interface's inputs, reused step after step
+  std::vector<double> floor_;         // floor_motion output, seat-major
 };
 
 // Vertical motion of the floor at one seat mount.

@@ -1,0 +1,47 @@
+#pragma once
+// Stages stepped in one process, in a fixed order, each input port wired to the one output port
+// of its topic. A producer earlier in the order has stepped when its consumer steps: the consumer
+// gets the values at t and t + h. A producer later in the order (a feedback, e.g. the occupant's
+// seat force to the vehicle) has not: its consumer gets the value at t, held over the step, and
+// must declare hold::zero_order. The same order and arithmetic as the component processes, so a
+// chain in one process and a distributed run agree (docs/time-and-lockstep.md).
+#include <memory>
+#include <vector>
+
+#include "busride/stage/stage.hpp"
+
+namespace busride::stage {
+
+class stage_chain {
+ public:
+  // Throws std::invalid_argument naming the stage and port for an input without exactly one
+  // producer, a producer that lacks a seat or signal the input asks for, or a feedback input
+  // that is not zero-order hold.
+  explicit stage_chain(std::vector<std::unique_ptr<stage>> stages);
+  void initialize(common::time_ns t0);
+  void do_step(common::time_ns t, common::time_ns h);
+  // Each stage's finish(), in order.
+  std::vector<metric_row> finish();
+  stage& at(std::size_t i) { return *stages_.at(i); }
+  std::size_t size() const { return stages_.size(); }
+
+ private:
+  // Where an input's values come from.
+  struct wire {
+    std::size_t producer, port;      // stage and output port
+    bool feedback = false;           // the producer steps after the consumer
+    std::vector<std::size_t> pick;   // index of each input value in the producer's output;
+                                     // empty: the layouts are the same
+    std::vector<double> begin, end;  // gathered values (pick non-empty)
+  };
+  void gather(wire& w, bool at_end);
+  input_values values_of(const wire& w) const;
+  std::vector<std::unique_ptr<stage>> stages_;
+  std::vector<std::vector<wire>> wires_;  // per stage, per input port
+  // The value at t of every output port something reads with first-order hold, per stage and
+  // port (empty: nobody does).
+  std::vector<std::vector<std::vector<double>>> previous_;
+  std::vector<std::vector<input_values>> in_;  // per stage: the values handed to it
+};
+
+}  // namespace busride::stage

@@ -1,0 +1,1 @@
+busride_test(test_stage_chain SOURCES test_stage_chain.cpp LIBS busride_stage)
