@@ -24,7 +24,8 @@ while getopts "t:j:h" opt; do
   esac
 done
 shift $((OPTIND - 1))
-all=(fuzz_acceleration_csv fuzz_config_text fuzz_config_json fuzz_sensor_stream fuzz_model_description)
+all=(fuzz_acceleration_csv fuzz_config_text fuzz_config_json fuzz_sensor_stream fuzz_model_description
+  fuzz_run_setup)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 

@@ -38,5 +38,6 @@ target_compile_definitions(fuzz_config_json PRIVATE BUSRIDE_FUZZ_JSON)
 busride_fuzz_target(fuzz_sensor_stream SOURCES fuzz_sensor_stream.cpp LIBS busride_sensors)
 busride_fuzz_target(fuzz_model_description SOURCES fuzz_model_description.cpp
   LIBS busride_occupant)
+busride_fuzz_target(fuzz_run_setup SOURCES fuzz_run_setup.cpp LIBS busride_scenario)
 # scripts/fuzz.sh and scripts/sanitize.sh build this one target to get them all.
 add_custom_target(busride_fuzz_targets DEPENDS ${BUSRIDE_FUZZ_TARGETS})

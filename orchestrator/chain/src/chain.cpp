@@ -13,6 +13,10 @@ chain_models load_chain_models(const scenario& s) {
   return m;
 }
 
+double coupled_mass_kg(const scenario& s, const chain_models& m) {
+  return vehicle::removes_coupled_mass(s, m.vehicle) ? m.occupant->translational_mass_kg() : 0.0;
+}
+
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points) {
   std::vector<std::string> names;
   for (const auto& seat : s.seats) {
@@ -57,10 +61,7 @@ void run_in_process(const scenario& s, timeseries_sink& out) {
 void run_in_process(const scenario& s, timeseries_sink& out, bool states) {
   const auto models = load_chain_models(s);
   road::road_stage road(s, road::contacts_of(models.vehicle.contacts()));
-  vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts,
-                                 vehicle::removes_coupled_mass(s, models.vehicle)
-                                     ? models.occupant->translational_mass_kg()
-                                     : 0.0);
+  vehicle::vehicle_stage vehicle(s, models.vehicle, models.mounts, coupled_mass_kg(s, models));
   occupant::occupant_stage occupants(s, *models.occupant);
   const int seats = static_cast<int>(models.mounts.size());
   const auto steps = s.steps();

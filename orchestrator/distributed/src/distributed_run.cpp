@@ -111,6 +111,15 @@ void refuse_insecure_setup(const run_options& o, const std::vector<common::compo
     throw common::input_error("--secure", why);
 }
 
+// The setup as the components receive it: with the facts of the models loaded here, so that no
+// component loads another service's model (run_setup.hpp).
+distributed_setup with_model_facts(distributed_setup d, const chain_models& m) {
+  for (const auto& t : m.vehicle.contacts()) d.contacts.push_back({t.name, t.x_m, t.y_m});
+  d.body_points = m.occupant->point_names();
+  d.coupled_mass_kg = coupled_mass_kg(d.s, m);
+  return d;
+}
+
 }  // namespace
 
 void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
@@ -305,7 +314,7 @@ run_result run_distributed(const run_options& o) {
   dds::scenario_assignment a;
   a.run = result.run_id;
   a.scenario = d.s.id;
-  a.config_text = to_config_text(d);
+  a.config_text = common::encode_run_setup(with_model_facts(d, models));
   a.step_ns = d.s.step_ns;
   a.steps = steps;
   co.assign(a);

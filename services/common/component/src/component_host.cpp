@@ -43,7 +43,7 @@ void host_component(const component_options& o, const component_body& body) {
   try {
     const auto a = rt.wait_assignment();
     const auto d =
-        common::from_config_text(a.config_text, "scenario assignment of run '" + o.run + "'");
+        common::decode_run_setup(a.config_text, "scenario assignment of run '" + o.run + "'");
     spdlog::debug("{}: run {} on domain {} ({}), {} steps", id, o.run, o.domain,
                   dds::to_string(o.vendor), d.s.steps());
     body(*p, rt, d);

@@ -1,4 +1,5 @@
-// The text form of a distributed run's scenario and its layout of processes and endpoints.
+// The encoded form of a distributed run's setup and its layout of processes and endpoints.
+#include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
 #include <algorithm>
@@ -9,23 +10,10 @@
 
 #include "busride/common/error.hpp"
 #include "busride/common/run_setup.hpp"
+#include "run_setup.pb.h"
 
 namespace busride::common {
 namespace {
-
-// `value` split at '|' into n fields; the last takes the rest (a URI may hold a '|').
-std::vector<std::string> bar_fields(const std::string& value, std::size_t n, const char* layout) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const auto bar = value.find('|', at);
-    if (bar == std::string::npos) throw std::invalid_argument(std::string("expected ") + layout);
-    out.push_back(value.substr(at, bar - at));
-    at = bar + 1;
-  }
-  out.push_back(value.substr(at));
-  return out;
-}
 
 int outputs_of(const distributed_setup& d, const std::string& topic) {
   return static_cast<int>(std::count_if(d.outputs.begin(), d.outputs.end(),
@@ -44,161 +32,156 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
+}  // namespace
+
+std::string encode_run_setup(const distributed_setup& d) {
+  const auto& s = d.s;
+  config::RunSetup m;
+  auto& sc = *m.mutable_scenario();
+  sc.set_id(s.id);
+  sc.set_vehicle(s.vehicle);
+  sc.set_seat_layout(s.seat_layout);
+  sc.set_occupant(s.occupant);
+  *sc.mutable_road() = s.road;
+  sc.set_speed_kmh(s.speed_kmh);
+  for (const auto& seat : s.seats) sc.add_seats(seat);
+  sc.set_duration_ns(s.duration_ns);
+  sc.set_step_ns(s.step_ns);
+  sc.set_integrator(s.method == linear::integrator::cvode ? config::CVODE : config::EXACT);
+  sc.set_coupling(s.coupling_mode == coupling::two_way ? config::TWO_WAY : config::ONE_WAY);
+  m.set_grant_window(d.grant_window);
+  m.set_timeseries(d.timeseries);
+  for (const auto& [seat, csv] : d.sensor_csv) (*m.mutable_sensor_csv())[seat] = csv;
+  m.set_sensor_column(d.sensor_column);
+  for (const auto& l : d.sensors) {
+    auto& out = *m.add_sensors();
+    out.set_kind(l.kind);
+    out.set_target(l.target);
+    out.set_source(l.source);
+    out.set_column(l.column);
+    out.set_beside_model(l.beside_model);
+    for (const auto& [point, column] : l.channels) (*out.mutable_channels())[point] = column;
+    for (const auto& [point, deg] : l.tilt_deg) (*out.mutable_tilt_deg())[point] = deg;
+  }
+  for (const auto& o : d.outputs) {
+    auto& out = *m.add_outputs();
+    out.set_topic(o.topic);
+    out.set_seat(o.seat);
+    out.set_sink(o.sink);
+  }
+  const auto& r = d.realtime;
+  auto& rt = *m.mutable_realtime();
+  rt.set_factor(r.factor);
+  rt.set_hard(r.hard);
+  rt.set_tolerance_ns(r.tolerance_ns);
+  rt.set_late(r.late == late_input::hold   ? config::LATE_INPUT_HOLD
+              : r.late == late_input::fail ? config::LATE_INPUT_FAIL
+                                           : config::LATE_INPUT_WAIT);
+  rt.set_input_timeout_ns(r.input_timeout_ns);
+  rt.set_max_garbled(r.max_garbled);
+  for (const auto& c : d.contacts) {
+    auto& out = *m.add_contacts();
+    out.set_name(c.name);
+    out.set_x_m(c.x_m);
+    out.set_y_m(c.y_m);
+  }
+  for (const auto& p : d.body_points) m.add_body_points(p);
+  m.set_coupled_mass_kg(d.coupled_mass_kg);
+  std::string text;
+  if (!google::protobuf::TextFormat::PrintToString(m, &text))
+    throw std::runtime_error("encode_run_setup: the run setup does not print as text format");
+  return text;
 }
+
+namespace {
+
+// Collects the text-format parser's first error with its place (1-based line:column) and the
+// field named at the start of that line.
+class first_error : public google::protobuf::io::ErrorCollector {
+ public:
+  explicit first_error(const std::string& text) : text_(text) {}
+  void AddError(int line, google::protobuf::io::ColumnNumber column,
+                const std::string& message) override {
+    if (!message_.empty()) return;
+    place_ = std::to_string(line + 1) + ":" + std::to_string(column + 1);
+    message_ = message;
+    std::istringstream in(text_);
+    std::string l;
+    for (int i = 0; i <= line && std::getline(in, l);) ++i;
+    const auto from = l.find_first_not_of(" \t");
+    if (from == std::string::npos) return;
+    const auto to = l.find_first_not_of(
+        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_", from);
+    field_ = l.substr(from, (to == std::string::npos ? l.size() : to) - from);
+  }
+  std::string place_, message_, field_;
+
+ private:
+  const std::string& text_;
+};
 
 }  // namespace
 
-std::string to_config_text(const distributed_setup& d) {
-  const auto& s = d.s;
-  std::string out;
-  auto line = [&](const std::string& key, const std::string& value) {
-    out += key + ": " + value + "\n";
-  };
-  line("id", s.id);
-  line("vehicle", s.vehicle);
-  line("seat_layout", s.seat_layout);
-  line("occupant", s.occupant);
-  line("speed_kmh", exact(s.speed_kmh));
-  line("seats", join(s.seats));
-  line("duration_ns", std::to_string(s.duration_ns));
-  line("step_ns", std::to_string(s.step_ns));
-  line("method", linear::to_string(s.method));
-  line("coupling", to_string(s.coupling_mode));
-  line("grant_window", std::to_string(d.grant_window));
-  line("timeseries", d.timeseries ? "1" : "0");
-  for (const auto& [seat, csv] : d.sensor_csv) line("sensor", seat + "=" + csv);
-  line("sensor_column", d.sensor_column);
-  // The source goes last: a URI may hold any character but a line end.
-  for (const auto& l : d.sensors)
-    line("live_sensor", l.kind + "|" + l.target + "|" + l.column + "|" +
-                            (l.beside_model ? "beside" : "instead") + "|" + l.source);
-  for (const auto& l : d.sensors) {
-    for (const auto& [point, column] : l.channels)
-      line("sensor_channel", l.id() + "|" + point + "|" + column);
-    for (const auto& [point, deg] : l.tilt_deg)
-      line("sensor_tilt", l.id() + "|" + point + "|" + exact(deg));
-  }
-  for (const auto& o : d.outputs) line("output", o.topic + "|" + o.seat + "|" + o.sink);
-  const auto& r = d.realtime;
-  line("realtime_factor", exact(r.factor));
-  line("deadline", r.hard ? "hard" : "soft");
-  line("deadline_tolerance_ns", std::to_string(r.tolerance_ns));
-  line("late_input", to_string(r.late));
-  line("input_timeout_ns", std::to_string(r.input_timeout_ns));
-  line("max_garbled", std::to_string(r.max_garbled));
-  std::string road;
-  google::protobuf::TextFormat::Printer printer;
-  printer.PrintToString(s.road, &road);
-  return out + "road:\n" + road;
-}
-
-distributed_setup from_config_text(const std::string& text, const std::string& where) {
+distributed_setup decode_run_setup(const std::string& text, const std::string& where) {
+  config::RunSetup m;
+  google::protobuf::TextFormat::Parser parser;
+  first_error errors(text);
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(text, &m))
+    throw input_error(
+        where + ":" + errors.place_ + (errors.field_.empty() ? "" : " field " + errors.field_),
+        errors.message_.empty() ? "not a valid busride.config.RunSetup" : errors.message_);
+  // Every field is taken from the message (its zero when absent), not from the struct defaults.
   distributed_setup d;
   auto& s = d.s;
-  std::istringstream in(text);
-  std::string l;
-  int line_no = 0;
-  bool road_seen = false;
-  while (std::getline(in, l)) {
-    ++line_no;
-    if (l == "road:") {
-      road_seen = true;
-      break;
-    }
-    const auto colon = l.find(": ");
-    const std::string at = where + ":" + std::to_string(line_no);
-    if (colon == std::string::npos && l.back() != ':')
-      throw input_error(at, "expected 'key: value', got '" + l + "'");
-    const std::string key = l.substr(0, l.find(':'));
-    const std::string value = colon == std::string::npos ? "" : l.substr(colon + 2);
-    try {
-      std::size_t used = 0;
-      auto whole = [&](std::size_t n) {
-        if (n != value.size()) throw std::invalid_argument("trailing text");
-      };
-      if (key == "id")
-        s.id = value;
-      else if (key == "vehicle")
-        s.vehicle = value;
-      else if (key == "seat_layout")
-        s.seat_layout = value;
-      else if (key == "occupant")
-        s.occupant = value;
-      else if (key == "speed_kmh")
-        s.speed_kmh = std::stod(value, &used), whole(used);
-      else if (key == "seats")
-        s.seats = split(value);
-      else if (key == "duration_ns")
-        s.duration_ns = std::stoll(value, &used), whole(used);
-      else if (key == "step_ns")
-        s.step_ns = std::stoll(value, &used), whole(used);
-      else if (key == "method")
-        s.method = linear::parse_integrator(value);
-      else if (key == "coupling")
-        s.coupling_mode = parse_coupling(value);
-      else if (key == "grant_window")
-        d.grant_window = std::stoi(value, &used), whole(used);
-      else if (key == "timeseries")
-        d.timeseries = value == "1";
-      else if (key == "sensor_column")
-        d.sensor_column = value;
-      else if (key == "live_sensor") {
-        const auto f = bar_fields(value, 5, "kind|seat|column|mode|source");
-        sensor_spec l;
-        l.kind = f[0], l.target = f[1], l.column = f[2], l.source = f[4];
-        if (f[3] != "beside" && f[3] != "instead") throw std::invalid_argument("bad sensor mode");
-        l.beside_model = f[3] == "beside";
-        d.sensors.push_back(std::move(l));
-      } else if (key == "sensor_channel" || key == "sensor_tilt") {
-        const auto f = bar_fields(value, 3, "sensor|point|value");
-        auto it = std::find_if(d.sensors.begin(), d.sensors.end(),
-                               [&](const sensor_spec& l) { return l.id() == f[0]; });
-        if (it == d.sensors.end())
-          throw std::invalid_argument("no sensor '" + f[0] + "' before it");
-        if (key == "sensor_channel")
-          it->channels[f[1]] = f[2];
-        else
-          it->tilt_deg[f[1]] = std::stod(f[2]);
-      } else if (key == "output") {
-        const auto f = bar_fields(value, 3, "topic|seat|sink");
-        d.outputs.push_back({f[0], f[1], f[2]});
-      } else if (key == "realtime_factor")
-        d.realtime.factor = std::stod(value, &used), whole(used);
-      else if (key == "deadline") {
-        if (value != "soft" && value != "hard")
-          throw std::invalid_argument("expected soft or hard");
-        d.realtime.hard = value == "hard";
-      } else if (key == "deadline_tolerance_ns")
-        d.realtime.tolerance_ns = std::stoll(value, &used), whole(used);
-      else if (key == "late_input")
-        d.realtime.late = parse_late_input(value);
-      else if (key == "input_timeout_ns")
-        d.realtime.input_timeout_ns = std::stoll(value, &used), whole(used);
-      else if (key == "max_garbled")
-        d.realtime.max_garbled = std::stoll(value, &used), whole(used);
-      else if (key == "sensor") {
-        const auto eq = value.find('=');
-        if (eq == std::string::npos) throw std::invalid_argument("expected seat=file");
-        d.sensor_csv[value.substr(0, eq)] = value.substr(eq + 1);
-      } else
-        throw std::invalid_argument("unknown field");
-    } catch (const input_error& e) {
-      throw input_error(at + " field " + key, e.what());
-    } catch (const std::exception& e) {
-      throw input_error(at + " field " + key, "bad value '" + value + "': " + e.what());
-    }
+  const auto& sc = m.scenario();
+  s.id = sc.id();
+  s.vehicle = sc.vehicle();
+  s.seat_layout = sc.seat_layout();
+  s.occupant = sc.occupant();
+  s.road = sc.road();
+  s.speed_kmh = sc.speed_kmh();
+  s.seats.assign(sc.seats().begin(), sc.seats().end());
+  s.duration_ns = sc.duration_ns();
+  s.step_ns = sc.step_ns();
+  s.method =
+      sc.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
+  s.coupling_mode = sc.coupling() == config::TWO_WAY ? coupling::two_way : coupling::one_way;
+  d.grant_window = m.grant_window();
+  d.timeseries = m.timeseries();
+  d.sensor_csv.insert(m.sensor_csv().begin(), m.sensor_csv().end());
+  d.sensor_column = m.sensor_column();
+  for (const auto& in : m.sensors()) {
+    sensor_spec l;
+    l.kind = in.kind();
+    l.target = in.target();
+    l.source = in.source();
+    l.column = in.column();
+    l.beside_model = in.beside_model();
+    l.channels.insert(in.channels().begin(), in.channels().end());
+    l.tilt_deg.insert(in.tilt_deg().begin(), in.tilt_deg().end());
+    d.sensors.push_back(std::move(l));
   }
-  if (!road_seen) throw input_error(where, "no 'road:' section");
-  std::string road_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!google::protobuf::TextFormat::ParseFromString(road_text, &s.road))
-    throw input_error(where + ":" + std::to_string(line_no + 1),
-                      "road section is not a valid busride.config.Road");
+  for (const auto& in : m.outputs()) d.outputs.push_back({in.topic(), in.seat(), in.sink()});
+  const auto& rt = m.realtime();
+  auto& r = d.realtime;
+  r.factor = rt.factor();
+  r.hard = rt.hard();
+  r.tolerance_ns = rt.tolerance_ns();
+  r.late = rt.late() == config::LATE_INPUT_HOLD   ? late_input::hold
+           : rt.late() == config::LATE_INPUT_FAIL ? late_input::fail
+                                                  : late_input::wait;
+  r.input_timeout_ns = rt.input_timeout_ns();
+  r.max_garbled = rt.max_garbled();
+  for (const auto& c : m.contacts()) d.contacts.push_back({c.name(), c.x_m(), c.y_m()});
+  d.body_points.assign(m.body_points().begin(), m.body_points().end());
+  d.coupled_mass_kg = m.coupled_mass_kg();
+  // The orchestrator ships what it read from the models: without them a component would run
+  // on no contacts or no points.
+  if (d.contacts.empty())
+    throw input_error(where + " field contacts", "no tyre contacts of the vehicle");
+  if (d.body_points.empty())
+    throw input_error(where + " field body_points", "no point names of the occupant model");
   validate(d);
   return d;
 }

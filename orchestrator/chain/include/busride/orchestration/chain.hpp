@@ -26,6 +26,9 @@ struct chain_models {
 };
 // Throws common::input_error naming the scenario field for an unknown preset, seat or model.
 chain_models load_chain_models(const scenario& s);
+// The mass the vehicle stage removes per coupled seat: the occupant's translational mass when
+// the vehicle removes the coupled mass (vehicle::removes_coupled_mass), else 0.
+double coupled_mass_kg(const scenario& s, const chain_models& m);
 
 // Column names of a run: per seat floor.{z,vel_z,acc_z,acc_x,acc_y}, then every body point's acc_z,
 // then seat.force_z (the force of the seat on the floor, N, positive up).

@@ -125,7 +125,7 @@ struct announcement {
 struct scenario_assignment {
   std::string run;
   std::string scenario;
-  std::string config_text;
+  std::string config_text;  // common::encode_run_setup: a RunSetup in protobuf text format
   std::int64_t step_ns = 0;
   std::int64_t steps = 0;
   bool operator==(const scenario_assignment&) const = default;

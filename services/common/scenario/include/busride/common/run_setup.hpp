@@ -1,7 +1,8 @@
 #pragma once
 // How one scenario is laid out as separate processes (DESIGN §1–3): which components take part,
-// how many readers and writers each endpoint must match before the start, and the exact text
-// form in which the orchestrator hands the scenario to every component (ScenarioAssignment).
+// how many readers and writers each endpoint must match before the start, and the exact form in
+// which the orchestrator hands the run to every component (ScenarioAssignment: a
+// busride.config.RunSetup, configs/schema/run_setup.proto, as text format).
 // Shared by the orchestrator and the components, so both sides count endpoints the same way.
 // No DDS here: only the description of a run.
 #include <map>
@@ -52,6 +53,13 @@ struct realtime_setup {
   std::int64_t max_garbled = -1;                 // >= 0: more garbled lines end the run
 };
 
+// A tyre contact of the vehicle, relative to its CG (as vehicle::tyre_contact places it).
+struct road_contact {
+  std::string name;
+  double x_m = 0;
+  double y_m = 0;
+};
+
 // A scenario plus how the distributed run is laid out.
 struct distributed_setup {
   scenario s;
@@ -62,6 +70,13 @@ struct distributed_setup {
   std::vector<sensor_spec> sensors;               // live sensors (--sensor)
   std::vector<output_spec> outputs;               // device sinks (--output-to)
   realtime_setup realtime;
+  // Facts of the models, filled by the orchestrator that loads them, so that a component needs
+  // no other service's model (the road no vehicle, the vehicle and sinks no occupant FMU):
+  std::vector<road_contact> contacts;    // the vehicle's tyre contacts, in its order
+  std::vector<std::string> body_points;  // the occupant model's point names, in model order
+  // What the vehicle stage removes per coupled seat: the occupant's translational mass when the
+  // vehicle removes the coupled mass (vehicle::removes_coupled_mass), else 0.
+  double coupled_mass_kg = 0;
 };
 
 // Whether a sensor stands in for the vehicle's floor / the occupant's body response at `seat`.
@@ -79,10 +94,12 @@ std::vector<std::string> floor_rated_seats(const distributed_setup& d);
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
 const output_spec* find_output(const distributed_setup& d, const std::string& id);
 
-// Exact text form (doubles as %.17g, times as int64 ns, the road as text-format protobuf).
-std::string to_config_text(const distributed_setup& d);
-// Throws input_error naming `where` and the line/field on malformed text.
-distributed_setup from_config_text(const std::string& text, const std::string& where);
+// The setup as a busride.config.RunSetup in protobuf text format: exact (doubles print with as
+// many digits as round-trip needs, times are int64 ns).
+std::string encode_run_setup(const distributed_setup& d);
+// Throws input_error naming `where`, the line:column and the field on malformed text, and for a
+// setup without the model facts or one validate() rejects.
+distributed_setup decode_run_setup(const std::string& text, const std::string& where);
 // Throws input_error for a layout the runtime cannot run (e.g. a sensor seat in two-way).
 void validate(const distributed_setup& d);
 
