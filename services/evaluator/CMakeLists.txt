@@ -14,7 +14,7 @@ target_include_directories(busride_evaluator PUBLIC include)
 target_link_libraries(busride_evaluator PUBLIC busride_common PRIVATE Eigen3::Eigen)
 busride_warnings(busride_evaluator)
 
-# The evaluator names the body points as the occupant model does.
+# The evaluator names the body points as the occupant model does: the orchestrator ships them.
 busride_service_parts(evaluator
   STAGE stage/src/evaluator_stage.cpp STAGE_LINKS PUBLIC busride_evaluator
-  COMPONENT component/src/evaluator_component.cpp COMPONENT_LINKS PRIVATE busride_occupant)
+  COMPONENT component/src/evaluator_component.cpp)

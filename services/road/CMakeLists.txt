@@ -7,7 +7,7 @@ busride_warnings(busride_road)
 # whichever of the two folders holds it.
 target_include_directories(busride_road PUBLIC ${CMAKE_BINARY_DIR}/configs/schema)
 
-# The road needs the vehicle's tyre positions.
+# The road needs the vehicle's tyre positions: the orchestrator ships them (run_setup.proto).
 busride_service_parts(road
   STAGE stage/src/road_stage.cpp STAGE_LINKS PUBLIC busride_road busride_scenario Eigen3::Eigen
-  COMPONENT component/src/road_component.cpp COMPONENT_LINKS PRIVATE busride_vehicle)
+  COMPONENT component/src/road_component.cpp)

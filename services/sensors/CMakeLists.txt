@@ -12,4 +12,4 @@ busride_warnings(busride_sensors)
 busride_service_parts(sensors
   STAGE stage/src/floor_sensor_stage.cpp STAGE_LINKS PUBLIC busride_sensors busride_scenario PRIVATE fmt::fmt
   COMPONENT component/src/sensor_component.cpp component/src/output_component.cpp
-  COMPONENT_LINKS PRIVATE busride_occupant busride_vehicle busride_config_proto spdlog::spdlog fmt::fmt)
+  COMPONENT_LINKS PRIVATE busride_config_proto spdlog::spdlog fmt::fmt)

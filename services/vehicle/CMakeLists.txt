@@ -21,4 +21,4 @@ busride_warnings(busride_vehicle)
 
 busride_service_parts(vehicle
   STAGE stage/src/vehicle_stage.cpp STAGE_LINKS PUBLIC busride_vehicle busride_scenario Eigen3::Eigen
-  COMPONENT component/src/vehicle_component.cpp COMPONENT_LINKS PRIVATE busride_occupant)
+  COMPONENT component/src/vehicle_component.cpp)

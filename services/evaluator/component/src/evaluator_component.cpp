@@ -8,14 +8,13 @@
 
 #include "busride/component/seat_samples.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
-#include "busride/occupant/occupant_model.hpp"
 
 namespace busride::evaluator {
 
 void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt,
                              const common::distributed_setup& d) {
   // The point names of the model, in model order (as the occupant process names them).
-  const auto points = occupant::load_occupant_model(d.s.occupant)->point_names();
+  const auto& points = d.body_points;
   const auto steps = d.s.steps();
   const auto& seats = d.s.seats;
 

@@ -6,14 +6,14 @@
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
 #include "busride/road/road_stage.hpp"
-#include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::road {
 
 void run_road_component(dds::participant& p, runtime::component_runtime& rt,
                         const common::distributed_setup& d) {
-  // The road samples the profile under the vehicle's tyres: their positions come from it.
-  road_stage stage(d.s, contacts_of(vehicle::vehicle_model::load(d.s.vehicle).contacts()));
+  // The road samples the profile under the vehicle's tyres: the orchestrator ships their
+  // positions from the vehicle model.
+  road_stage stage(d.s, contacts_of(d.contacts));
   const auto steps = d.s.steps();
   auto out = p.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data);
   dds::wheel_input sample;

@@ -5,10 +5,8 @@
 
 #include "busride/common/error.hpp"
 #include "busride/component/seat_samples.hpp"
-#include "busride/occupant/occupant_model.hpp"
 #include "busride/sensors/device_sink.hpp"
 #include "busride/sensors/posix_fd.hpp"
-#include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::sensors {
 namespace {
@@ -69,10 +67,9 @@ void run_output_component(dds::participant& p, runtime::component_runtime& rt,
   if (o->topic == "road") {
     // The profile under the leading contact of each side: what a road sensor replays (the rear
     // contacts follow wheelbase / speed later).
-    const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
     std::size_t left = 0, right = 0;
     double left_x = -1e300, right_x = -1e300;
-    const auto& tyres = vehicle.contacts();
+    const auto& tyres = d.contacts;
     for (std::size_t i = 0; i < tyres.size(); ++i) {
       auto& index = tyres[i].y_m > 0 ? left : right;
       auto& x = tyres[i].y_m > 0 ? left_x : right_x;
@@ -104,7 +101,7 @@ void run_output_component(dds::participant& p, runtime::component_runtime& rt,
         });
     return;
   }
-  const auto points = occupant::load_occupant_model(d.s.occupant)->point_names();
+  const auto& points = d.body_points;
   std::string header = "time_s";
   for (const auto& pt : points) header += "," + seat + "." + pt + ".acc_z";
   header += "," + seat + ".seat.force_z";

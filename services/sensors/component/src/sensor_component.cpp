@@ -14,13 +14,11 @@
 
 #include "busride/common/error.hpp"
 #include "busride/component/seat_samples.hpp"
-#include "busride/occupant/occupant_model.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
 #include "busride/sensors/live_input.hpp"
 #include "busride/sensors/sample_history.hpp"
 #include "busride/sensors/sensor_channels.hpp"
 #include "busride/sensors/step_resampler.hpp"
-#include "busride/vehicle/vehicle_model.hpp"
 #include "run_summary.pb.h"
 
 namespace busride::sensors {
@@ -71,12 +69,11 @@ class live_sensor {
       : p_(p), rt_(rt), d_(d), spec_(spec), realtime_(d.realtime), resampler_(d.s.step_ns) {
     const auto uri = parse_sensor_source(spec.source, spec.option());
     input_.emplace(open_sensor_stream(uri));
-    if (spec.kind == "body") points_ = occupant::load_occupant_model(d.s.occupant)->point_names();
+    if (spec.kind == "body") points_ = d.body_points;
     if (spec.kind == "road") {
       // The measured profile is what the leading contacts see; a contact further back sees it
       // (x_front − x) / speed later, as the road component samples one profile at every contact.
-      const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
-      const auto& tyres = vehicle.contacts();
+      const auto& tyres = d.contacts;
       double front = -1e300;
       for (const auto& t : tyres) front = std::max(front, t.x_m);
       for (const auto& t : tyres) {

@@ -6,7 +6,6 @@
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
-#include "busride/occupant/occupant_model.hpp"
 #include "busride/vehicle/vehicle_stage.hpp"
 
 namespace busride::vehicle {
@@ -30,12 +29,9 @@ Eigen::VectorXd wheel_vector(const dds::wheel_input& w, std::size_t contacts) {
 void run_vehicle_component(dds::participant& p, runtime::component_runtime& rt,
                            const common::distributed_setup& d) {
   const auto model = vehicle_model::load(d.s.vehicle);
-  // Two-way, the occupant model coupled at each seat carries its own mass (with_seat_forces).
-  // (Loaded only then: an FMU is unpacked and its library opened to read it.)
-  vehicle_stage stage(d.s, model, scenario_mounts(d.s, model),
-                      removes_coupled_mass(d.s, model)
-                          ? occupant::load_occupant_model(d.s.occupant)->translational_mass_kg()
-                          : 0.0);
+  // Two-way, the occupant model coupled at each seat carries its own mass (with_seat_forces):
+  // the orchestrator ships it (0 when the vehicle keeps the mass), so no FMU is opened here.
+  vehicle_stage stage(d.s, model, scenario_mounts(d.s, model), d.coupled_mass_kg);
   const auto steps = d.s.steps();
   const bool two_way = d.s.coupling_mode == common::coupling::two_way;
   const auto contacts = model.contacts().size();
