@@ -15,6 +15,10 @@ chain_models load_chain_models(const scenario& s) {
   return m;
 }
 
+double coupled_mass_kg(const scenario& s, const chain_models& m) {
+  return vehicle::removes_coupled_mass(s, m.vehicle) ? m.occupant->translational_mass_kg() : 0.0;
+}
+
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points) {
   std::vector<std::string> names;
   for (const auto& seat : s.seats) {
@@ -59,10 +63,8 @@ std::vector<evaluator::metric_row> run_in_process(const scenario& s, timeseries_
   std::vector<std::unique_ptr<stage::stage>> stages;
   stages.push_back(
       std::make_unique<road::road_stage>(s, road::contacts_of(models.vehicle.contacts())));
-  stages.push_back(std::make_unique<vehicle::vehicle_stage>(
-      s, models.vehicle, models.mounts,
-      vehicle::removes_coupled_mass(s, models.vehicle) ? models.occupant->translational_mass_kg()
-                                                       : 0.0));
+  stages.push_back(std::make_unique<vehicle::vehicle_stage>(s, models.vehicle, models.mounts,
+                                                            coupled_mass_kg(s, models)));
   auto occupants = std::make_unique<occupant::occupant_stage>(s, *models.occupant);
   const auto points = occupants->point_names();
   stages.push_back(std::move(occupants));
