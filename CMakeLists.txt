@@ -43,7 +43,8 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmat
 
 set(BUSRIDE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(BUSRIDE_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/configs)
-set(BUSRIDE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE PATH "Reference data (study, test vectors)")
+# Reference values the tests compare against, with their sources: tests/data/README.md.
+set(BUSRIDE_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 
 # busride_warnings(target): the project-wide warning set on one of our own targets.
 function(busride_warnings target)

@@ -15,7 +15,7 @@ function(busride_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}"
-    BUSRIDE_REFERENCE_DIR="${BUSRIDE_REFERENCE_DIR}"
+    BUSRIDE_TEST_DATA_DIR="${BUSRIDE_TEST_DATA_DIR}"
     BUSRIDE_SOURCE_DIR="${BUSRIDE_SOURCE_DIR}"
     BUSRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set(props "")

@@ -11,5 +11,5 @@ foreach(src ${BUSRIDE_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE busride_orchestration busride_dds busride_evaluator)
   target_link_libraries(${name} PRIVATE benchmark::benchmark Threads::Threads)
   target_compile_definitions(${name} PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}"
-    BUSRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}" BUSRIDE_REFERENCE_DIR="${BUSRIDE_REFERENCE_DIR}")
+    BUSRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()

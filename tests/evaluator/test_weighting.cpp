@@ -1,5 +1,5 @@
 // Frequency weightings against the analytic definition (ISO 2631-1 Annex A) and the standard's
-// printed tables (reference/iso2631-1_table3_weightings.csv).
+// printed tables (tests/data/iso2631-1_table3_weightings.csv; sources in tests/data/README.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,8 +23,10 @@ struct table_row {
 };
 
 std::vector<table_row> load_table() {
-  std::ifstream in(std::string(BUSRIDE_REFERENCE_DIR) + "/iso2631-1_table3_weightings.csv");
-  EXPECT_TRUE(in.good()) << "reference table missing";
+  const std::string path = std::string(BUSRIDE_TEST_DATA_DIR) + "/iso2631-1_table3_weightings.csv";
+  std::ifstream in(path);
+  // A missing table must fail the test, never let it pass on zero rows.
+  if (!in) throw std::runtime_error("cannot read the reference table " + path);
   std::vector<table_row> rows;
   std::string line;
   while (std::getline(in, line)) {
