@@ -16,7 +16,7 @@ set(fast_out ${fast_dir}/busride.cxx ${fast_dir}/busride.h ${fast_dir}/busridePu
 add_custom_command(
   OUTPUT ${fast_out}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${fast_dir}
-  # No -typeobject: type objects stay off for interoperability (DESIGN §3).
+  # No -typeobject: type objects stay off for interoperability (docs/dds.md#interoperability).
   COMMAND ${BUSRIDE_FASTDDSGEN} -replace -d ${fast_dir} ${busride_idl}
   DEPENDS ${busride_idl}
   COMMENT "fastddsgen busride.idl"

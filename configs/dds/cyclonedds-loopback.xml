@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  busride shipped Cyclone DDS 0.10 configuration: LOOPBACK ONLY (DESIGN.md §3, the network rule).
+  busride shipped Cyclone DDS 0.10 configuration: LOOPBACK ONLY (docs/dds.md#the-network-rule).
   The busride Cyclone backend always creates its domain from this file (or an explicit user
   configuration), never from CYCLONEDDS_URI or the vendor default (multicast on the "best"
   interface).

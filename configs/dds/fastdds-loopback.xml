@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  busride shipped Fast DDS 2.9 profile: LOOPBACK ONLY (DESIGN.md §3, the network rule).
+  busride shipped Fast DDS 2.9 profile: LOOPBACK ONLY (docs/dds.md#the-network-rule).
   The busride Fast DDS backend always creates its participants from the profile
   "busride_participant" of this file (or of an explicit user profile that defines it), so a
   process can never fall back to the vendor default (multicast 239.255.0.1 on every interface).

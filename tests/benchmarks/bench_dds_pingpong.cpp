@@ -1,4 +1,4 @@
-// Reliable DDS round-trip time between two busride processes, per vendor (DESIGN §3 quotes about
+// Reliable DDS round-trip time between two busride processes, per vendor (docs/dds.md quotes about
 // 75 µs Cyclone, 140 µs Fast DDS with a WaitSet). This process pings; a copy of itself started
 // with --pong echoes. Both use the shipped loopback profiles. Reports median, p90 and p99.
 #include <benchmark/benchmark.h>

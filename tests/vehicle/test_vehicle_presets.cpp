@@ -104,7 +104,7 @@ TEST(SourceAppendix, WarningsListEveryImplausibleValue) {
   EXPECT_TRUE(any_warning_contains(model, "axle 'rear'"));
   EXPECT_TRUE(any_warning_contains(model, "total body mass 9221"));
   EXPECT_TRUE(any_warning_contains(model, "mirror images but differ"));
-  // The lowest mode is near 0.03 Hz, as DESIGN.md §4 says of the study's tyres.
+  // The lowest mode is near 0.03 Hz, as docs/models.md says of the study's tyres.
   EXPECT_LT(model.modes().front().mode.undamped_frequency_hz, 0.05);
 }
 

@@ -1,4 +1,4 @@
-# busride_runtime: the lockstep co-simulation runtime of DESIGN §2 on top of the DDS transport.
+# busride_runtime: the lockstep runtime of docs/time-and-lockstep.md on top of the DDS transport.
 # Generic: it moves grants, reports, announcements and step-indexed samples, and knows no physics.
 add_library(busride_runtime STATIC src/grant_policy.cpp src/listener_stepper.cpp src/lockstep.cpp src/step_latency.cpp)
 target_include_directories(busride_runtime PUBLIC include)

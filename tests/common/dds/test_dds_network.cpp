@@ -1,6 +1,6 @@
-// THE NETWORK TEST (DESIGN §3): participants of both vendors with the shipped default profiles
-// run inside a private network namespace that has lo plus a veth interface with a private address
-// and a default route. The kernel's own views then have to show:
+// THE NETWORK TEST (docs/dds.md#the-network-rule): participants of both vendors with the shipped
+// default profiles run inside a private network namespace that has lo plus a veth interface with a
+// private address and a default route. The kernel's own views then have to show:
 //  (a) every UDP/TCP socket bound to 127.0.0.0/8, with no exception. (Cyclone DDS 0.10 asks for
 //      INADDR_ANY for its unicast receive sockets whatever the configuration — upstream
 //      eclipse-cyclonedds#1923, #2090 — so busride_dds rewrites wildcard binds to loopback in its

@@ -410,7 +410,7 @@ TEST(dds_isolation, two_domains_do_not_see_each_other) {
 
 // ---------------------------------------------------------------------------------------------
 // Death of a component: after SIGKILL of the peer process, its participant lease (1 s) expires
-// and the loss is reported within 2 s (DESIGN §3).
+// and the loss is reported within 2 s (docs/dds.md#leases).
 class dds_lease : public ::testing::TestWithParam<vendor_pair> {};
 
 TEST_P(dds_lease, sigkill_of_peer_is_noticed_within_two_seconds) {

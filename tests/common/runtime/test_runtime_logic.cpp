@@ -1,5 +1,5 @@
 // Lockstep logic without processes: grant policy and step-indexed inboxes. Expected values are
-// derived by hand from the rules in DESIGN §2.
+// derived by hand from the rules in docs/time-and-lockstep.md#grants.
 #include <gtest/gtest.h>
 
 #include <stdexcept>

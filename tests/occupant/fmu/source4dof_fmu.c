@@ -1,6 +1,6 @@
 /* A test FMU (FMI 2.0 co-simulation) of the source study's 4-DOF seat-occupant model, written
  * independently of busride's lumped-model code: the same masses, springs and dampers as
- * configs/occupants/source-4dof.textproto (source-thesis.txt table 2.2), integrated in relative
+ * configs/occupants/source-4dof.textproto (the source study's table 2.2), integrated in relative
  * coordinates q_r = q - z_floor with classic Runge-Kutta (RK4) on 20 substeps per communication
  * step and the floor acceleration interpolated linearly from its value and derivative (the FMU
  * can interpolate inputs). Built with -DBUSRIDE_FAIL_AT_S=T it fails fmi2DoStep from t = T on,

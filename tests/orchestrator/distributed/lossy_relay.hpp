@@ -1,8 +1,9 @@
 #pragma once
-// A lossy loopback for a run (issue 14), on a kernel without netem (DESIGN §8: `tc qdisc ... netem`
-// answers "Specified qdisc kind is unknown" here). Inside a network namespace of the test's own,
-// nftables redirects every UDP datagram sent to the RTPS unicast ports of one DDS domain to a
-// relay port (port + port_offset). The relay — a thread of the test, moved into that namespace —
+// A lossy loopback for a run (issue 14), on a kernel without netem (docs/networks.md#lossy-links:
+// `tc qdisc ... netem` answers "Specified qdisc kind is unknown" here). Inside a network namespace
+// of the test's own, nftables redirects every UDP datagram sent to the RTPS unicast ports of one
+// DDS domain to a relay port (port + port_offset). The relay — a thread of the test, moved into
+// that namespace —
 //   - drops `loss` of them at random,
 //   - delays the rest by `delay` ± `jitter` (uniform), so datagrams whose delays cross arrive out
 //     of order (reordering),

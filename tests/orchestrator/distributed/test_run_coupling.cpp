@@ -1,7 +1,7 @@
 // Two-way coupling error: the chain with the explicit seat-force coupling (force of t_k held over
-// [t_k, t_k+1], DESIGN §2) against the monolithic solution of the joined vehicle + occupant
-// system. The distributed two-way run equals run_in_process two-way exactly (test_run_distributed),
-// so this measures the coupling error of both.
+// [t_k, t_k+1], docs/time-and-lockstep.md) against the monolithic solution of the joined vehicle +
+// occupant system. The distributed two-way run equals run_in_process two-way exactly
+// (test_run_distributed), so this measures the coupling error of both.
 #include <gtest/gtest.h>
 
 #include <cmath>

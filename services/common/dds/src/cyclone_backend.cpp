@@ -352,7 +352,7 @@ class cyc_participant final : public participant {
     c_->domain = domain_for(domain_id, config);
     qos_ptr qos;
     dds_qset_userdata(qos.q, name.data(), name.size());
-    // On a participant, liveliness sets the lease peers apply to it (DESIGN §3: ~1 s).
+    // On a participant, liveliness sets the lease peers apply to it (docs/dds.md#leases: ~1 s).
     dds_qset_liveliness(qos.q, DDS_LIVELINESS_AUTOMATIC,
                         std::chrono::duration_cast<std::chrono::nanoseconds>(opt.lease).count());
     const auto& sec = opt.security ? opt.security : active_security();

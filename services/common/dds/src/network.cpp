@@ -302,7 +302,8 @@ std::string cyclone_config_xml(const network_profile& p, const network_host& sel
     << "      <AllowMulticast>false</AllowMulticast>\n"
     << "      <EnableMulticastLoopback>false</EnableMulticastLoopback>\n    </General>\n"
     << "    <Discovery>\n      <ParticipantIndex>auto</ParticipantIndex>\n"
-    // 0.10.2's off-by-one (DESIGN §3): indices 0..N-1 are probed when Max is N - 1.
+    // 0.10.2's off-by-one (docs/dds.md#loopback-profiles): indices 0..N-1 are probed when
+    // Max is N - 1.
     << "      <MaxAutoParticipantIndex>" << p.participants_per_host - 1
     << "</MaxAutoParticipantIndex>\n      <Peers>\n";
   for (const auto& h : p.hosts) x << "        <Peer Address=\"" << h.address << "\" />\n";

@@ -11,7 +11,7 @@
 namespace busride::occupant {
 namespace {
 
-// A probe of a writer's sample (DESIGN §2 path sync), made once.
+// A probe of a writer's sample (docs/time-and-lockstep.md#path-sync), made once.
 template <class T>
 T probe_of(T sample) {
   sample.k = runtime::probe_step;

@@ -49,7 +49,7 @@ Eigen::VectorXd vehicle_stage::initial(const Eigen::VectorXd& wheel_input_0) {
 Eigen::VectorXd vehicle_stage::advance(const Eigen::VectorXd& wheel_input_k,
                                        const Eigen::VectorXd& wheel_input_k1,
                                        const Eigen::VectorXd& seat_forces_k) {
-  // Explicit coupling: the seat force of t_k is held over [t_k, t_k+1] (DESIGN §2).
+  // Explicit coupling: the seat force of t_k is held over [t_k, t_k+1] (docs/time-and-lockstep.md).
   return simulator_.advance(input(wheel_input_k, seat_forces_k),
                             input(wheel_input_k1, seat_forces_k));
 }

@@ -1,7 +1,7 @@
 #pragma once
-// The orchestrator of the chain as separate processes on DDS (DESIGN §1–3): spawns or connects
-// to the components of a run (common/run_setup.hpp says which), grants steps and collects the
-// metrics and time series.
+// The orchestrator of the chain as separate processes on DDS (docs/time-and-lockstep.md,
+// docs/dds.md): spawns or connects to the components of a run (common/run_setup.hpp says which),
+// grants steps and collects the metrics and time series.
 #include <chrono>
 #include <filesystem>
 #include <map>

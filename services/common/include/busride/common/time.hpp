@@ -1,5 +1,6 @@
 #pragma once
-// Time is integer nanoseconds everywhere (DESIGN.md §2): never accumulate floating-point time.
+// Time is integer nanoseconds everywhere (docs/time-and-lockstep.md#time): never accumulate
+// floating-point time.
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>

@@ -1,6 +1,6 @@
 #pragma once
 // One seat: integrates an occupant model between communication points, driven by the floor
-// motion at the seat mount (first-order hold over each interval, DESIGN.md §2).
+// motion at the seat mount (first-order hold over each interval, docs/time-and-lockstep.md).
 #include <Eigen/Dense>
 
 #include <string>

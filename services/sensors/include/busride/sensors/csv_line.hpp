@@ -1,7 +1,7 @@
 #pragma once
-// One line of a device stream (DESIGN §7): a header line naming the columns, then one CSV row per
-// sample — the same text a file holds, so a recording, a serial line and a UDP datagram are read
-// by the same rules:
+// One line of a device stream (docs/hardware-in-the-loop.md#stream-format): a header line naming
+// the columns, then one CSV row per sample — the same text a file holds, so a recording, a serial
+// line and a UDP datagram are read by the same rules:
 //  - delimiter ',' (';' or tab when the header uses them, never mixed); spaces around fields and
 //    a trailing '\r' are ignored; blank lines and lines starting with '#' are not data;
 //  - a first header column `time_s` (or `time`, `t`) is the device time in seconds, kept exactly

@@ -1,7 +1,7 @@
 #pragma once
-// A live device stream read line by line (issue 10, DESIGN §7): a file, a serial line, UDP
-// datagrams or standard input, all behind one interface. The first line names the columns (see
-// csv_line.hpp); each later line is one sample: (device time or arrival time, one value per
+// A live device stream read line by line (issue 10, docs/hardware-in-the-loop.md): a file, a serial
+// line, UDP datagrams or standard input, all behind one interface. The first line names the columns
+// (see csv_line.hpp); each later line is one sample: (device time or arrival time, one value per
 // channel). Nothing here knows about steps or DDS: the sensor reader component paces and
 // resamples on top of it.
 //

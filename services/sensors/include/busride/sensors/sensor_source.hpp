@@ -7,8 +7,9 @@
 //   udp:HOST:PORT             UDP datagrams; a source binds HOST:PORT, a sink sends to it
 //   stdin / stdout            the process's standard input (source) or output (sink)
 //
-// Serial bandwidth (DESIGN §7): an ASCII CSV line of 20–28 bytes at 115 200 baud carries about
-// 410 lines/s, so a 1 kHz stream needs 460 800 baud or more; rates up to 4 000 000 are accepted.
+// Serial bandwidth (docs/hardware-in-the-loop.md#serial-bandwidth): an ASCII CSV line of 20–28
+// bytes at 115 200 baud carries about 410 lines/s, so a 1 kHz stream needs 460 800 baud or more;
+// rates up to 4 000 000 are accepted.
 #include <cstdint>
 #include <string>
 #include <string_view>

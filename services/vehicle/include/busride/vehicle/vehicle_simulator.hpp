@@ -1,7 +1,7 @@
 #pragma once
 // Time-domain vehicle between communication points: road inputs in, floor motion at the seat
 // mounts out. In two-way mode the seat forces are extra inputs, held at their value at t_k
-// over the interval [t_k, t_k + h] (explicit coupling, DESIGN.md §2).
+// over the interval [t_k, t_k + h] (explicit coupling, docs/time-and-lockstep.md).
 #include <Eigen/Dense>
 
 #include <memory>

@@ -1,7 +1,8 @@
 #pragma once
-// Reliable ping-pong over the transport: the cost of one lockstep exchange (DESIGN §3).
-// The ping side writes a wheel_input with k = i on topic "busride_ping"; the pong side echoes
-// it on "busride_pong"; both block in participant::wait_for_data, as a component does.
+// Reliable ping-pong over the transport: the cost of one lockstep exchange
+// (docs/dds.md#cost-of-an-exchange). The ping side writes a wheel_input with k = i on topic
+// "busride_ping"; the pong side echoes it on "busride_pong"; both block in
+// participant::wait_for_data, as a component does.
 #include <chrono>
 #include <vector>
 

@@ -2,7 +2,8 @@
 // Vendor-neutral samples of every busride topic. Each struct mirrors one @final struct of
 // idl/busride.idl field for field (same order, same types); the backends convert to and from the
 // generated vendor types, so nothing above the transport ever includes vendor headers.
-// Time is int64 nanoseconds (DESIGN §2); every data sample carries (run, k) and t_k = k·h.
+// Time is int64 nanoseconds (docs/time-and-lockstep.md#time); every data sample carries (run, k)
+// and t_k = k·h.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -11,7 +11,7 @@
 //     for (auto& e : p->take_peer_events()) if (e.kind == peer_event_kind::lost) ...
 //   }
 //
-// Rules the backends enforce (DESIGN §3):
+// Rules the backends enforce (docs/dds.md):
 // - Every participant applies a loopback-only profile: the shipped configs/dds/*.xml unless an
 //   explicit profile is given (participant_options::profile, a network profile named for the
 //   process, network.hpp, or the environment variables BUSRIDE_FASTDDS_PROFILE /

@@ -1,5 +1,6 @@
 #pragma once
-// When the orchestrator grants steps and when a component reports them (DESIGN §2).
+// When the orchestrator grants steps and when a component reports them
+// (docs/time-and-lockstep.md#grants).
 //
 // The grant g means: steps 0..g may be published. The orchestrator keeps g = min(done) + W, where
 // done is the last step every component reported, capped at the last step of the run: W = 1 is

@@ -1,8 +1,8 @@
 #pragma once
-// The lockstep runtime (DESIGN §2) on the DDS transport: the orchestrator side (coordinator)
-// grants steps and collects step reports; the component side (component_runtime) waits for its
-// grant and its step-indexed inputs, reports steps, announces itself. Generic: the samples it
-// moves for the caller are opaque apart from (run, k) and an instance key.
+// The lockstep runtime (docs/time-and-lockstep.md) on the DDS transport: the orchestrator side
+// (coordinator) grants steps and collects step reports; the component side (component_runtime)
+// waits for its grant and its step-indexed inputs, reports steps, announces itself. Generic: the
+// samples it moves for the caller are opaque apart from (run, k) and an instance key.
 //
 //   component:  rt.wait_assignment(); rt.start(matched);
 //               for k: rt.wait([&]{ return rt.granted() >= k && inputs.has(k); }, "...");

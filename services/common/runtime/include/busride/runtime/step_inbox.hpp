@@ -1,7 +1,8 @@
 #pragma once
 // Step-indexed input buffer: samples are kept by (key, k) — key is the seat or any other instance
 // key of a topic — so a component consumes exactly the sample of the step it integrates, never
-// "whatever arrived last" (DESIGN §2). Samples may arrive in any order and ahead of time.
+// "whatever arrived last" (docs/time-and-lockstep.md#step-indexed-inputs). Samples may arrive in
+// any order and ahead of time.
 #include <cstddef>
 #include <map>
 #include <stdexcept>

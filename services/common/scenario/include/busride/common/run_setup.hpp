@@ -1,9 +1,9 @@
 #pragma once
-// How one scenario is laid out as separate processes (DESIGN §1–3): which components take part,
-// how many readers and writers each endpoint must match before the start, and the exact text
-// form in which the orchestrator hands the scenario to every component (ScenarioAssignment).
-// Shared by the orchestrator and the components, so both sides count endpoints the same way.
-// No DDS here: only the description of a run.
+// How one scenario is laid out as separate processes (docs/time-and-lockstep.md, docs/dds.md):
+// which components take part, how many readers and writers each endpoint must match before the
+// start, and the exact text form in which the orchestrator hands the scenario to every component
+// (ScenarioAssignment). Shared by the orchestrator and the components, so both sides count
+// endpoints the same way. No DDS here: only the description of a run.
 #include <map>
 #include <string>
 #include <vector>
