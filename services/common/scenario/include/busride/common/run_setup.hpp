@@ -1,8 +1,8 @@
 #pragma once
-// How one scenario is laid out as separate processes (DESIGN §1–3): which components take part,
-// how many readers and writers each endpoint must match before the start, and the exact form in
-// which the orchestrator hands the run to every component (ScenarioAssignment: a
-// busride.config.RunSetup, configs/schema/run_setup.proto, as text format).
+// How one scenario is laid out as separate processes (docs/time-and-lockstep.md, docs/dds.md):
+// which components take part, how many readers and writers each endpoint must match before the
+// start, and the exact form in which the orchestrator hands the run to every component
+// (ScenarioAssignment: a busride.config.RunSetup, configs/schema/run_setup.proto, as text format).
 // Shared by the orchestrator and the components, so both sides count endpoints the same way.
 // No DDS here: only the description of a run.
 #include <map>
