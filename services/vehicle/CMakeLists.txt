@@ -1,10 +1,19 @@
 # busride_vehicle: vehicle models as data (bodies, springs, dampers, anti-roll bars), their
 # assembly into M, C, K, G, modal analysis and the time-domain simulator. No DDS here.
 add_library(busride_vehicle STATIC
+  src/config_dir.cpp
   src/vehicle_model.cpp
   src/seat_layout.cpp
   src/vehicle_simulator.cpp
-  src/fe_body.cpp)
+  # The FE body, one job a file: the body data, the ccx deck, running ccx, parsing its output,
+  # the modal reduction, the modes file; the FRFs (the only part that needs vehicle_model).
+  src/fe_body.cpp
+  src/fe_deck.cpp
+  src/fe_ccx_run.cpp
+  src/ccx_parse.cpp
+  src/fe_reduction.cpp
+  src/fe_modes_io.cpp
+  src/fe_frf.cpp)
 target_include_directories(busride_vehicle PUBLIC include)
 # protobuf_generate writes the headers under configs/schema/ of the build tree; make
 # "vehicle.pb.h" resolvable whether or not busride_config_proto exports that folder.

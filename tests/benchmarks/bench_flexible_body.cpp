@@ -23,7 +23,7 @@
 #include <map>
 
 #include "busride/common/text_config.hpp"
-#include "busride/vehicle/fe_body.hpp"
+#include "busride/vehicle/fe_frf.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace {

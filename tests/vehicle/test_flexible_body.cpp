@@ -13,7 +13,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
-#include "busride/vehicle/fe_body.hpp"
+#include "busride/vehicle/fe_frf.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::vehicle {

@@ -12,10 +12,6 @@
 #include "busride/common/text_config.hpp"
 #include "busride/vehicle/fe_body.hpp"
 
-#ifndef BUSRIDE_CONFIG_DIR
-#define BUSRIDE_CONFIG_DIR "configs"
-#endif
-
 namespace busride::vehicle {
 namespace {
 
@@ -87,11 +83,6 @@ std::string dof_suffix(config::Dof d) {
 }
 
 }  // namespace
-
-std::string config_dir() {
-  if (const char* env = std::getenv("BUSRIDE_CONFIG_DIR"); env && *env) return env;
-  return BUSRIDE_CONFIG_DIR;
-}
 
 vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where) {
   return from_config(cfg, where, "");

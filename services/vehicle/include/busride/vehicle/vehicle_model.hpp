@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "busride/linear/linear_system.hpp"
+#include "busride/vehicle/config_dir.hpp"
 #include "vehicle.pb.h"
 
 namespace busride::vehicle {
@@ -166,9 +167,6 @@ class vehicle_model {
   std::map<std::string, mount_node> mount_nodes_;
   std::string modes_file_;
 };
-
-// Directory of the shipped presets (env BUSRIDE_CONFIG_DIR overrides the build-time default).
-std::string config_dir();
 
 // Seat layout: a preset name (configs/seats/<name>.textproto) or a path. Ids unique, values finite.
 std::vector<seat_mount> load_seat_layout(const std::string& name_or_path);
