@@ -84,31 +84,67 @@ std::string dof_suffix(config::Dof d) {
 
 }  // namespace
 
-vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where) {
-  return from_config(cfg, where, "");
-}
+namespace detail {
 
-vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where,
-                                         const std::string& text) {
-  const locator loc(where, text);
-  vehicle_model model;
-  model.name_ = cfg.name().empty() ? where : cfg.name();
+// from_config's state while it reads a vehicle, one step per part of the configuration; the
+// steps run in from_config's order (each uses what the earlier ones set).
+struct model_builder {
+  model_builder(const config::Vehicle& cfg, const std::string& where, const std::string& text)
+      : cfg(cfg), where(where), loc(where, text) {
+    model.name_ = cfg.name().empty() ? where : cfg.name();
+  }
 
-  auto fail = [&](const std::vector<std::pair<std::string, int>>& path, const std::string& field,
-                  const std::string& what) -> void {
+  [[noreturn]] void fail(const std::vector<std::pair<std::string, int>>& path,
+                         const std::string& field, const std::string& what) const {
     throw input_error(loc.where(path), field + ": " + what);
-  };
-  auto require_finite = [&](double v, const std::vector<std::pair<std::string, int>>& path,
-                            const std::string& field) {
+  }
+  void require_finite(double v, const std::vector<std::pair<std::string, int>>& path,
+                      const std::string& field) const {
     if (!std::isfinite(v)) fail(path, field, "must be finite, got " + fmt_num(v));
-  };
+  }
 
-  // ---- bodies and DOFs ----
-  if (cfg.bodies_size() == 0) fail({{"bodies", 0}}, "bodies", "a vehicle needs at least one body");
+  void add_bodies();
+  void add_flexible_body();
+  void set_floor_body();
+  void add_contacts();
+  void start_matrices();
+  Eigen::VectorXd point_gradient(int b, const config::BodyPoint& p,
+                                 const std::vector<std::pair<std::string, int>>& at,
+                                 const std::string& label) const;
+  void add_elements();
+  void add_torsion_springs();
+  void warn_mirrored_pairs();
+  void solve_static_equilibrium();
+  void compute_axle_loads();
+  void set_floor_height();
+  void set_included_occupant_mass();
+  void warn_implausible_masses();
+  void warn_soft_modes();
+
+  const config::Vehicle& cfg;
+  const std::string& where;
+  const locator loc;
+  vehicle_model model;
+  linear::second_order_system& sys = model.system_;
   std::map<std::string, int> body_index;
   std::vector<dof_indices> body_dofs;
   std::vector<double> diag_mass;
-  auto& sys = model.system_;
+  std::string floor_name;
+  int n = 0;  // DOFs: the rigid ones, then the flexible body's modal coordinates
+  std::map<std::string, int> contact_index;
+  int nc = 0;
+  struct road_spring {
+    int contact;
+    double k;
+    Eigen::VectorXd g;
+    std::string name;
+  };
+  std::vector<road_spring> road_springs;
+};
+
+void model_builder::add_bodies() {
+  // ---- bodies and DOFs ----
+  if (cfg.bodies_size() == 0) fail({{"bodies", 0}}, "bodies", "a vehicle needs at least one body");
   for (int b = 0; b < cfg.bodies_size(); ++b) {
     const auto& body = cfg.bodies(b);
     const std::string field = "bodies[" + std::to_string(b) + "]";
@@ -159,11 +195,13 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     model.total_mass_kg_ += body.mass_kg();
   }
   model.rigid_dofs_ = static_cast<int>(diag_mass.size());
+}
 
+void model_builder::add_flexible_body() {
   // ---- flexible floor body: elastic modal coordinates after the rigid DOFs ----
   // Each coordinate η has unit modal mass (shapes mass-normalised, φ = shape/√m), so it adds
   // M = 1, K = ω², C = 2ζω; springs reach it through φ at their mount node (point_gradient).
-  const std::string floor_name = cfg.floor_body().empty() ? cfg.bodies(0).name() : cfg.floor_body();
+  floor_name = cfg.floor_body().empty() ? cfg.bodies(0).name() : cfg.floor_body();
   if (cfg.has_flexible_body()) {
     const auto& fx = cfg.flexible_body();
     const std::vector<std::pair<std::string, int>> at{{"flexible_body", 0}};
@@ -236,8 +274,10 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
                                                    : ".elastic" + std::to_string(i + 1)));
     }
   }
-  const int n = static_cast<int>(diag_mass.size());
+  n = static_cast<int>(diag_mass.size());
+}
 
+void model_builder::set_floor_body() {
   // ---- floor body ----
   model.floor_body_ = cfg.floor_body().empty() ? cfg.bodies(0).name() : cfg.floor_body();
   if (!body_index.count(model.floor_body_))
@@ -260,9 +300,10 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     if (!model.floor_.defined())
       fail({{"floor", 0}}, "floor", "outline needs x_min_m < x_max_m and y_min_m < y_max_m");
   }
+}
 
+void model_builder::add_contacts() {
   // ---- contacts ----
-  std::map<std::string, int> contact_index;
   for (int c = 0; c < cfg.contacts_size(); ++c) {
     const auto& contact = cfg.contacts(c);
     const std::string label = "contacts[" + std::to_string(c) + "] '" + contact.name() + "'";
@@ -274,8 +315,11 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     contact_index[contact.name()] = c;
     model.contacts_.push_back({contact.name(), contact.x_m(), contact.y_m()});
   }
-  const int nc = cfg.contacts_size();
+  nc = cfg.contacts_size();
+}
 
+// M, the modal coordinates' own K and C, and G, before the elements add theirs.
+void model_builder::start_matrices() {
   sys.mass = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) sys.mass(i, i) = diag_mass[i];
   sys.stiffness = Eigen::MatrixXd::Zero(n, n);
@@ -289,47 +333,42 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
   sys.input = Eigen::MatrixXd::Zero(n, 2 * nc);
   for (const auto& c : model.contacts_) sys.input_names.push_back(c.name + ".z");
   for (const auto& c : model.contacts_) sys.input_names.push_back(c.name + ".zdot");
+}
 
-  // Gradient of a body point's vertical displacement z − x·θ + y·φ (x, y from the body centre).
-  // On the flexible body, the point's mount node adds its modal displacement Σ φᵢ ηᵢ.
-  auto point_gradient = [&](int b, const config::BodyPoint& p,
-                            const std::vector<std::pair<std::string, int>>& at,
-                            const std::string& label) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    const auto& idx = body_dofs[b];
-    const double rx = p.x_m() - cfg.bodies(b).x_m();
-    const double ry = p.y_m() - cfg.bodies(b).y_m();
-    if (idx.heave >= 0) g(idx.heave) += 1.0;
-    if (idx.pitch >= 0) g(idx.pitch) += -rx;
-    if (idx.roll >= 0) g(idx.roll) += ry;
-    if (model.flexible() && cfg.bodies(b).name() == floor_name) {
-      if (p.node().empty())
-        fail(at, label + ".node",
-             "a point on the flexible body '" + floor_name + "' must name its FE mount node (" +
-                 model.modes_file_ + ")");
-      const auto it = model.mount_nodes_.find(p.node());
-      if (it == model.mount_nodes_.end())
-        fail(at, label + ".node", "'" + p.node() + "' is not a mount node of " + model.modes_file_);
-      if (std::hypot(it->second.x_m - p.x_m(), it->second.y_m - p.y_m()) > 0.05)
-        fail(at, label + ".node",
-             "mount node '" + p.node() + "' lies at (" + fmt_num(it->second.x_m) + ", " +
-                 fmt_num(it->second.y_m) + "), more than 5 cm from the point (" + fmt_num(p.x_m()) +
-                 ", " + fmt_num(p.y_m()) + ")");
-      g.segment(model.rigid_dofs_, it->second.phi_z.size()) += it->second.phi_z;
-    } else if (!p.node().empty()) {
-      fail(at, label + ".node", "body '" + cfg.bodies(b).name() + "' is rigid: it has no FE nodes");
-    }
-    return g;
-  };
+// Gradient of a body point's vertical displacement z − x·θ + y·φ (x, y from the body centre).
+// On the flexible body, the point's mount node adds its modal displacement Σ φᵢ ηᵢ.
+Eigen::VectorXd model_builder::point_gradient(int b, const config::BodyPoint& p,
+                                              const std::vector<std::pair<std::string, int>>& at,
+                                              const std::string& label) const {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  const auto& idx = body_dofs[b];
+  const double rx = p.x_m() - cfg.bodies(b).x_m();
+  const double ry = p.y_m() - cfg.bodies(b).y_m();
+  if (idx.heave >= 0) g(idx.heave) += 1.0;
+  if (idx.pitch >= 0) g(idx.pitch) += -rx;
+  if (idx.roll >= 0) g(idx.roll) += ry;
+  if (model.flexible() && cfg.bodies(b).name() == floor_name) {
+    if (p.node().empty())
+      fail(at, label + ".node",
+           "a point on the flexible body '" + floor_name + "' must name its FE mount node (" +
+               model.modes_file_ + ")");
+    const auto it = model.mount_nodes_.find(p.node());
+    if (it == model.mount_nodes_.end())
+      fail(at, label + ".node", "'" + p.node() + "' is not a mount node of " + model.modes_file_);
+    if (std::hypot(it->second.x_m - p.x_m(), it->second.y_m - p.y_m()) > 0.05)
+      fail(at, label + ".node",
+           "mount node '" + p.node() + "' lies at (" + fmt_num(it->second.x_m) + ", " +
+               fmt_num(it->second.y_m) + "), more than 5 cm from the point (" + fmt_num(p.x_m()) +
+               ", " + fmt_num(p.y_m()) + ")");
+    g.segment(model.rigid_dofs_, it->second.phi_z.size()) += it->second.phi_z;
+  } else if (!p.node().empty()) {
+    fail(at, label + ".node", "body '" + cfg.bodies(b).name() + "' is rigid: it has no FE nodes");
+  }
+  return g;
+}
 
+void model_builder::add_elements() {
   // ---- elements ----
-  struct road_spring {
-    int contact;
-    double k;
-    Eigen::VectorXd g;
-    std::string name;
-  };
-  std::vector<road_spring> road_springs;
   std::vector<int> contact_use(nc, 0);
   for (int e = 0; e < cfg.elements_size(); ++e) {
     const auto& el = cfg.elements(e);
@@ -398,7 +437,9 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     if (contact_use[j] == 0)
       model.warnings_.push_back("contacts[" + std::to_string(j) + "] '" + model.contacts_[j].name +
                                 "': no element rests on it");
+}
 
+void model_builder::add_torsion_springs() {
   // ---- torsion springs on relative roll ----
   for (int t = 0; t < cfg.torsion_springs_size(); ++t) {
     const auto& ts = cfg.torsion_springs(t);
@@ -429,7 +470,7 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
         fail(at, label + ".body_a_roll_nodes", "only a flexible body_a has roll nodes");
       if (ts.body_a_roll_nodes_size() != 2)
         fail(at, label + ".body_a_roll_nodes", "name two nodes: left, then right");
-      std::vector<const mount_node*> lr;
+      std::vector<const vehicle_model::mount_node*> lr;
       for (const auto& name : ts.body_a_roll_nodes()) {
         const auto it = model.mount_nodes_.find(name);
         if (it == model.mount_nodes_.end())
@@ -448,7 +489,9 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
     sys.stiffness += ts.stiffness_n_m_per_rad() * g * g.transpose();
     sys.damping += ts.damping_n_m_s_per_rad() * g * g.transpose();
   }
+}
 
+void model_builder::warn_mirrored_pairs() {
   // ---- mirrored pairs that differ (a typo in one side is the usual cause) ----
   for (int i = 0; i < cfg.elements_size(); ++i) {
     for (int j = i + 1; j < cfg.elements_size(); ++j) {
@@ -469,7 +512,9 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
             fmt_num(a.damping_n_s_per_m()) + " vs " + fmt_num(b.damping_n_s_per_m()) + " N·s/m");
     }
   }
+}
 
+void model_builder::solve_static_equilibrium() {
   // ---- static equilibrium under gravity, road fixed ----
   require_finite(cfg.gravity_m_s2(), {{"gravity_m_s2", 0}}, "gravity_m_s2");
   if (cfg.gravity_m_s2() < 0.0) fail({{"gravity_m_s2", 0}}, "gravity_m_s2", "must not be negative");
@@ -497,6 +542,9 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
       model.warnings_.push_back("element '" + rs.name + "': static deflection " +
                                 fmt_num(-deflection) + " m under gravity (tyre far too soft)");
   }
+}
+
+void model_builder::compute_axle_loads() {
   const double tolerance = cfg.axle_load_tolerance() > 0.0 ? cfg.axle_load_tolerance() : 0.02;
   for (int a = 0; a < cfg.axle_loads_size(); ++a) {
     const auto& al = cfg.axle_loads(a);
@@ -517,26 +565,30 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
                                 fmt_num(100 * tolerance) + " %)");
     model.axle_loads_.push_back(load);
   }
+}
 
+void model_builder::set_floor_height() {
   require_finite(cfg.floor_height_m(), {{"floor_height_m", 0}}, "floor_height_m");
   if (std::abs(cfg.floor_height_m()) > 5.0)
     fail({{"floor_height_m", 0}}, "floor_height_m",
          "the floor must lie within 5 m of the body's centre of gravity, got " +
              fmt_num(cfg.floor_height_m()) + " m");
   model.floor_height_m_ = cfg.floor_height_m();
+}
 
+void model_builder::set_included_occupant_mass() {
   // ---- occupant mass the body includes ----
-  {
-    const double inc = cfg.included_occupant_mass_kg();
-    require_finite(inc, {{"included_occupant_mass_kg", 0}}, "included_occupant_mass_kg");
-    const double floor_mass = cfg.bodies(model.floor_body_index_).mass_kg();
-    if (inc < 0.0 || inc >= floor_mass)
-      fail({{"included_occupant_mass_kg", 0}}, "included_occupant_mass_kg",
-           "must lie in [0, " + fmt_num(floor_mass) + ") kg (the floor body's mass), got " +
-               fmt_num(inc));
-    model.included_occupant_mass_kg_ = inc;
-  }
+  const double inc = cfg.included_occupant_mass_kg();
+  require_finite(inc, {{"included_occupant_mass_kg", 0}}, "included_occupant_mass_kg");
+  const double floor_mass = cfg.bodies(model.floor_body_index_).mass_kg();
+  if (inc < 0.0 || inc >= floor_mass)
+    fail({{"included_occupant_mass_kg", 0}}, "included_occupant_mass_kg",
+         "must lie in [0, " + fmt_num(floor_mass) + ") kg (the floor body's mass), got " +
+             fmt_num(inc));
+  model.included_occupant_mass_kg_ = inc;
+}
 
+void model_builder::warn_implausible_masses() {
   // ---- mass plausibility ----
   if (cfg.gross_mass_kg() > 0.0) {
     const double gross = cfg.gross_mass_kg();
@@ -556,7 +608,9 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
         model.warnings_.push_back("contact '" + c.name + "' at y = " + fmt_num(c.y_m) +
                                   " m lies outside the vehicle width " +
                                   fmt_num(cfg.overall_width_m()) + " m");
+}
 
+void model_builder::warn_soft_modes() {
   // ---- modes ----
   for (const auto& m : model.modes()) {
     if (m.mode.undamped_frequency_hz < min_plausible_mode_hz)
@@ -564,7 +618,32 @@ vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::
                                 m.dominant_dof + ") is below " + fmt_num(min_plausible_mode_hz) +
                                 " Hz: no real suspension is that soft");
   }
-  return model;
+}
+
+}  // namespace detail
+
+vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where) {
+  return from_config(cfg, where, "");
+}
+
+vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where,
+                                         const std::string& text) {
+  detail::model_builder b(cfg, where, text);
+  b.add_bodies();
+  b.add_flexible_body();
+  b.set_floor_body();
+  b.add_contacts();
+  b.start_matrices();
+  b.add_elements();
+  b.add_torsion_springs();
+  b.warn_mirrored_pairs();
+  b.solve_static_equilibrium();
+  b.compute_axle_loads();
+  b.set_floor_height();
+  b.set_included_occupant_mass();
+  b.warn_implausible_masses();
+  b.warn_soft_modes();
+  return std::move(b.model);
 }
 
 std::vector<named_mode> vehicle_model::modes() const {

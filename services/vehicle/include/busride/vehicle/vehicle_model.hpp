@@ -60,6 +60,10 @@ struct sprung_frequency_check {
   bool pass = false;
 };
 
+namespace detail {
+struct model_builder;  // from_config's steps (vehicle_model.cpp)
+}  // namespace detail
+
 class vehicle_model {
  public:
   // Validates and assembles; `where` names the source (file) in error messages.
@@ -141,6 +145,8 @@ class vehicle_model {
   std::vector<std::string> warnings() const { return warnings_; }
 
  private:
+  friend struct detail::model_builder;
+
   std::string name_;
   std::string floor_body_;
   int floor_body_index_ = 0;
