@@ -89,17 +89,14 @@ std::vector<double> floor_transmissibility(const std::string& vehicle_name, doub
   return out;
 }
 
-report_summary write_report(const study& st, const config::Results& results,
-                            const results_layout& layout) {
-  const fs::path plot_dir = layout.root / "plots";
-  fs::create_directories(plot_dir);
-  std::vector<plot> plots;
-  std::string body;
+namespace {
 
-  std::map<std::string, const config::ScenarioResult*> by_id;
-  for (const auto& r : results.results()) by_id[r.id()] = &r;
+using results_by_id = std::map<std::string, const config::ScenarioResult*>;
 
-  // --- Time histories and PSDs of the scenarios that kept their time series -----------------
+// Time histories and PSDs of the scenarios that kept their time series.
+std::string series_section(const study& st, const results_by_id& by_id,
+                           const results_layout& layout, const fs::path& plot_dir,
+                           std::vector<plot>& plots) {
   std::string series_html;
   for (const auto& cell : st.scenarios) {
     const auto ts_path = layout.scenario(cell.spec.id) / "timeseries.csv";
@@ -130,8 +127,11 @@ report_summary write_report(const study& st, const config::Results& results,
         "<img src=\"plots/{1}.psd.png\" alt=\"PSD {0}\" width=\"960\">\n",
         html_escape(cell.spec.id), html_escape(stem));
   }
+  return series_html;
+}
 
-  // --- Frequency response and modes of every vehicle of the study ---------------------------
+// Frequency response and modes of every vehicle of the study.
+std::string vehicle_section(const study& st, const fs::path& plot_dir, std::vector<plot>& plots) {
   std::string frf_html;
   std::set<std::string> vehicles_done;
   for (const auto& cell : st.scenarios) {
@@ -195,8 +195,12 @@ report_summary write_report(const study& st, const config::Results& results,
         "(sprung-mass natural frequency at full load at most {} Hz, undamped): {}.</p>\n",
         vehicle::qcvn_09_sprung_limit_hz, checks.empty() ? "no body mode found" : checks);
   }
+  return frf_html;
+}
 
-  // --- The occupants' seat-to-head transmissibility, beside the floor's ----------------------
+// The occupants' seat-to-head transmissibility, beside the floor's.
+std::string occupant_section(const study& st, const fs::path& plot_dir, std::vector<plot>& plots) {
+  std::string frf_html;
   std::set<std::string> occupants_done;
   for (const auto& cell : st.scenarios) {
     if (!occupants_done.insert(cell.spec.occupant).second) continue;
@@ -229,8 +233,12 @@ report_summary write_report(const study& st, const config::Results& results,
         html_escape(model->name()), html_escape(stem), html_escape(r.stht_base),
         html_escape(r.driving_point));
   }
+  return frf_html;
+}
 
-  // --- Seat maps: every seat of a seat_map sweep, coloured by seat-surface a_w ---------------
+// Seat maps: every seat of a seat_map sweep, coloured by seat-surface a_w.
+std::string seat_map_section(const study& st, const results_by_id& by_id, const fs::path& plot_dir,
+                             std::vector<plot>& plots) {
   std::string map_html;
   for (const auto& cell : st.scenarios) {
     if (!cell.seat_map || !by_id.count(cell.spec.id)) continue;
@@ -281,152 +289,166 @@ report_summary write_report(const study& st, const config::Results& results,
         "<h3>{0}</h3>\n<img src=\"plots/{1}.png\" alt=\"seat map {0}\" width=\"960\">\n",
         html_escape(cell.spec.id), html_escape(stem));
   }
+  return map_html;
+}
 
-  // --- gnuplot, once for every plot --------------------------------------------------------
-  report_summary summary;
-  summary.plots = render_plots(plot_dir, plots);
-
-  // --- Comfort tables: per sweep, rows road × speed × seat, columns the points --------------
-  std::string tables;
+// What the comfort tables count for their section's text.
+struct comfort_counts {
   int shock_cells = 0;   // cells the §6.2 rule marks
   int qcvn27_above = 0;  // floors above a QCVN 27:2016/BYT weighted limit
+};
+
+// The floor's three axes at the seat (ISO 2631-1 §6.5), where the run rated them.
+std::optional<double> floor_metric(const config::ScenarioResult& r, const std::string& seat,
+                                   const std::string& metric) {
+  for (const auto& m : r.metrics())
+    if (m.seat() == seat && m.point() == evaluator::floor_point && m.metric() == metric)
+      return m.value();
+  return std::nullopt;
+}
+
+// A body point's a_w at a seat, coloured by its band, marked where it may understate a shock.
+std::string point_cell(const config::ScenarioResult& r, const study_scenario& cell,
+                       const std::string& seat, const std::string& p, comfort_counts& counts) {
+  const config::PointComfort* found = nullptr;
+  for (const auto& c : r.comfort())
+    if (c.seat() == seat && c.point() == p) found = &c;
+  if (!found) return "<td>–</td>";
+  std::string bands;
+  for (const auto& b : found->bands()) bands += (bands.empty() ? "" : " / ") + b;
+  // ISO 2631-1 §6.2: where a_w may understate a shock-like record, VDV and MTVV and why.
+  double vdv = 0, mtvv = 0, crest = 0;
+  for (const auto& m : r.metrics())
+    if (m.seat() == seat && m.point() == p) {
+      if (m.metric() == "vdv") vdv = m.value();
+      if (m.metric() == "mtvv") mtvv = m.value();
+      if (m.metric() == "crest_factor") crest = m.value();
+    }
+  const auto why = evaluator::shock_reasons(found->a_w(), vdv, mtvv, crest,
+                                            common::to_seconds(cell.spec.duration_ns));
+  std::string shock;
+  if (!why.empty()) {
+    std::string reasons;
+    for (const auto& w : why) reasons += (reasons.empty() ? "" : "; ") + w;
+    shock = fmt::format(
+        "<br><small class=\"shock\">shock-like ({}): VDV {:.3f} m/s^1.75, MTVV {:.3f} "
+        "m/s²</small>",
+        html_escape(reasons), vdv, mtvv);
+    ++counts.shock_cells;
+  }
+  return fmt::format("<td style=\"background:{}\">{:.3f}<br><small>{}</small>{}</td>",
+                     band_colour(found->a_w()), found->a_w(), html_escape(bands), shock);
+}
+
+// The floor's vector sum a_v at a seat, with QCVN 27:2016/BYT's verdict beside it.
+std::string floor_cell(const config::ScenarioResult& r, const std::string& seat,
+                       comfort_counts& counts) {
+  const auto a_v = floor_metric(r, seat, "a_v_comfort");
+  const auto health = floor_metric(r, seat, "a_v_health");
+  const auto x = floor_metric(r, seat, "a_wx"), y = floor_metric(r, seat, "a_wy"),
+             z = floor_metric(r, seat, "a_wz");
+  if (!a_v || !health || !x || !y || !z) return "<td>–</td>";
+  std::string bands;
+  for (const auto& b : evaluator::comfort_bands(*a_v)) bands += (bands.empty() ? "" : " / ") + b;
+  // QCVN 27:2016/BYT §2.2 weighted limits beside ISO 2631-1 (workplace_limits.hpp).
+  const bool qcvn27 = *x <= evaluator::qcvn27_weighted_limit('x') &&
+                      *y <= evaluator::qcvn27_weighted_limit('y') &&
+                      *z <= evaluator::qcvn27_weighted_limit('z');
+  if (!qcvn27) ++counts.qcvn27_above;
+  return fmt::format(
+      "<td style=\"background:{}\">{:.3f}<br><small>{}</small><br><small>x {:.3f}, y "
+      "{:.3f}, z {:.3f}; health a_v {:.3f}; QCVN 27: {}</small></td>",
+      band_colour(*a_v), *a_v, html_escape(bands), *x, *y, *z, *health,
+      qcvn27 ? "within" : "above");
+}
+
+// One sweep's comfort table: rows road × speed × seat, columns the points (and the floor).
+std::string sweep_table(const std::string& sweep, const std::vector<const study_scenario*>& cells,
+                        const results_by_id& by_id, comfort_counts& counts) {
+  const auto& points = cells.front()->points;
+  std::string table = fmt::format(
+      "<h3>{}</h3>\n<table class=\"comfort\"><tr><th>road</th><th>km/h</th><th>seat</th>",
+      html_escape(sweep));
+  const auto& labels = cells.front()->point_labels;
+  for (const auto& p : points) {
+    const auto label = labels.find(p);
+    table += "<th>" + html_escape(label == labels.end() ? p : p + " (" + label->second + ")") +
+             " a_w (m/s²)</th>";
+  }
+  bool floor_rated = false;
+  for (const auto* cell : cells)
+    if (by_id.count(cell->spec.id))
+      for (const auto& seat : cell->spec.seats)
+        floor_rated = floor_rated || floor_metric(*by_id.at(cell->spec.id), seat, "a_v_comfort");
+  if (floor_rated)
+    table +=
+        "<th>floor vector sum a_v (m/s²): x, y (Wd), z (Wk); comfort k = 1, 1, 1; health "
+        "1.4, 1.4, 1</th>";
+  table += "</tr>\n";
+  for (const auto* cell : cells) {
+    if (!by_id.count(cell->spec.id)) continue;
+    const auto& r = *by_id.at(cell->spec.id);
+    for (const auto& seat : cell->spec.seats) {
+      table += fmt::format("<tr><td>{}</td><td>{:g}</td><td>{}</td>", html_escape(cell->road),
+                           cell->spec.speed_kmh, html_escape(seat));
+      for (const auto& p : points) table += point_cell(r, *cell, seat, p, counts);
+      if (floor_rated) table += floor_cell(r, seat, counts);
+      table += "</tr>\n";
+    }
+  }
+  return table + "</table>\n";
+}
+
+// Comfort tables: one per sweep, in the order the sweeps first appear.
+std::string comfort_tables(const study& st, const results_by_id& by_id, comfort_counts& counts) {
+  std::string tables;
   std::map<std::string, std::vector<const study_scenario*>> by_sweep;
   std::vector<std::string> sweep_order;
   for (const auto& cell : st.scenarios) {
     if (!by_sweep.count(cell.sweep)) sweep_order.push_back(cell.sweep);
     by_sweep[cell.sweep].push_back(&cell);
   }
-  for (const auto& sweep : sweep_order) {
-    const auto& cells = by_sweep[sweep];
-    const auto& points = cells.front()->points;
-    tables += fmt::format(
-        "<h3>{}</h3>\n<table class=\"comfort\"><tr><th>road</th><th>km/h</th><th>seat</th>",
-        html_escape(sweep));
-    const auto& labels = cells.front()->point_labels;
-    for (const auto& p : points) {
-      const auto label = labels.find(p);
-      tables += "<th>" + html_escape(label == labels.end() ? p : p + " (" + label->second + ")") +
-                " a_w (m/s²)</th>";
-    }
-    // The floor's three axes at the seat (ISO 2631-1 §6.5), where the run rated them.
-    const auto floor_metric = [](const config::ScenarioResult& r, const std::string& seat,
-                                 const std::string& metric) -> std::optional<double> {
-      for (const auto& m : r.metrics())
-        if (m.seat() == seat && m.point() == evaluator::floor_point && m.metric() == metric)
-          return m.value();
-      return std::nullopt;
-    };
-    bool floor_rated = false;
-    for (const auto* cell : cells)
-      if (by_id.count(cell->spec.id))
-        for (const auto& seat : cell->spec.seats)
-          floor_rated = floor_rated || floor_metric(*by_id.at(cell->spec.id), seat, "a_v_comfort");
-    if (floor_rated)
-      tables +=
-          "<th>floor vector sum a_v (m/s²): x, y (Wd), z (Wk); comfort k = 1, 1, 1; health "
-          "1.4, 1.4, 1</th>";
-    tables += "</tr>\n";
-    for (const auto* cell : cells) {
-      if (!by_id.count(cell->spec.id)) continue;
-      const auto& r = *by_id.at(cell->spec.id);
-      for (const auto& seat : cell->spec.seats) {
-        tables += fmt::format("<tr><td>{}</td><td>{:g}</td><td>{}</td>", html_escape(cell->road),
-                              cell->spec.speed_kmh, html_escape(seat));
-        for (const auto& p : points) {
-          const config::PointComfort* found = nullptr;
-          for (const auto& c : r.comfort())
-            if (c.seat() == seat && c.point() == p) found = &c;
-          if (!found) {
-            tables += "<td>–</td>";
-            continue;
-          }
-          std::string bands;
-          for (const auto& b : found->bands()) bands += (bands.empty() ? "" : " / ") + b;
-          // ISO 2631-1 §6.2: where a_w may understate a shock-like record, VDV and MTVV and why.
-          double vdv = 0, mtvv = 0, crest = 0;
-          for (const auto& m : r.metrics())
-            if (m.seat() == seat && m.point() == p) {
-              if (m.metric() == "vdv") vdv = m.value();
-              if (m.metric() == "mtvv") mtvv = m.value();
-              if (m.metric() == "crest_factor") crest = m.value();
-            }
-          const auto why = evaluator::shock_reasons(found->a_w(), vdv, mtvv, crest,
-                                                    common::to_seconds(cell->spec.duration_ns));
-          std::string shock;
-          if (!why.empty()) {
-            std::string reasons;
-            for (const auto& w : why) reasons += (reasons.empty() ? "" : "; ") + w;
-            shock = fmt::format(
-                "<br><small class=\"shock\">shock-like ({}): VDV {:.3f} m/s^1.75, MTVV {:.3f} "
-                "m/s²</small>",
-                html_escape(reasons), vdv, mtvv);
-            ++shock_cells;
-          }
-          tables += fmt::format("<td style=\"background:{}\">{:.3f}<br><small>{}</small>{}</td>",
-                                band_colour(found->a_w()), found->a_w(), html_escape(bands), shock);
-        }
-        if (floor_rated) {
-          const auto a_v = floor_metric(r, seat, "a_v_comfort");
-          const auto health = floor_metric(r, seat, "a_v_health");
-          const auto x = floor_metric(r, seat, "a_wx"), y = floor_metric(r, seat, "a_wy"),
-                     z = floor_metric(r, seat, "a_wz");
-          if (!a_v || !health || !x || !y || !z) {
-            tables += "<td>–</td>";
-          } else {
-            std::string bands;
-            for (const auto& b : evaluator::comfort_bands(*a_v))
-              bands += (bands.empty() ? "" : " / ") + b;
-            // QCVN 27:2016/BYT §2.2 weighted limits beside ISO 2631-1 (workplace_limits.hpp).
-            const bool qcvn27 = *x <= evaluator::qcvn27_weighted_limit('x') &&
-                                *y <= evaluator::qcvn27_weighted_limit('y') &&
-                                *z <= evaluator::qcvn27_weighted_limit('z');
-            if (!qcvn27) ++qcvn27_above;
-            tables += fmt::format(
-                "<td style=\"background:{}\">{:.3f}<br><small>{}</small><br><small>x {:.3f}, y "
-                "{:.3f}, z {:.3f}; health a_v {:.3f}; QCVN 27: {}</small></td>",
-                band_colour(*a_v), *a_v, html_escape(bands), *x, *y, *z, *health,
-                qcvn27 ? "within" : "above");
-          }
-        }
-        tables += "</tr>\n";
-      }
-    }
-    tables += "</table>\n";
-  }
+  for (const auto& sweep : sweep_order)
+    tables += sweep_table(sweep, by_sweep[sweep], by_id, counts);
+  return tables;
+}
 
-  body +=
-      "<h2>Comfort (ISO 2631-1 Annex C)</h2>\n"
-      "<p>Bands: &lt; 0.315 m/s² not uncomfortable; 0.315–0.63 a little uncomfortable; 0.5–1 "
-      "fairly "
-      "uncomfortable; 0.8–1.6 uncomfortable; 1.25–2.5 very uncomfortable; &gt; 2 extremely "
-      "uncomfortable. The bands overlap; every band a value falls in is listed. Body points: "
-      "weighting Wk (vertical). The floor at each seat, as a floor-fixed accelerometer reads it "
-      "(fore-aft x and lateral y from pitch and roll, with the gravity component): x and y "
-      "weighted Wd, z Wk, combined by the vector sum of ISO 2631-1 §6.5 with the seat-surface "
-      "factors for comfort (§8.2.3) and health (§7.2.3). Beside it, Vietnam's workplace "
-      "regulation QCVN 27:2016/BYT §2.2: weighted acceleration at most 0.38 m/s² on x and y "
-      "and 0.54 m/s² on z" +
-      (qcvn27_above > 0 ? fmt::format(" ({} floor(s) above it)", qcvn27_above)
-                        : std::string(" (every floor within it)")) +
-      ".</p>\n" +
-      (shock_cells > 0
-           ? fmt::format(
-                 "<p>{} value(s) are marked shock-like: by ISO 2631-1 §6.2 the basic method "
-                 "(a_w) may understate a record whose crest factor exceeds 9, whose MTVV / a_w "
-                 "exceeds 1.5 or whose VDV / (a_w·T^¼) exceeds 1.75; VDV and MTVV are shown "
-                 "beside them.</p>\n",
-                 shock_cells)
-           : std::string("<p>No value is shock-like by ISO 2631-1 §6.2 (crest factor ≤ 9, "
-                         "MTVV / a_w ≤ 1.5, VDV / (a_w·T^¼) ≤ 1.75): a_w describes them.</p>\n")) +
-      tables;
-  if (!map_html.empty()) body += "<h2>Seat maps</h2>\n" + map_html;
-  if (!frf_html.empty())
-    body += "<h2>Vehicle frequency response and modes, occupant transmissibility</h2>\n" + frf_html;
-  if (!series_html.empty()) body += "<h2>Time histories and PSDs</h2>\n" + series_html;
+// The comfort section: the bands and rules the tables apply, then the tables.
+std::string comfort_section(const std::string& tables, const comfort_counts& counts) {
+  const int shock_cells = counts.shock_cells, qcvn27_above = counts.qcvn27_above;
+  return "<h2>Comfort (ISO 2631-1 Annex C)</h2>\n"
+         "<p>Bands: &lt; 0.315 m/s² not uncomfortable; 0.315–0.63 a little uncomfortable; 0.5–1 "
+         "fairly "
+         "uncomfortable; 0.8–1.6 uncomfortable; 1.25–2.5 very uncomfortable; &gt; 2 extremely "
+         "uncomfortable. The bands overlap; every band a value falls in is listed. Body points: "
+         "weighting Wk (vertical). The floor at each seat, as a floor-fixed accelerometer reads it "
+         "(fore-aft x and lateral y from pitch and roll, with the gravity component): x and y "
+         "weighted Wd, z Wk, combined by the vector sum of ISO 2631-1 §6.5 with the seat-surface "
+         "factors for comfort (§8.2.3) and health (§7.2.3). Beside it, Vietnam's workplace "
+         "regulation QCVN 27:2016/BYT §2.2: weighted acceleration at most 0.38 m/s² on x and y "
+         "and 0.54 m/s² on z" +
+         (qcvn27_above > 0 ? fmt::format(" ({} floor(s) above it)", qcvn27_above)
+                           : std::string(" (every floor within it)")) +
+         ".</p>\n" +
+         (shock_cells > 0
+              ? fmt::format(
+                    "<p>{} value(s) are marked shock-like: by ISO 2631-1 §6.2 the basic method "
+                    "(a_w) may understate a record whose crest factor exceeds 9, whose MTVV / a_w "
+                    "exceeds 1.5 or whose VDV / (a_w·T^¼) exceeds 1.75; VDV and MTVV are shown "
+                    "beside them.</p>\n",
+                    shock_cells)
+              : std::string(
+                    "<p>No value is shock-like by ISO 2631-1 §6.2 (crest factor ≤ 9, "
+                    "MTVV / a_w ≤ 1.5, VDV / (a_w·T^¼) ≤ 1.75): a_w describes them.</p>\n")) +
+         tables;
+}
 
+// The page: title, the study's description, how many scenarios have results, the sections, and
+// a script that counts the images that loaded.
+std::string page_html(const study& st, const config::Results& results, const std::string& body) {
   std::string missing;
   for (const auto& m : results.missing()) missing += (missing.empty() ? "" : ", ") + m;
-  const std::string html = fmt::format(
+  return fmt::format(
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>busride report: "
       "{0}</title>\n"
       "<style>body{{font-family:sans-serif;margin:2em;max-width:1100px}} "
@@ -446,7 +468,37 @@ report_summary write_report(const study& st, const config::Results& results,
       "</body></html>\n",
       html_escape(st.name), html_escape(st.description), results.complete(), results.scenarios(),
       missing.empty() ? "" : " (missing: " + html_escape(missing) + ")", body);
-  write_file_atomically(layout.report_html(), html);
+}
+
+}  // namespace
+
+report_summary write_report(const study& st, const config::Results& results,
+                            const results_layout& layout) {
+  const fs::path plot_dir = layout.root / "plots";
+  fs::create_directories(plot_dir);
+  std::vector<plot> plots;
+
+  results_by_id by_id;
+  for (const auto& r : results.results()) by_id[r.id()] = &r;
+
+  const std::string series_html = series_section(st, by_id, layout, plot_dir, plots);
+  std::string frf_html = vehicle_section(st, plot_dir, plots);
+  frf_html += occupant_section(st, plot_dir, plots);
+  const std::string map_html = seat_map_section(st, by_id, plot_dir, plots);
+
+  // gnuplot, once for every plot.
+  report_summary summary;
+  summary.plots = render_plots(plot_dir, plots);
+
+  comfort_counts counts;
+  const std::string tables = comfort_tables(st, by_id, counts);
+  std::string body = comfort_section(tables, counts);
+  if (!map_html.empty()) body += "<h2>Seat maps</h2>\n" + map_html;
+  if (!frf_html.empty())
+    body += "<h2>Vehicle frequency response and modes, occupant transmissibility</h2>\n" + frf_html;
+  if (!series_html.empty()) body += "<h2>Time histories and PSDs</h2>\n" + series_html;
+
+  write_file_atomically(layout.report_html(), page_html(st, results, body));
   summary.html = layout.report_html();
   return summary;
 }
