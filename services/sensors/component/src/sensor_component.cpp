@@ -72,20 +72,7 @@ class live_sensor {
     const auto uri = parse_sensor_source(spec.source, spec.option());
     input_.emplace(open_sensor_stream(uri));
     if (spec.kind == "body") points_ = occupant::load_occupant_model(d.s.occupant)->point_names();
-    if (spec.kind == "road") {
-      // The measured profile is what the leading contacts see; a contact further back sees it
-      // (x_front − x) / speed later, as the road component samples one profile at every contact.
-      const auto vehicle = vehicle::vehicle_model::load(d.s.vehicle);
-      const auto& tyres = vehicle.contacts();
-      double front = -1e300;
-      for (const auto& t : tyres) front = std::max(front, t.x_m);
-      for (const auto& t : tyres) {
-        const auto delay = std::llround((front - t.x_m) / d.s.speed_mps() * 1e9);
-        contact_delay_.push_back(delay);
-        contact_left_.push_back(t.y_m > 0);
-        longest_delay_ = std::max<common::time_ns>(longest_delay_, delay);
-      }
-    }
+    if (spec.kind == "road") set_contact_delays();
   }
 
   void run() {
@@ -93,95 +80,18 @@ class live_sensor {
     spdlog::info("{}: waiting for the header and first sample from {} (at most {})", rt_.id(),
                  spec_.source, seconds_text(realtime_.input_timeout_ns));
     const auto give_up = monotonic_now() + realtime_.input_timeout_ns;
-    std::optional<dds::writer<dds::floor_motion>> floors;
-    std::optional<dds::writer<dds::body_response>> bodies;
-    std::optional<dds::writer<dds::wheel_input>> wheels;
-    if (spec_.kind == "floor")
-      floors.emplace(
-          p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
-    else if (spec_.kind == "road")
-      wheels.emplace(
-          p_.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data));
-    else
-      bodies.emplace(p_.create_writer<dds::body_response>(
-          spec_.beside_model ? dds::topic::measured_body : dds::topic::body_response,
-          dds::qos_kind::data));
+    create_writer();
     floor_ = component::floor_sample(rt_.run(), "sensor:" + spec_.source, {spec_.target}, true);
     body_ = component::body_sample(rt_.run(), "sensor:" + spec_.source, points_, {spec_.target});
     wheel_.run = rt_.run();
-    // The clock of a run with live sources starts once each has delivered its first sample.
-    auto first_in = [&] {
-      if (!resampler_.empty() || !history_.empty()) return true;
-      sample_line s;
-      switch (input_->next(0, s)) {
-        case live_input::outcome::sample:
-          pick_channels();
-          push(s);
-          spdlog::info("{}: {} delivers {} ({})", rt_.id(), spec_.source,
-                       fmt::format("{}", fmt::join(pick_.names, ", ")),
-                       road_.distance >= 0 ? "against distance"
-                       : header_.has_time  ? "device time"
-                                           : "arrival time");
-          return true;
-        case live_input::outcome::ended:
-          throw common::input_error(rt_.id() + " (" + spec_.source + ")",
-                                    input_->status().end_message + " before its first sample");
-        default:
-          if (monotonic_now() > give_up)
-            throw runtime::run_failure(rt_.id() + ": no sample from " + spec_.source + " within " +
-                                       seconds_text(realtime_.input_timeout_ns) +
-                                       " (--input-timeout-s)");
-          return false;
-      }
-    };
-    rt_.start(
-        [&] {
-          if (wheels) return wheels->matched() >= common::expected_wheel_readers(d_);
-          if (floors) return floors->matched() >= common::expected_floor_readers(d_);
-          // Beside the model only the evaluator reads the measurement.
-          return bodies->matched() >= (spec_.beside_model ? 1 : common::expected_body_readers(d_));
-        },
-        first_in,
-        [&] {
-          if (wheels) {
-            dds::wheel_input probe = wheel_;
-            probe.k = runtime::probe_step;
-            wheels->write(probe);
-          } else if (floors) {
-            dds::floor_motion probe = floor_;
-            probe.k = runtime::probe_step;
-            floors->write(probe);
-          } else {
-            dds::body_response probe = body_;
-            probe.k = runtime::probe_step;
-            bodies->write(probe);
-          }
-        },
-        runtime::grant_policy(d_.grant_window, steps));
+    rt_.start([&] { return readers_matched(); }, [&] { return first_sample(give_up); },
+              [&] { publish_probe(); }, runtime::grant_policy(d_.grant_window, steps));
 
     for (common::step_index k = 0; k <= steps; ++k) {
       rt_.wait([&] { return rt_.granted() >= k; }, "the grant of step " + std::to_string(k));
       const auto granted_at = monotonic_now();
       step_values(k, granted_at);
-      const auto t = common::step_time(k, d_.s.step_ns);
-      if (wheels) {
-        wheel_.k = k;
-        wheel_.time_ns = t;
-        wheels->write(wheel_);
-      } else if (floors) {
-        floor_.k = k;
-        floor_.time_ns = t;
-        floor_.z_ddot_mps2[0] = values_[0];
-        floor_.displacement_valid = pick_.displacement;
-        if (pick_.displacement) floor_.z_m[0] = values_[1], floor_.z_dot_mps[0] = values_[2];
-        floors->write(floor_);
-      } else {
-        body_.k = k;
-        body_.time_ns = t;
-        for (std::size_t j = 0; j < points_.size(); ++j) body_.acc_mps2[j] = values_[j];
-        body_.seat_force_n[0] = force_channel_ ? values_[points_.size()] : 0.0;
-        bodies->write(body_);
-      }
+      publish(k);
       const auto published = monotonic_now();
       step_latency_.add(published - granted_at);
       input_age_.add(published - newest_arrival_);
@@ -191,6 +101,107 @@ class live_sensor {
   }
 
  private:
+  // Road: the measured profile is what the leading contacts see; a contact further back sees it
+  // (x_front − x) / speed later, as the road component samples one profile at every contact.
+  void set_contact_delays() {
+    const auto vehicle = vehicle::vehicle_model::load(d_.s.vehicle);
+    const auto& tyres = vehicle.contacts();
+    double front = -1e300;
+    for (const auto& t : tyres) front = std::max(front, t.x_m);
+    for (const auto& t : tyres) {
+      const auto delay = std::llround((front - t.x_m) / d_.s.speed_mps() * 1e9);
+      contact_delay_.push_back(delay);
+      contact_left_.push_back(t.y_m > 0);
+      longest_delay_ = std::max<common::time_ns>(longest_delay_, delay);
+    }
+  }
+
+  // The writer of the topic this kind stands in for.
+  void create_writer() {
+    if (spec_.kind == "floor")
+      floors_.emplace(
+          p_.create_writer<dds::floor_motion>(dds::topic::floor_motion, dds::qos_kind::data));
+    else if (spec_.kind == "road")
+      wheels_.emplace(
+          p_.create_writer<dds::wheel_input>(dds::topic::wheel_input, dds::qos_kind::data));
+    else
+      bodies_.emplace(p_.create_writer<dds::body_response>(
+          spec_.beside_model ? dds::topic::measured_body : dds::topic::body_response,
+          dds::qos_kind::data));
+  }
+
+  bool readers_matched() const {
+    if (wheels_) return wheels_->matched() >= common::expected_wheel_readers(d_);
+    if (floors_) return floors_->matched() >= common::expected_floor_readers(d_);
+    // Beside the model only the evaluator reads the measurement.
+    return bodies_->matched() >= (spec_.beside_model ? 1 : common::expected_body_readers(d_));
+  }
+
+  // The clock of a run with live sources starts once each has delivered its first sample.
+  bool first_sample(common::time_ns give_up) {
+    if (!resampler_.empty() || !history_.empty()) return true;
+    sample_line s;
+    switch (input_->next(0, s)) {
+      case live_input::outcome::sample:
+        pick_channels();
+        push(s);
+        spdlog::info("{}: {} delivers {} ({})", rt_.id(), spec_.source,
+                     fmt::format("{}", fmt::join(pick_.names, ", ")),
+                     road_.distance >= 0 ? "against distance"
+                     : header_.has_time  ? "device time"
+                                         : "arrival time");
+        return true;
+      case live_input::outcome::ended:
+        throw common::input_error(rt_.id() + " (" + spec_.source + ")",
+                                  input_->status().end_message + " before its first sample");
+      default:
+        if (monotonic_now() > give_up)
+          throw runtime::run_failure(rt_.id() + ": no sample from " + spec_.source + " within " +
+                                     seconds_text(realtime_.input_timeout_ns) +
+                                     " (--input-timeout-s)");
+        return false;
+    }
+  }
+
+  void publish_probe() {
+    if (wheels_) {
+      dds::wheel_input probe = wheel_;
+      probe.k = runtime::probe_step;
+      wheels_->write(probe);
+    } else if (floors_) {
+      dds::floor_motion probe = floor_;
+      probe.k = runtime::probe_step;
+      floors_->write(probe);
+    } else {
+      dds::body_response probe = body_;
+      probe.k = runtime::probe_step;
+      bodies_->write(probe);
+    }
+  }
+
+  // Step k's values (step_values) as the sample of this kind.
+  void publish(common::step_index k) {
+    const auto t = common::step_time(k, d_.s.step_ns);
+    if (wheels_) {
+      wheel_.k = k;
+      wheel_.time_ns = t;
+      wheels_->write(wheel_);
+    } else if (floors_) {
+      floor_.k = k;
+      floor_.time_ns = t;
+      floor_.z_ddot_mps2[0] = values_[0];
+      floor_.displacement_valid = pick_.displacement;
+      if (pick_.displacement) floor_.z_m[0] = values_[1], floor_.z_dot_mps[0] = values_[2];
+      floors_->write(floor_);
+    } else {
+      body_.k = k;
+      body_.time_ns = t;
+      for (std::size_t j = 0; j < points_.size(); ++j) body_.acc_mps2[j] = values_[j];
+      body_.seat_force_n[0] = force_channel_ ? values_[points_.size()] : 0.0;
+      bodies_->write(body_);
+    }
+  }
+
   void pick_channels() {
     const auto status = input_->status();
     header_ = *status.header;
@@ -322,36 +333,40 @@ class live_sensor {
                                          ": " + status.problems.front().reason + ")"));
   }
 
-  void step_values(common::step_index k, common::time_ns granted_at) {
-    check_problems(k);
-    if (!fill_until(k, granted_at)) {
-      // Not in when the step was granted: late.
-      ++late_;
-      const auto tolerance = granted_at + realtime_.tolerance_ns;
-      switch (realtime_.late) {
-        case common::late_input::hold:
-          if (!fill_until(k, tolerance)) {
-            if (monotonic_now() - newest_arrival_ > realtime_.input_timeout_ns)
-              throw runtime::run_failure(at_step(k) + ": " + spec_.source + " was silent for " +
-                                         seconds_text(realtime_.input_timeout_ns) +
-                                         " (--input-timeout-s)");
-            ++held_;
-            if (spec_.kind != "road") values_ = resampler_.newest();  // the road keeps wheel_
-            return;
-          }
-          break;
-        case common::late_input::fail:
-          if (!fill_until(k, tolerance))
-            throw runtime::run_failure(at_step(k) + ": no sample from " + spec_.source +
-                                       " by the step's deadline (--late-input fail)");
-          break;
-        default:
-          if (!fill_until(k, granted_at + realtime_.input_timeout_ns))
+  // Step k not covered when it was granted (late): waits as --late-input says. False when the
+  // step holds the newest values instead (hold), true once its samples are in.
+  bool await_late(common::step_index k, common::time_ns granted_at) {
+    ++late_;
+    const auto tolerance = granted_at + realtime_.tolerance_ns;
+    switch (realtime_.late) {
+      case common::late_input::hold:
+        if (!fill_until(k, tolerance)) {
+          if (monotonic_now() - newest_arrival_ > realtime_.input_timeout_ns)
             throw runtime::run_failure(at_step(k) + ": " + spec_.source + " was silent for " +
                                        seconds_text(realtime_.input_timeout_ns) +
                                        " (--input-timeout-s)");
-      }
+          ++held_;
+          if (spec_.kind != "road") values_ = resampler_.newest();  // the road keeps wheel_
+          return false;
+        }
+        break;
+      case common::late_input::fail:
+        if (!fill_until(k, tolerance))
+          throw runtime::run_failure(at_step(k) + ": no sample from " + spec_.source +
+                                     " by the step's deadline (--late-input fail)");
+        break;
+      default:
+        if (!fill_until(k, granted_at + realtime_.input_timeout_ns))
+          throw runtime::run_failure(at_step(k) + ": " + spec_.source + " was silent for " +
+                                     seconds_text(realtime_.input_timeout_ns) +
+                                     " (--input-timeout-s)");
     }
+    return true;
+  }
+
+  void step_values(common::step_index k, common::time_ns granted_at) {
+    check_problems(k);
+    if (!fill_until(k, granted_at) && !await_late(k, granted_at)) return;
     if (spec_.kind == "road")
       road_values(k);
     else
@@ -421,6 +436,10 @@ class live_sensor {
   runtime::step_latency step_latency_, input_age_;
   dds::floor_motion floor_;
   dds::body_response body_;
+  // The one writer of this kind (declared last: they go before what they publish).
+  std::optional<dds::writer<dds::floor_motion>> floors_;
+  std::optional<dds::writer<dds::body_response>> bodies_;
+  std::optional<dds::writer<dds::wheel_input>> wheels_;
 };
 
 }  // namespace
