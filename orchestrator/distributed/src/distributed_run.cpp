@@ -111,47 +111,22 @@ void refuse_insecure_setup(const run_options& o, const std::vector<common::compo
     throw common::input_error("--secure", why);
 }
 
-}  // namespace
-
-void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
-  // The one metrics.csv writer (results.hpp), so `run` and the sweep write the same file.
-  std::vector<metric_row> rows;
-  rows.reserve(metrics.size());
-  for (const auto& m : metrics) rows.push_back({m.seat, m.point, m.name, m.value, m.unit});
-  write_metrics_csv(rows, path);
-}
-
-run_result run_distributed(const run_options& o) {
-  distributed_setup d = o.setup;
-  validate(d);
-  // Input errors surface here, before anything is spawned.
-  runtime::steps_on_receive_thread();  // a bad BUSRIDE_STEP_THREAD (the components read it too)
-  const auto models = load_chain_models(d.s);
-  const auto points = models.occupant->point_names();
-  const auto steps = d.s.steps();
+// The recorded floors and the live sources, read or parsed before anything is spawned.
+void check_sensor_inputs(const distributed_setup& d) {
   for (const auto& [seat, csv] : d.sensor_csv) {
     const sensors::floor_sensor_stage sensor(d.s, seat, csv, d.sensor_column);
     if (const auto note = sensor.note(); !note.empty()) spdlog::warn("{}", note);
   }
   for (const auto& l : d.sensors) sensors::parse_sensor_source(l.source, l.option());
-  const std::string executable = executable_path(o.executable);
-  const dds::network_profile net = dds::load_network(o.network);
-  if (d.timeseries && !o.series)
-    throw std::invalid_argument("run_distributed: a time series was asked for without a sink");
+}
 
-  run_result result;
-  result.steps = steps;
-  result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
-  result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
-                               : dds::validate_domain_id(o.domain, "--domain");
-  auto vendor_of = [&](const std::string& kind) {
-    const auto it = o.vendor.find(kind);
-    return it == o.vendor.end() ? o.default_vendor : it->second;
-  };
-
-  const auto comps = components_of(d);
-  std::vector<std::string> ids;
-  for (const auto& c : comps) ids.push_back(c.id);
+// A run across hosts: the network profile in force, and its Fast DDS Discovery Server when
+// this host is the profile's server (none on loopback).
+template <class vendor_fn>
+std::unique_ptr<dds::discovery_server> start_network(
+    const run_options& o, const dds::network_profile& net,
+    const std::vector<common::component_spec>& comps, const vendor_fn& vendor_of,
+    const run_result& result) {
   std::unique_ptr<dds::discovery_server> server;
   if (!net.is_loopback()) {
     if (net.discovery_server) {
@@ -172,32 +147,198 @@ run_result run_distributed(const run_options& o) {
       spdlog::info("Fast DDS Discovery Server of run {} on {}", result.run_id, server->locator());
     }
   }
-  std::optional<secure_folder> credentials;
-  dds::participant_options own;
-  if (o.secure) {
-    refuse_insecure_setup(o, comps, vendor_of);
-    credentials.emplace();
-    std::vector<std::string> identities{runtime::orchestrator_id};
-    identities.insert(identities.end(), ids.begin(), ids.end());
-    dds::write_run_credentials(credentials->path, result.domain, identities);
-    own.security = dds::credentials_of(credentials->path, runtime::orchestrator_id);
-    spdlog::info("run {}: DDS Security on (a CA of its own, {} identities, in {})", result.run_id,
-                 identities.size(), credentials->path.string());
+  return server;
+}
+
+// --secure: the run's credentials (a CA of its own, an identity per process) in `credentials`,
+// and the orchestrator's own in `own`.
+template <class vendor_fn>
+void make_credentials(const run_options& o, const std::vector<common::component_spec>& comps,
+                      const std::vector<std::string>& ids, const vendor_fn& vendor_of,
+                      const run_result& result, std::optional<secure_folder>& credentials,
+                      dds::participant_options& own) {
+  refuse_insecure_setup(o, comps, vendor_of);
+  credentials.emplace();
+  std::vector<std::string> identities{runtime::orchestrator_id};
+  identities.insert(identities.end(), ids.begin(), ids.end());
+  dds::write_run_credentials(credentials->path, result.domain, identities);
+  own.security = dds::credentials_of(credentials->path, runtime::orchestrator_id);
+  spdlog::info("run {}: DDS Security on (a CA of its own, {} identities, in {})", result.run_id,
+               identities.size(), credentials->path.string());
+}
+
+// --pin-cpus: this process on the control CPU (before the participant's threads start), and
+// where the components go; none when this process may use one CPU only.
+std::optional<common::cpu_placement> place_cpus(const std::string& run_id) {
+  std::optional<common::cpu_placement> cpus = common::place_on(common::allowed_cpus());
+  if (!cpus) {
+    spdlog::warn("run {}: --pin-cpus needs two CPUs, this process may use one: not pinned", run_id);
+  } else {
+    common::pin_to_cpu(cpus->control, "--pin-cpus");  // before the participant's threads
+    spdlog::info(
+        "run {}: orchestrator, road, evaluator and sinks on CPU {}; vehicle, occupant "
+        "and sensors on CPU {}",
+        run_id, cpus->control, cpus->chain);
   }
-  std::optional<common::cpu_placement> cpus;
-  if (o.pin_cpus) {
-    cpus = common::place_on(common::allowed_cpus());
-    if (!cpus) {
-      spdlog::warn("run {}: --pin-cpus needs two CPUs, this process may use one: not pinned",
-                   result.run_id);
-    } else {
-      common::pin_to_cpu(cpus->control, "--pin-cpus");  // before the participant's threads
-      spdlog::info(
-          "run {}: orchestrator, road, evaluator and sinks on CPU {}; vehicle, occupant "
-          "and sensors on CPU {}",
-          result.run_id, cpus->control, cpus->chain);
+  return cpus;
+}
+
+void start_summary(config::RunSummary& summary, const run_result& result,
+                   const distributed_setup& d, common::step_index steps) {
+  summary.set_run(result.run_id);
+  summary.set_scenario(d.s.id);
+  summary.set_status("running");
+  summary.set_steps(steps);
+  summary.set_realtime_factor(d.realtime.factor);
+  summary.set_deadline(d.realtime.hard ? "hard" : "soft");
+  summary.set_deadline_tolerance_ms(static_cast<double>(d.realtime.tolerance_ns) / 1e6);
+  summary.set_late_input(common::to_string(d.realtime.late));
+}
+
+// The summary's progress so far: grants, latencies, rows written and each component's report.
+void record_progress(config::RunSummary& summary, const runtime::coordinator& co,
+                     const distributed_setup& d, const std::vector<common::component_spec>& comps,
+                     common::step_index next_row) {
+  summary.set_steps_granted(co.granted() + 1);
+  auto& l = *summary.mutable_step_latency();
+  l.set_p50_us(co.latency().quantile_us(0.50));
+  l.set_p99_us(co.latency().quantile_us(0.99));
+  l.set_max_us(co.latency().max_us());
+  l.set_count(co.latency().count());
+  summary.set_overruns(co.overruns());
+  if (d.realtime.factor > 0 && co.latency().count() > 0)
+    summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
+  summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
+  summary.clear_components();
+  for (const auto& c : comps) {
+    auto& part = *summary.add_components();
+    part.set_component(c.id);
+    part.set_kind(c.kind);
+    part.set_last_step(co.last_reported(c.id));
+    std::istringstream work(co.work_report(c.id));
+    double p50 = 0, p99 = 0, max = 0;
+    std::uint64_t count = 0;
+    if (work >> p50 >> p99 >> max >> count) {
+      auto& w = *part.mutable_step_work();
+      w.set_p50_us(p50);
+      w.set_p99_us(p99);
+      w.set_max_us(max);
+      w.set_count(count);
+      double peak_kib = 0;
+      if (work >> peak_kib) part.set_peak_rss_mb(peak_kib / 1024.0);
     }
   }
+}
+
+// The command line of component `c`'s process.
+template <class vendor_fn>
+std::vector<std::string> component_argv(const std::string& executable,
+                                        const common::component_spec& c, const run_result& result,
+                                        const vendor_fn& vendor_of, const dds::network_profile& net,
+                                        const std::optional<secure_folder>& credentials,
+                                        const std::optional<common::cpu_placement>& cpus,
+                                        const distributed_setup& d) {
+  std::vector<std::string> argv{executable,
+                                "component",
+                                c.kind,
+                                "--run",
+                                result.run_id,
+                                "--domain",
+                                std::to_string(result.domain),
+                                "--dds",
+                                dds::to_string(vendor_of(c.kind)),
+                                "--id",
+                                c.id};
+  if (!net.is_loopback())
+    argv.insert(argv.end(), {"--network", std::filesystem::absolute(net.source).string()});
+  if (credentials) argv.insert(argv.end(), {"--secure-dir", credentials->path.string()});
+  if (cpus) argv.insert(argv.end(), {"--cpu", std::to_string(cpus->of(c.kind))});
+  if (c.kind == "sensor" && !common::find_sensor(d, c.id)) {  // a recorded floor CSV
+    argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
+    if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});
+  }
+  return argv;
+}
+
+// The run's timing from the coordinator, once it has stepped.
+void read_timing(run_result& result, const runtime::coordinator& co,
+                 std::chrono::steady_clock::time_point start,
+                 std::chrono::steady_clock::time_point end) {
+  result.wall_s = std::chrono::duration<double>(end - start).count();
+  result.stepping_s =
+      std::chrono::duration<double>(co.last_step_completed().value_or(end) - start).count();
+  result.latency_p50_us = co.latency().quantile_us(0.50);
+  result.latency_p99_us = co.latency().quantile_us(0.99);
+  result.latency_max_us = co.latency().max_us();
+  result.grants = co.latency().count();
+  result.overruns = co.overruns();
+}
+
+// Metrics in a fixed order whatever order they arrived in: seat, point, then metric as
+// evaluator::body_point_metrics lists them.
+void sort_metrics(std::vector<dds::metric>& metrics, const std::vector<std::string>& seats,
+                  const std::vector<std::string>& points) {
+  auto seat_index = [&](const std::string& s) {
+    return std::find(seats.begin(), seats.end(), s) - seats.begin();
+  };
+  auto point_index = [&](const std::string& s) {
+    return std::find(points.begin(), points.end(), s) - points.begin();
+  };
+  auto metric_index = [&](const std::string& s) {
+    const auto& all = evaluator::body_point_metrics();
+    return std::find_if(all.begin(), all.end(),
+                        [&](const evaluator::metric_def& m) { return s == m.name; }) -
+           all.begin();
+  };
+  std::stable_sort(metrics.begin(), metrics.end(), [&](const dds::metric& x, const dds::metric& y) {
+    return std::tuple(seat_index(x.seat), point_index(x.point), metric_index(x.name)) <
+           std::tuple(seat_index(y.seat), point_index(y.point), metric_index(y.name));
+  });
+}
+
+}  // namespace
+
+void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
+  // The one metrics.csv writer (results.hpp), so `run` and the sweep write the same file.
+  std::vector<metric_row> rows;
+  rows.reserve(metrics.size());
+  for (const auto& m : metrics) rows.push_back({m.seat, m.point, m.name, m.value, m.unit});
+  write_metrics_csv(rows, path);
+}
+
+run_result run_distributed(const run_options& o) {
+  distributed_setup d = o.setup;
+  validate(d);
+  // Input errors surface here, before anything is spawned.
+  runtime::steps_on_receive_thread();  // a bad BUSRIDE_STEP_THREAD (the components read it too)
+  const auto models = load_chain_models(d.s);
+  const auto points = models.occupant->point_names();
+  const auto steps = d.s.steps();
+  check_sensor_inputs(d);
+  const std::string executable = executable_path(o.executable);
+  const dds::network_profile net = dds::load_network(o.network);
+  if (d.timeseries && !o.series)
+    throw std::invalid_argument("run_distributed: a time series was asked for without a sink");
+
+  run_result result;
+  result.steps = steps;
+  result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
+  result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
+                               : dds::validate_domain_id(o.domain, "--domain");
+  auto vendor_of = [&](const std::string& kind) {
+    const auto it = o.vendor.find(kind);
+    return it == o.vendor.end() ? o.default_vendor : it->second;
+  };
+
+  const auto comps = components_of(d);
+  std::vector<std::string> ids;
+  for (const auto& c : comps) ids.push_back(c.id);
+  const auto server = start_network(o, net, comps, vendor_of, result);
+  std::optional<secure_folder> credentials;
+  dds::participant_options own;
+  if (o.secure) make_credentials(o, comps, ids, vendor_of, result, credentials, own);
+  std::optional<common::cpu_placement> cpus;
+  if (o.pin_cpus) cpus = place_cpus(result.run_id);
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
@@ -209,45 +350,8 @@ run_result run_distributed(const run_options& o) {
   common::step_index next_row = 0;  // the next time-series row to write
   config::RunSummary scratch_summary;
   config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
-  summary.set_run(result.run_id);
-  summary.set_scenario(d.s.id);
-  summary.set_status("running");
-  summary.set_steps(steps);
-  summary.set_realtime_factor(d.realtime.factor);
-  summary.set_deadline(d.realtime.hard ? "hard" : "soft");
-  summary.set_deadline_tolerance_ms(static_cast<double>(d.realtime.tolerance_ns) / 1e6);
-  summary.set_late_input(common::to_string(d.realtime.late));
-  auto fill_progress = [&] {
-    summary.set_steps_granted(co.granted() + 1);
-    auto& l = *summary.mutable_step_latency();
-    l.set_p50_us(co.latency().quantile_us(0.50));
-    l.set_p99_us(co.latency().quantile_us(0.99));
-    l.set_max_us(co.latency().max_us());
-    l.set_count(co.latency().count());
-    summary.set_overruns(co.overruns());
-    if (d.realtime.factor > 0 && co.latency().count() > 0)
-      summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
-    summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
-    summary.clear_components();
-    for (const auto& c : comps) {
-      auto& part = *summary.add_components();
-      part.set_component(c.id);
-      part.set_kind(c.kind);
-      part.set_last_step(co.last_reported(c.id));
-      std::istringstream work(co.work_report(c.id));
-      double p50 = 0, p99 = 0, max = 0;
-      std::uint64_t count = 0;
-      if (work >> p50 >> p99 >> max >> count) {
-        auto& w = *part.mutable_step_work();
-        w.set_p50_us(p50);
-        w.set_p99_us(p99);
-        w.set_max_us(max);
-        w.set_count(count);
-        double peak_kib = 0;
-        if (work >> peak_kib) part.set_peak_rss_mb(peak_kib / 1024.0);
-      }
-    }
-  };
+  start_summary(summary, result, d, steps);
+  auto fill_progress = [&] { record_progress(summary, co, d, comps, next_row); };
   auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
   std::optional<runtime::subscription<dds::floor_motion, component::seat_floor>> floors;
@@ -320,28 +424,9 @@ run_result run_distributed(const run_options& o) {
   });
   try {
     if (!o.connect) {
-      for (const auto& c : comps) {
-        std::vector<std::string> argv{executable,
-                                      "component",
-                                      c.kind,
-                                      "--run",
-                                      result.run_id,
-                                      "--domain",
-                                      std::to_string(result.domain),
-                                      "--dds",
-                                      dds::to_string(vendor_of(c.kind)),
-                                      "--id",
-                                      c.id};
-        if (!net.is_loopback())
-          argv.insert(argv.end(), {"--network", std::filesystem::absolute(net.source).string()});
-        if (credentials) argv.insert(argv.end(), {"--secure-dir", credentials->path.string()});
-        if (cpus) argv.insert(argv.end(), {"--cpu", std::to_string(cpus->of(c.kind))});
-        if (c.kind == "sensor" && !common::find_sensor(d, c.id)) {  // a recorded floor CSV
-          argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
-          if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});
-        }
-        children.spawn(c.id, argv);
-      }
+      for (const auto& c : comps)
+        children.spawn(c.id,
+                       component_argv(executable, c, result, vendor_of, net, credentials, cpus, d));
     } else {
       spdlog::info("run {} on domain {}: waiting for components {}", result.run_id, result.domain,
                    fmt::format("{}", fmt::join(ids, ", ")));
@@ -365,14 +450,7 @@ run_result run_distributed(const run_options& o) {
     const auto start = std::chrono::steady_clock::now();
     co.run();
     const auto end = std::chrono::steady_clock::now();
-    result.wall_s = std::chrono::duration<double>(end - start).count();
-    result.stepping_s =
-        std::chrono::duration<double>(co.last_step_completed().value_or(end) - start).count();
-    result.latency_p50_us = co.latency().quantile_us(0.50);
-    result.latency_p99_us = co.latency().quantile_us(0.99);
-    result.latency_max_us = co.latency().max_us();
-    result.grants = co.latency().count();
-    result.overruns = co.overruns();
+    read_timing(result, co, start, end);
     summary.set_wall_s(result.wall_s);
     fill_progress();
     for (const auto& l : d.sensors) {
@@ -384,23 +462,7 @@ run_result run_distributed(const run_options& o) {
     const auto& count_text = co.finish_message("evaluator");
     const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
     co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
-    auto seat_index = [&](const std::string& s) {
-      return std::find(d.s.seats.begin(), d.s.seats.end(), s) - d.s.seats.begin();
-    };
-    auto point_index = [&](const std::string& s) {
-      return std::find(points.begin(), points.end(), s) - points.begin();
-    };
-    auto metric_index = [&](const std::string& s) {
-      const auto& all = evaluator::body_point_metrics();
-      return std::find_if(all.begin(), all.end(),
-                          [&](const evaluator::metric_def& m) { return s == m.name; }) -
-             all.begin();
-    };
-    std::stable_sort(
-        metrics.begin(), metrics.end(), [&](const dds::metric& x, const dds::metric& y) {
-          return std::tuple(seat_index(x.seat), point_index(x.point), metric_index(x.name)) <
-                 std::tuple(seat_index(y.seat), point_index(y.point), metric_index(y.name));
-        });
+    sort_metrics(metrics, d.s.seats, points);
     result.metrics = std::move(metrics);
 
     if (d.timeseries) {
