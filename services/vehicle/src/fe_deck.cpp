@@ -58,7 +58,9 @@ deck model_deck(const config::FeBody& body, double structural_damping, double mo
   for (const auto& sec : body.sections()) section[sec.name()] = &sec;
   std::ostringstream sections;
   for (const auto& [key, elements] : groups) {
-    const std::string set = "B" + std::to_string(++group_number);
+    // Appended, not "B" + ...: GCC 12 warns (-Wrestrict, falsely) on that once inlined here.
+    std::string set = "B";
+    set += std::to_string(++group_number);
     s << "*ELEMENT, TYPE=B32R, ELSET=" << set << "\n";
     for (const auto& e : elements)
       s << ++element_number << ", " << e.a << ", " << e.mid << ", " << e.b << "\n";
@@ -75,7 +77,8 @@ deck model_deck(const config::FeBody& body, double structural_damping, double mo
   int mass_number = 0;
   for (const auto& l : body.lumped_masses()) {
     if (l.mass_kg() <= 0) continue;
-    const std::string set = "M" + std::to_string(++mass_number);
+    std::string set = "M";
+    set += std::to_string(++mass_number);
     s << "*ELEMENT, TYPE=MASS, ELSET=" << set << "\n"
       << ++element_number << ", " << out.node_number.at(l.node()) << "\n*MASS, ELSET=" << set
       << "\n"

@@ -89,14 +89,17 @@ vehicle_deck build_vehicle_deck(const config::FeBody& body, const config::Vehicl
   auto spring_and_dashpot = [&](int upper, int lower, double k, double c,
                                 const std::string& label) {
     if (k != 0) {
-      const std::string set = "K" + std::to_string(next_element + 1);
+      // Appended, not "K" + ...: GCC 12 warns (-Wrestrict, falsely) on that once inlined here.
+      std::string set = "K";
+      set += std::to_string(next_element + 1);
       elements << "** " << label << "\n*ELEMENT, TYPE=SPRINGA, ELSET=" << set << "\n"
                << ++next_element << ", " << upper << ", " << lower << "\n";
       props << "*SPRING, ELSET=" << set << "\n" << num(k) << "\n";
     }
     if (c > 0 && variant.dashpots_as_springs >= 0) {  // < 0: left out
       const bool as_spring = variant.dashpots_as_springs > 0;
-      const std::string set = "C" + std::to_string(next_element + 1);
+      std::string set = "C";
+      set += std::to_string(next_element + 1);
       elements << "*ELEMENT, TYPE=" << (as_spring ? "SPRINGA" : "DASHPOTA") << ", ELSET=" << set
                << "\n"
                << ++next_element << ", " << upper << ", " << lower << "\n";
