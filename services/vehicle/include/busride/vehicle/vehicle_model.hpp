@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "busride/linear/linear_system.hpp"
+#include "busride/vehicle/config_dir.hpp"
 #include "vehicle.pb.h"
 
 namespace busride::vehicle {
@@ -58,6 +59,10 @@ struct sprung_frequency_check {
   double frequency_hz = 0;
   bool pass = false;
 };
+
+namespace detail {
+struct model_builder;  // from_config's steps (vehicle_model.cpp)
+}  // namespace detail
 
 class vehicle_model {
  public:
@@ -140,6 +145,8 @@ class vehicle_model {
   std::vector<std::string> warnings() const { return warnings_; }
 
  private:
+  friend struct detail::model_builder;
+
   std::string name_;
   std::string floor_body_;
   int floor_body_index_ = 0;
@@ -166,9 +173,6 @@ class vehicle_model {
   std::map<std::string, mount_node> mount_nodes_;
   std::string modes_file_;
 };
-
-// Directory of the shipped presets (env BUSRIDE_CONFIG_DIR overrides the build-time default).
-std::string config_dir();
 
 // Seat layout: a preset name (configs/seats/<name>.textproto) or a path. Ids unique, values finite.
 std::vector<seat_mount> load_seat_layout(const std::string& name_or_path);
