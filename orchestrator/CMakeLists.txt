@@ -33,4 +33,4 @@ target_compile_definitions(busride PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_
 target_link_libraries(busride PRIVATE busride_orchestration
   busride_road_component busride_vehicle_component busride_occupant_component
   busride_evaluator_component busride_sensors_component
-  CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
+  CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)

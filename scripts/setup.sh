@@ -8,7 +8,7 @@ build="${1:-$here/build}"
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libeigen3-dev libsundials-dev libprotobuf-dev protobuf-compiler
-  libcli11-dev libspdlog-dev libfmt-dev libzip-dev libtinyxml2-dev
+  libcli11-dev libspdlog-dev libfmt-dev libzip-dev libtinyxml2-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsuitesparse-dev  # UMFPACK: the direct solution of CalculiX's matrices (issue 15)
   clang  # scripts/fuzz.sh: libFuzzer and its sanitizers

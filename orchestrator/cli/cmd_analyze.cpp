@@ -18,7 +18,7 @@
 #include "busride/evaluator/statistics.hpp"
 #include "busride/orchestration/gnuplot.hpp"
 #include "cli/command.hpp"
-#include "cli/json_text.hpp"
+#include "cli/json_output.hpp"
 
 namespace busride::cli {
 namespace {
@@ -171,42 +171,44 @@ int run_analyze(const analyze_args& a) {
 
   std::ostringstream out;
   if (a.json) {
-    out << "{\"file\":" << json_string(a.file) << ",\"rate_hz\":" << num(table.fs_hz)
-        << ",\"samples\":" << table.samples << ",\"channels\":" << json_list(names);
+    json doc = {{"file", a.file},
+                {"rate_hz", num(table.fs_hz)},
+                {"samples", table.samples},
+                {"channels", names}};
     if (psd) {
-      out << ",\"psd\":{";
+      json by_channel = json::object();
       for (std::size_t i = 0; i < n; ++i) {
-        out << (i ? "," : "") << json_string(names[i])
-            << ":{\"resolution_hz\":" << num(psds[i].resolution_hz) << ",\"peaks\":[";
-        const auto peaks = ev::spectral_peaks(psds[i]);
-        for (std::size_t k = 0; k < peaks.size(); ++k)
-          out << (k ? "," : "") << "{\"f_hz\":" << num(peaks[k].f_hz)
-              << ",\"psd\":" << num(peaks[k].psd) << "}";
-        out << "]}";
+        json peaks = json::array();
+        for (const auto& p : ev::spectral_peaks(psds[i]))
+          peaks.push_back({{"f_hz", num(p.f_hz)}, {"psd", num(p.psd)}});
+        by_channel[names[i]] = {{"resolution_hz", num(psds[i].resolution_hz)},
+                                {"peaks", std::move(peaks)}};
       }
-      out << "}";
+      doc["psd"] = std::move(by_channel);
     }
     if (correlation) {
-      out << ",\"correlation\":[";
-      for (std::size_t i = 0; i < n; ++i) {
-        out << (i ? "," : "") << "[";
-        for (std::size_t j = 0; j < n; ++j) out << (j ? "," : "") << num(matrix[i * n + j]);
-        out << "]";
-      }
-      out << "]";
+      json rows = json::array();
+      for (std::size_t i = 0; i < n; ++i)
+        rows.push_back(numbers(std::span<const double>(matrix).subspan(i * n, n)));
+      doc["correlation"] = std::move(rows);
     }
-    out << ",\"regressions\":[";
-    for (std::size_t k = 0; k < regressions.size(); ++k) {
-      const auto& r = regressions[k].r;
-      out << (k ? "," : "") << "{\"y\":" << json_string(regressions[k].y) << ",\"terms\":[";
-      for (std::size_t t = 0; t < r.terms.size(); ++t)
-        out << (t ? "," : "") << "{\"name\":" << json_string(r.terms[t].name)
-            << ",\"coefficient\":" << num(r.terms[t].coefficient)
-            << ",\"standard_error\":" << num(r.terms[t].standard_error) << "}";
-      out << "],\"r2\":" << num(r.r2) << ",\"adjusted_r2\":" << num(r.adjusted_r2)
-          << ",\"residual_std\":" << num(r.residual_std) << ",\"samples\":" << r.samples << "}";
+    json fits = json::array();
+    for (const auto& [y, r] : regressions) {
+      json terms = json::array();
+      for (const auto& t : r.terms)
+        terms.push_back({{"name", t.name},
+                         {"coefficient", num(t.coefficient)},
+                         {"standard_error", num(t.standard_error)}});
+      fits.push_back({{"y", y},
+                      {"terms", std::move(terms)},
+                      {"r2", num(r.r2)},
+                      {"adjusted_r2", num(r.adjusted_r2)},
+                      {"residual_std", num(r.residual_std)},
+                      {"samples", r.samples}});
     }
-    out << "],\"notes\":" << json_list(notes) << "}\n";
+    doc["regressions"] = std::move(fits);
+    doc["notes"] = notes;
+    out << json_line(doc);
   } else {
     out << fmt::format("{}: {} samples at {:.6g} Hz\n", a.file, table.samples, table.fs_hz);
     if (psd)

@@ -14,7 +14,7 @@
 #include "busride/evaluator/comparison.hpp"
 #include "busride/orchestration/gnuplot.hpp"
 #include "cli/command.hpp"
-#include "cli/json_text.hpp"
+#include "cli/json_output.hpp"
 
 namespace busride::cli {
 namespace {
@@ -76,11 +76,8 @@ int run_compare(const compare_args& a) {
   o.align = a.align == "xcorr";
   o.max_lag_s = a.max_lag_s;
   std::ostringstream out;
-  if (a.json)
-    out << "{\"reference_file\":" << json_string(a.reference)
-        << ",\"model_file\":" << json_string(a.model) << ",\"align\":" << json_string(a.align)
-        << ",\"pairs\":[";
-  else
+  json json_pairs = json::array();
+  if (!a.json)
     out << fmt::format(
         "{:<22} {:<22} {:>8} {:>9} {:>9} {:>9} {:>8} {:>9} {:>7} {:>7} {:>9} {:>9}\n", "reference",
         "model", "offset s", "MAE", "RMSE", "MAPE %", "study %", "MSE", "r", "R2", "a_w ref",
@@ -126,21 +123,30 @@ int run_compare(const compare_args& a) {
       }
     for (const auto& note : notes) spdlog::warn("{} / {}: {}", r->name, m->name, note);
     if (a.json) {
-      out << (i ? "," : "") << "{\"reference\":" << json_string(r->name)
-          << ",\"model\":" << json_string(m->name) << ",\"offset_s\":" << num(c.offset_s)
-          << ",\"rate_hz\":" << num(c.rate_hz) << ",\"samples\":" << c.samples
-          << ",\"mae\":" << num(e.mae) << ",\"mse\":" << num(e.mse) << ",\"rmse\":" << num(e.rmse)
-          << ",\"mape\":" << num(e.mape_percent)
-          << ",\"mape_definition\":\"denominator the reference, samples with |reference| > "
-             "5 % of its peak\",\"mape_floor\":"
-          << num(e.mape_floor) << ",\"mape_study\":" << num(c.mape_study_percent)
-          << ",\"mape_study_definition\":\"the source study's eq. 4.9: denominator the model, "
-             "every sample\",\"r\":"
-          << num(e.correlation) << ",\"r2\":" << num(c.r2)
-          << ",\"weighting\":" << json_string(ev::to_string(c.w))
-          << ",\"reference_a_w\":" << num(c.reference_a_w) << ",\"model_a_w\":" << num(c.model_a_w)
-          << ",\"reference_vdv\":" << num(c.reference_vdv) << ",\"model_vdv\":" << num(c.model_vdv)
-          << ",\"notes\":" << json_list(notes) << "}";
+      json_pairs.push_back(
+          {{"reference", r->name},
+           {"model", m->name},
+           {"offset_s", num(c.offset_s)},
+           {"rate_hz", num(c.rate_hz)},
+           {"samples", c.samples},
+           {"mae", num(e.mae)},
+           {"mse", num(e.mse)},
+           {"rmse", num(e.rmse)},
+           {"mape", num(e.mape_percent)},
+           {"mape_definition",
+            "denominator the reference, samples with |reference| > 5 % of its peak"},
+           {"mape_floor", num(e.mape_floor)},
+           {"mape_study", num(c.mape_study_percent)},
+           {"mape_study_definition",
+            "the source study's eq. 4.9: denominator the model, every sample"},
+           {"r", num(e.correlation)},
+           {"r2", num(c.r2)},
+           {"weighting", ev::to_string(c.w)},
+           {"reference_a_w", num(c.reference_a_w)},
+           {"model_a_w", num(c.model_a_w)},
+           {"reference_vdv", num(c.reference_vdv)},
+           {"model_vdv", num(c.model_vdv)},
+           {"notes", notes}});
     } else {
       const char* g = "{:.4g}";
       out << fmt::format(
@@ -156,7 +162,10 @@ int run_compare(const compare_args& a) {
       spdlog::info("plot {}", p.string());
   }
   if (a.json)
-    out << "]}\n";
+    out << json_line({{"reference_file", a.reference},
+                      {"model_file", a.model},
+                      {"align", a.align},
+                      {"pairs", std::move(json_pairs)}});
   else {
     out << "MAPE %: denominator the reference, samples above 5 % of its peak; study %: the source "
            "study's eq. 4.9 (denominator the model). a_w: Wk for z, Wd for x/y (m/s^2).\n";

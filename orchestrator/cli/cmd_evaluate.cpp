@@ -17,7 +17,7 @@
 #include "busride/evaluator/weighting.hpp"
 #include "busride/evaluator/workplace_limits.hpp"
 #include "cli/command.hpp"
-#include "cli/json_text.hpp"
+#include "cli/json_output.hpp"
 
 namespace busride::cli {
 namespace {
@@ -39,17 +39,18 @@ struct evaluated_channel {
   std::optional<ev::qcvn27_check> qcvn27;  // x, y, z channels weighted Wd, Wd, Wk
 };
 
-std::string qcvn27_json(const ev::qcvn27_check& q) {
-  std::string out = "{\"a_w_limit\":" + num(q.weighted_limit_mps2) +
-                    ",\"weighted\":" + json_string(q.weighted_within ? "within" : "above") +
-                    ",\"psd_resolution_hz\":" + num(q.resolution_hz) + ",\"octave_bands\":[";
-  for (std::size_t i = 0; i < q.bands.size(); ++i) {
-    const auto& b = q.bands[i];
-    out += std::string(i ? "," : "") + "{\"centre_hz\":" + num(b.centre_hz) +
-           ",\"rms\":" + num(b.rms_mps2) + ",\"limit\":" + num(b.limit_mps2) +
-           ",\"within\":" + (b.within ? "true" : "false") + "}";
-  }
-  return out + "],\"within\":" + (q.within() ? "true" : "false") + "}";
+json qcvn27_json(const ev::qcvn27_check& q) {
+  json bands = json::array();
+  for (const auto& b : q.bands)
+    bands.push_back({{"centre_hz", num(b.centre_hz)},
+                     {"rms", num(b.rms_mps2)},
+                     {"limit", num(b.limit_mps2)},
+                     {"within", b.within}});
+  return {{"a_w_limit", num(q.weighted_limit_mps2)},
+          {"weighted", q.weighted_within ? "within" : "above"},
+          {"psd_resolution_hz", num(q.resolution_hz)},
+          {"octave_bands", std::move(bands)},
+          {"within", q.within()}};
 }
 
 std::string qcvn27_text(const std::string& channel, const ev::qcvn27_check& q) {
@@ -125,8 +126,9 @@ int run_evaluate(const evaluate_args& a) {
     spdlog::debug("{}: skipped column '{}': {}", location(a.file, table.header_line, s.column),
                   s.name, s.reason);
   if (a.exposure_h && !(*a.exposure_h > 0.0 && *a.exposure_h <= 24.0))
-    throw input_error("--exposure-h",
-                      "daily exposure must be in (0, 24] hours, got " + num(*a.exposure_h));
+    throw input_error(
+        "--exposure-h",
+        fmt::format("daily exposure must be in (0, 24] hours, got {:.6g}", *a.exposure_h));
   const auto overrides = parse_overrides(a, table);
 
   std::vector<evaluated_channel> results;
@@ -215,59 +217,64 @@ int run_evaluate(const evaluate_args& a) {
 
   std::ostringstream out;
   if (a.json) {
-    out << "{\"file\":" << json_string(a.file) << ",\"layout\":" << json_string(table.layout)
-        << ",\"sample_rate_hz\":" << num(table.fs_hz) << ",\"samples\":" << table.samples
-        << ",\"duration_s\":" << num(static_cast<double>(table.samples) / table.fs_hz)
-        << ",\"channels\":{";
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const auto& m = results[i].metrics;
-      out << (i ? "," : "") << json_string(results[i].column->name) << ":{"
-          << "\"column\":" << results[i].column->column
-          << ",\"axis\":" << json_string(std::string(1, results[i].column->axis))
-          << ",\"weighting\":" << json_string(ev::to_string(m.w)) << ",\"a_w\":" << num(m.a_w)
-          << ",\"vdv\":" << num(m.vdv) << ",\"mtvv\":" << num(m.mtvv)
-          << ",\"mtvv_exponential\":" << num(m.mtvv_exponential) << ",\"peak\":" << num(m.peak)
-          << ",\"crest_factor\":" << num(m.crest_factor) << ",\"mtvv_ratio\":" << num(m.mtvv_ratio)
-          << ",\"vdv_ratio\":" << num(m.vdv_ratio)
-          << ",\"comfort_bands\":" << json_list(m.comfort_bands);
+    json channels = json::object();
+    for (const auto& r : results) {
+      const auto& m = r.metrics;
+      json c = {{"column", r.column->column},
+                {"axis", std::string(1, r.column->axis)},
+                {"weighting", ev::to_string(m.w)},
+                {"a_w", num(m.a_w)},
+                {"vdv", num(m.vdv)},
+                {"mtvv", num(m.mtvv)},
+                {"mtvv_exponential", num(m.mtvv_exponential)},
+                {"peak", num(m.peak)},
+                {"crest_factor", num(m.crest_factor)},
+                {"mtvv_ratio", num(m.mtvv_ratio)},
+                {"vdv_ratio", num(m.vdv_ratio)},
+                {"comfort_bands", m.comfort_bands}};
       if (m.exposure) {
         const auto& e = *m.exposure;
-        out << ",\"exposure\":{\"hours\":" << num(e.hours) << ",\"a8\":" << num(e.a8)
-            << ",\"vdv_exposure\":" << num(e.vdv_exposure)
-            << ",\"eu_a8\":" << json_string(ev::to_string(e.eu_a8))
-            << ",\"eu_vdv\":" << json_string(ev::to_string(e.eu_vdv))
-            << ",\"health_caution_zone\":" << json_string(ev::to_string(e.health_caution))
-            << ",\"caution_zone_m_s2\":[" << num(e.caution_lower) << "," << num(e.caution_upper)
-            << "]}";
+        c["exposure"] = {{"hours", num(e.hours)},
+                         {"a8", num(e.a8)},
+                         {"vdv_exposure", num(e.vdv_exposure)},
+                         {"eu_a8", ev::to_string(e.eu_a8)},
+                         {"eu_vdv", ev::to_string(e.eu_vdv)},
+                         {"health_caution_zone", ev::to_string(e.health_caution)},
+                         {"caution_zone_m_s2", {num(e.caution_lower), num(e.caution_upper)}}};
       }
       // Last, so that a reader of the flat figures above meets no nested object before them.
-      if (results[i].qcvn27) out << ",\"qcvn27\":" << qcvn27_json(*results[i].qcvn27);
-      out << "}";
+      if (r.qcvn27) c["qcvn27"] = qcvn27_json(*r.qcvn27);
+      channels[r.column->name] = std::move(c);
     }
-    out << "},\"skipped\":[";
-    for (std::size_t i = 0; i < table.skipped.size(); ++i)
-      out << (i ? "," : "") << "{\"name\":" << json_string(table.skipped[i].name)
-          << ",\"column\":" << table.skipped[i].column
-          << ",\"reason\":" << json_string(table.skipped[i].reason) << "}";
-    out << "],\"totals\":{\"vector_sums\":{";
-    for (std::size_t i = 0; i < totals.size(); ++i)
-      out << (i ? "," : "") << json_string(totals[i].key)
-          << ":{\"channels\":" << json_list(totals[i].members)
-          << ",\"a_v_comfort\":" << num(totals[i].comfort)
-          << ",\"a_v_health\":" << num(totals[i].health)
-          << ",\"comfort_bands\":" << json_list(totals[i].bands) << "}";
-    out << "}";
+    json skipped = json::array();
+    for (const auto& s : table.skipped)
+      skipped.push_back({{"name", s.name}, {"column", s.column}, {"reason", s.reason}});
+    json vector_sums = json::object();
+    for (const auto& t : totals)
+      vector_sums[t.key] = {{"channels", t.members},
+                            {"a_v_comfort", num(t.comfort)},
+                            {"a_v_health", num(t.health)},
+                            {"comfort_bands", t.bands}};
+    json doc = {{"file", a.file},
+                {"layout", table.layout},
+                {"sample_rate_hz", num(table.fs_hz)},
+                {"samples", table.samples},
+                {"duration_s", num(static_cast<double>(table.samples) / table.fs_hz)},
+                {"channels", std::move(channels)},
+                {"skipped", std::move(skipped)},
+                {"totals", {{"vector_sums", std::move(vector_sums)}}}};
     if (worst_a8) {
       const auto& e8 = *worst_a8->metrics.exposure;
       const auto& ev4 = *worst_vdv->metrics.exposure;
-      out << ",\"exposure\":{\"hours\":" << num(e8.hours) << ",\"a8\":" << num(e8.a8)
-          << ",\"a8_channel\":" << json_string(worst_a8->column->name)
-          << ",\"eu_a8\":" << json_string(ev::to_string(e8.eu_a8))
-          << ",\"vdv_exposure\":" << num(ev4.vdv_exposure)
-          << ",\"vdv_channel\":" << json_string(worst_vdv->column->name)
-          << ",\"eu_vdv\":" << json_string(ev::to_string(ev4.eu_vdv)) << "}";
+      doc["totals"]["exposure"] = {{"hours", num(e8.hours)},
+                                   {"a8", num(e8.a8)},
+                                   {"a8_channel", worst_a8->column->name},
+                                   {"eu_a8", ev::to_string(e8.eu_a8)},
+                                   {"vdv_exposure", num(ev4.vdv_exposure)},
+                                   {"vdv_channel", worst_vdv->column->name},
+                                   {"eu_vdv", ev::to_string(ev4.eu_vdv)}};
     }
-    out << "}}\n";
+    out << json_line(doc);
   } else {
     out << fmt::format("{}: {} samples at {:.6g} Hz ({:.6g} s), layout {}\n", a.file, table.samples,
                        table.fs_hz, static_cast<double>(table.samples) / table.fs_hz, table.layout);

@@ -6,17 +6,9 @@
 
 #include "busride/vehicle/vehicle_model.hpp"
 #include "cli/command.hpp"
+#include "cli/json_output.hpp"
 
 namespace {
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
 
 busride::cli::runner setup_modes(CLI::App& sub) {
   struct options {
@@ -35,48 +27,44 @@ busride::cli::runner setup_modes(CLI::App& sub) {
     const auto modes = model.modes();
     const auto& names = model.system().dof_names;
     if (opts->json) {
-      std::cout << "{\"vehicle\":\"" << json_escape(model.name()) << "\",\"modes\":[";
-      for (std::size_t i = 0; i < modes.size(); ++i) {
-        const auto& m = modes[i].mode;
-        std::cout << (i ? "," : "")
-                  << fmt::format(
-                         "{{\"frequency_hz\":{:.9g},\"undamped_frequency_hz\":{:.9g},"
-                         "\"damping_ratio\":{:.9g},\"dominant_dof\":\"{}\",\"shape\":{{",
-                         m.frequency_hz, m.undamped_frequency_hz, m.damping_ratio,
-                         json_escape(modes[i].dominant_dof));
+      using busride::cli::json;
+      using busride::cli::num;
+      json json_modes = json::array();
+      for (const auto& dm : modes) {
+        const auto& m = dm.mode;
+        json shape = json::object();
         for (int d = 0; d < m.shape.size(); ++d)
-          std::cout << (d ? "," : "")
-                    << fmt::format("\"{}\":{:.6g}", json_escape(names[d]), m.shape(d).real());
-        std::cout << "}}";
+          shape[names[static_cast<std::size_t>(d)]] = num(m.shape(d).real());
+        json_modes.push_back({{"frequency_hz", num(m.frequency_hz)},
+                              {"undamped_frequency_hz", num(m.undamped_frequency_hz)},
+                              {"damping_ratio", num(m.damping_ratio)},
+                              {"dominant_dof", dm.dominant_dof},
+                              {"shape", std::move(shape)}});
       }
-      std::cout << fmt::format(
-          "],\"qcvn_09_2015\":{{\"rule\":\"sprung-mass natural frequency at "
-          "full load <= {} Hz\",\"checks\":[",
-          busride::vehicle::qcvn_09_sprung_limit_hz);
-      const auto checks = model.sprung_frequency_checks();
-      for (std::size_t i = 0; i < checks.size(); ++i)
-        std::cout << (i ? "," : "")
-                  << fmt::format(
-                         "{{\"dof\":\"{}\",\"undamped_frequency_hz\":{:.9g},\"verdict\":\"{}\"}}",
-                         json_escape(checks[i].dof), checks[i].frequency_hz,
-                         checks[i].pass ? "pass" : "fail");
-      std::cout << "]}";
+      json checks = json::array();
+      for (const auto& c : model.sprung_frequency_checks())
+        checks.push_back({{"dof", c.dof},
+                          {"undamped_frequency_hz", num(c.frequency_hz)},
+                          {"verdict", c.pass ? "pass" : "fail"}});
+      json doc = {{"vehicle", model.name()},
+                  {"modes", std::move(json_modes)},
+                  {"qcvn_09_2015",
+                   {{"rule", fmt::format("sprung-mass natural frequency at full load <= {} Hz",
+                                         busride::vehicle::qcvn_09_sprung_limit_hz)},
+                    {"checks", std::move(checks)}}}};
       if (model.flexible()) {
-        std::cout << ",\"elastic_modes\":{\"modes_file\":\"" << json_escape(model.modes_file())
-                  << "\",\"modes\":[";
+        json elastic = json::array();
         const auto& em = model.elastic_modes();
         for (std::size_t i = 0; i < em.size(); ++i)
-          std::cout << (i ? "," : "")
-                    << fmt::format(
-                           "{{\"dof\":\"{}\",\"fe_mode\":{},\"frequency_hz\":{:.9g},"
-                           "\"modal_mass_kg\":{:.9g},\"damping_ratio\":{:.9g},"
-                           "\"static_correction\":{}}}",
-                           json_escape(names[static_cast<std::size_t>(model.rigid_dofs()) + i]),
-                           em[i].number, em[i].frequency_hz, em[i].modal_mass_kg,
-                           em[i].damping_ratio, em[i].static_correction ? "true" : "false");
-        std::cout << "]}";
+          elastic.push_back({{"dof", names[static_cast<std::size_t>(model.rigid_dofs()) + i]},
+                             {"fe_mode", em[i].number},
+                             {"frequency_hz", num(em[i].frequency_hz)},
+                             {"modal_mass_kg", num(em[i].modal_mass_kg)},
+                             {"damping_ratio", num(em[i].damping_ratio)},
+                             {"static_correction", em[i].static_correction}});
+        doc["elastic_modes"] = {{"modes_file", model.modes_file()}, {"modes", std::move(elastic)}};
       }
-      std::cout << "}\n";
+      std::cout << busride::cli::json_line(doc);
       return busride::cli::exit_ok;
     }
     std::cout << fmt::format("vehicle {} ({} DOF)\n", model.name(), model.system().dofs());

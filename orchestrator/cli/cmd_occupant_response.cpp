@@ -20,7 +20,7 @@
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/orchestration/gnuplot.hpp"
 #include "cli/command.hpp"
-#include "cli/json_text.hpp"
+#include "cli/json_output.hpp"
 
 namespace {
 
@@ -61,15 +61,10 @@ bool inside_iso_band(double f) {
   return f >= busride::occupant::iso5982_min_hz && f <= busride::occupant::iso5982_max_hz;
 }
 
-std::string json_numbers(const std::vector<double>& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + busride::cli::num(v[i]);
-  return out + "]";
-}
-
-std::string json_pair(const std::vector<double>& magnitude, const std::vector<double>& phase) {
-  return "{\"magnitude\":" + json_numbers(magnitude) + ",\"phase_deg\":" + json_numbers(phase) +
-         "}";
+busride::cli::json json_pair(const std::vector<double>& magnitude,
+                             const std::vector<double>& phase) {
+  return {{"magnitude", busride::cli::numbers(magnitude)},
+          {"phase_deg", busride::cli::numbers(phase)}};
 }
 
 void write_csv(const fs::path& path, const biodynamic_response& r, const columns& c) {
@@ -202,31 +197,32 @@ busride::cli::runner setup_occupant_response(CLI::App& sub) {
     if (!opts->plot.empty()) write_plot(opts->plot, r, c);
 
     if (opts->json) {
-      using cli::json_string;
+      using cli::json;
       using cli::num;
-      std::string modes_json = "[";
-      for (std::size_t i = 0; i < modes.size(); ++i)
-        modes_json +=
-            fmt::format("{}{{\"undamped_frequency_hz\":{},\"damping_ratio\":{}}}", i ? "," : "",
-                        num(modes[i].undamped_frequency_hz), num(modes[i].damping_ratio));
-      modes_json += "]";
-      std::cout << "{\"occupant\":" << json_string(r.occupant)
-                << ",\"total_mass_kg\":" << num(r.total_mass_kg)
-                << ",\"driving_point\":" << json_string(r.driving_point)
-                << ",\"stht_base\":" << json_string(r.stht_base)
-                << ",\"frequency_hz\":" << json_numbers(r.frequency_hz)
-                << ",\"apparent_mass_kg\":" << json_pair(c.am_mag, c.am_phase)
-                << ",\"impedance_n_s_per_m\":" << json_pair(c.z_mag, c.z_phase)
-                << ",\"stht\":" << json_pair(c.stht_mag, c.stht_phase)
-                << ",\"iso5982_stht_rms_distance\":" << num(distance.complex_rms)
-                << ",\"iso5982_stht_rms_magnitude_distance\":" << num(distance.magnitude_rms)
-                << ",\"iso5982_points\":" << distance.points
-                << ",\"iso5982_reference\":" << json_string(occupant::iso5982_stht_source)
-                << ",\"apparent_mass_peak\":{\"frequency_hz\":" << num(am_peak.frequency_hz)
-                << ",\"magnitude_kg\":" << num(am_peak.magnitude) << "}"
-                << ",\"stht_peak\":{\"frequency_hz\":" << num(stht_peak.frequency_hz)
-                << ",\"magnitude\":" << num(stht_peak.magnitude) << "}"
-                << ",\"modes\":" << modes_json << "}\n";
+      json modes_json = json::array();
+      for (const auto& m : modes)
+        modes_json.push_back({{"undamped_frequency_hz", num(m.undamped_frequency_hz)},
+                              {"damping_ratio", num(m.damping_ratio)}});
+      std::cout << cli::json_line(
+          {{"occupant", r.occupant},
+           {"total_mass_kg", num(r.total_mass_kg)},
+           {"driving_point", r.driving_point},
+           {"stht_base", r.stht_base},
+           {"frequency_hz", cli::numbers(r.frequency_hz)},
+           {"apparent_mass_kg", json_pair(c.am_mag, c.am_phase)},
+           {"impedance_n_s_per_m", json_pair(c.z_mag, c.z_phase)},
+           {"stht", json_pair(c.stht_mag, c.stht_phase)},
+           {"iso5982_stht_rms_distance", num(distance.complex_rms)},
+           {"iso5982_stht_rms_magnitude_distance", num(distance.magnitude_rms)},
+           {"iso5982_points", distance.points},
+           {"iso5982_reference", occupant::iso5982_stht_source},
+           {"apparent_mass_peak",
+            {{"frequency_hz", num(am_peak.frequency_hz)},
+             {"magnitude_kg", num(am_peak.magnitude)}}},
+           {"stht_peak",
+            {{"frequency_hz", num(stht_peak.frequency_hz)},
+             {"magnitude", num(stht_peak.magnitude)}}},
+           {"modes", std::move(modes_json)}});
       return finish_standard_output();
     }
 

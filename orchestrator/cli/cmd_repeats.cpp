@@ -17,7 +17,7 @@
 #include "busride/evaluator/statistics.hpp"
 #include "busride/orchestration/gnuplot.hpp"
 #include "cli/command.hpp"
-#include "cli/json_text.hpp"
+#include "cli/json_output.hpp"
 
 namespace busride::cli {
 namespace {
@@ -127,26 +127,20 @@ int run_repeats(const repeats_args& a) {
   std::ostringstream out;
   const auto verdict = [](double cv) { return cv < ev::study_cv_good ? "good" : "not converged"; };
   if (a.json) {
-    out << "{\"files\":" << json_list(a.files) << ",\"cv_good_below\":" << num(ev::study_cv_good)
-        << ",\"channels\":[";
-    for (std::size_t c = 0; c < channels.size(); ++c) {
-      const auto& ch = channels[c];
-      const auto figure = [&](const char* name, const std::vector<double>& v,
-                              const ev::repeat_spread& s) {
-        out << "\"" << name << "\":{\"values\":[";
-        for (std::size_t i = 0; i < v.size(); ++i) out << (i ? "," : "") << num(v[i]);
-        out << "],\"mean\":" << num(s.mean) << ",\"sd\":" << num(s.sd) << ",\"cv\":" << num(s.cv)
-            << ",\"min\":" << num(s.min) << ",\"max\":" << num(s.max)
-            << ",\"verdict\":" << json_string(verdict(s.cv)) << "}";
-      };
-      out << (c ? "," : "") << "{\"channel\":" << json_string(ch.name)
-          << ",\"weighting\":" << json_string(ev::to_string(ch.w)) << ",";
-      figure("a_w", ch.a_w, ch.a_w_spread);
-      out << ",";
-      figure("rms", ch.rms, ch.rms_spread);
-      out << "}";
-    }
-    out << "]}\n";
+    const auto figure = [&](const std::vector<double>& v, const ev::repeat_spread& s) {
+      return json{{"values", numbers(v)},    {"mean", num(s.mean)}, {"sd", num(s.sd)},
+                  {"cv", num(s.cv)},         {"min", num(s.min)},   {"max", num(s.max)},
+                  {"verdict", verdict(s.cv)}};
+    };
+    json by_channel = json::array();
+    for (const auto& ch : channels)
+      by_channel.push_back({{"channel", ch.name},
+                            {"weighting", ev::to_string(ch.w)},
+                            {"a_w", figure(ch.a_w, ch.a_w_spread)},
+                            {"rms", figure(ch.rms, ch.rms_spread)}});
+    out << json_line({{"files", a.files},
+                      {"cv_good_below", num(ev::study_cv_good)},
+                      {"channels", std::move(by_channel)}});
   } else {
     out << fmt::format(
         "{} repeats; CV = sample σ / mean of each run's figure (the study's eq. 4.2, good below "

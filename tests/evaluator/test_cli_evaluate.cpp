@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "busride/evaluator/acceleration_csv.hpp"
+#include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/weighting.hpp"
 
 namespace fs = std::filesystem;
@@ -97,6 +99,23 @@ double json_number(const std::string& json, const std::string& channel, const st
 }
 
 }  // namespace
+
+// The JSON carries every figure at full precision: the printed a_w reads back to exactly the
+// double the evaluator computes from the same file.
+TEST(CliEvaluate, JsonFiguresRoundTripExactly) {
+  const auto file = write("round_trip.csv", steady_record(1000, 5));
+  const auto r = run(file.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto table = ev::read_acceleration_csv(file.string());
+  for (const auto& ch : table.channels) {
+    ev::evaluation_options o;
+    o.health_k = ch.axis == 'z' ? 1.0 : 1.4;
+    const auto w = ch.axis == 'z' ? ev::weighting::wk : ev::weighting::wd;
+    const auto m = ev::evaluate_channel(ch.samples, table.fs_hz, w, o);
+    EXPECT_EQ(json_number(r.out, ch.name, "a_w"), m.a_w) << ch.name << ": " << r.out;
+    EXPECT_EQ(json_number(r.out, ch.name, "vdv"), m.vdv) << ch.name;
+  }
+}
 
 TEST(CliEvaluate, JsonHasMetricsAndDefaultWeightings) {
   const auto file = write("steady.csv", steady_record(1000, 30));
@@ -304,9 +323,15 @@ TEST(CliAnalyze, CorrelationRegressionAndPsdPeaksOfConstructedSignals) {
   EXPECT_NEAR(row3[0], 0.5 / std::sqrt(2.5), 1e-4);
   EXPECT_NEAR(row3[1], -1.5 / std::sqrt(2.5), 1e-4);
   EXPECT_NEAR(values(m[1])[1], 0.0, 1e-4);
-  EXPECT_NE(out.find("{\"name\":\"x1\",\"coefficient\":0.5,"), std::string::npos) << out;
-  EXPECT_NE(out.find("{\"name\":\"x2\",\"coefficient\":-1.5,"), std::string::npos) << out;
-  EXPECT_NE(out.find("\"r2\":1,"), std::string::npos) << out;
+  // Figures at full precision: the fit is exact to 6 digits (the CSV holds 6 of them).
+  const auto figure = [&](const std::string& pattern) {
+    std::smatch f;
+    return std::regex_search(out, f, std::regex(pattern + "([-0-9.eE+]+)")) ? std::stod(f[1])
+                                                                            : std::nan("");
+  };
+  EXPECT_NEAR(figure(R"(\{"name":"x1","coefficient":)"), 0.5, 5e-6) << out;
+  EXPECT_NEAR(figure(R"(\{"name":"x2","coefficient":)"), -1.5, 5e-6) << out;
+  EXPECT_NEAR(figure(R"("r2":)"), 1.0, 5e-7) << out;
   // The PSD's strongest peak lies at 3 Hz, to within one bin.
   std::smatch peak;
   ASSERT_TRUE(std::regex_search(
