@@ -23,3 +23,8 @@ target_link_libraries(test_dds_intruder PRIVATE busride_dds)
 busride_test(test_dds_security DDS SOURCES test_dds_security.cpp LIBS busride_dds)
 target_compile_definitions(test_dds_security PRIVATE BUSRIDE_DDS_INTRUDER="$<TARGET_FILE:test_dds_intruder>")
 add_dependencies(test_dds_security test_dds_intruder)
+# The generated network-profile files, parsed back (no participant, no network).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+busride_test(test_dds_network_profile SOURCES test_dds_network_profile.cpp
+             LIBS busride_dds PkgConfig::TINYXML2)
