@@ -11,6 +11,7 @@
 #include <map>
 
 #include "busride/common/error.hpp"
+#include "busride/common/process.hpp"
 #include "cli/command.hpp"
 
 namespace busride::cli {
@@ -21,6 +22,8 @@ std::vector<command>& commands() {
 }  // namespace busride::cli
 
 int main(int argc, char** argv) {
+  // A component started by `busride run` dies with its orchestrator (process.hpp).
+  busride::common::apply_parent_death_signal();
   using namespace busride::cli;
   CLI::App app{"busride: coach ride-vibration co-simulation rated per ISO 2631-1"};
   app.require_subcommand(1);

@@ -1,5 +1,5 @@
 # Common code: linear systems, the DDS transport, the lockstep runtime, the run description, the
-# component host (seat batches).
-foreach(dir linear dds runtime scenario component cpu)
+# component host (seat batches), child processes.
+foreach(dir linear dds runtime scenario component cpu process)
   add_subdirectory(${dir})
 endforeach()

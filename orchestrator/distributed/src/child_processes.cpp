@@ -1,11 +1,6 @@
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-#include <stdexcept>
 #include <thread>
 
 #include "busride/orchestration/process.hpp"
@@ -17,11 +12,7 @@ bool child_exit::clean() const {
 }
 
 std::string child_exit::describe() const {
-  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status))
-    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
-           ::strsignal(WTERMSIG(status)) + ")";
-  return "stopped (status " + std::to_string(status) + ")";
+  return common::describe_status(status);
 }
 
 child_processes::~child_processes() {
@@ -29,33 +20,21 @@ child_processes::~child_processes() {
 }
 
 pid_t child_processes::spawn(const std::string& name, const std::vector<std::string>& argv) {
-  // Everything the child needs is prepared before fork: after it only async-signal-safe calls.
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  std::fflush(nullptr);  // buffered output must not be written twice
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork for " + name + " failed: " + std::strerror(errno));
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(126);  // the parent died before prctl took effect
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  ::setpgid(pid, pid);  // also from the parent, so signal_all never races the child's setpgid
-  children_.push_back({name, pid});
+  common::spawn_options o;
+  o.own_process_group = true;  // signal_all reaches whatever a component starts itself
+  o.die_with_parent = true;
+  auto p = common::spawn(argv, o);
+  const pid_t pid = p.pid();
+  children_.push_back({name, std::move(p)});
   return pid;
 }
 
 std::vector<child_exit> child_processes::poll() {
   std::vector<child_exit> out;
   for (auto it = children_.begin(); it != children_.end();) {
-    int status = 0;
-    const pid_t r = ::waitpid(it->pid, &status, WNOHANG);
-    if (r == it->pid || (r < 0 && errno == ECHILD)) {
-      out.push_back({it->name, it->pid, r == it->pid ? status : 0});
+    const pid_t pid = it->process.pid();
+    if (const auto status = it->process.try_wait()) {
+      out.push_back({it->name, pid, *status});
       it = children_.erase(it);
     } else {
       ++it;
@@ -76,7 +55,7 @@ std::vector<child_exit> child_processes::wait_all(std::chrono::milliseconds time
 }
 
 void child_processes::signal_all(int sig) {
-  for (const auto& c : children_) ::kill(-c.pid, sig);
+  for (const auto& c : children_) c.process.kill(sig);
 }
 
 void child_processes::terminate_all(std::chrono::milliseconds grace) {
@@ -84,11 +63,7 @@ void child_processes::terminate_all(std::chrono::milliseconds grace) {
   signal_all(SIGTERM);
   wait_all(grace);
   signal_all(SIGKILL);
-  for (const auto& c : children_) {
-    int status = 0;
-    ::waitpid(c.pid, &status, 0);
-  }
-  children_.clear();
+  children_.clear();  // each process reaps its child as it is destroyed
 }
 
 }  // namespace busride::orchestration

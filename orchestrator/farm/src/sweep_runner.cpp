@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "busride/common/error.hpp"
+#include "busride/common/process.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/orchestration/chain.hpp"
@@ -20,8 +21,6 @@
 #include "busride/orchestration/scenario_text.hpp"
 #include "busride/orchestration/sweep.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
-
-extern char** environ;
 
 namespace busride::orchestration {
 namespace fs = std::filesystem;
@@ -140,31 +139,15 @@ class dds_executor final : public scenario_executor {
       args.push_back(std::to_string(options_.grant_window));
     }
     // Environment: ours, with the loopback profile variables replaced by the given ones.
-    std::vector<std::string> env;
-    for (char** e = environ; *e; ++e) {
-      const std::string entry(*e);
-      const bool overridden =
-          std::any_of(options_.environment.begin(), options_.environment.end(),
-                      [&](const auto& kv) { return entry.starts_with(kv.first + "="); });
-      if (!overridden) env.push_back(entry);
-    }
-    for (const auto& [k, v] : options_.environment) env.push_back(k + "=" + v);
-    std::vector<char*> argv, envp;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    for (auto& e : env) envp.push_back(e.data());
-    envp.push_back(nullptr);
-
-    const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-    if (pid == 0) {
-      prepare_child(dir);
-      ::execve(argv[0], argv.data(), envp.data());
-      fmt::print(stderr, "error: cannot execute {}: {}\n", args[0], std::strerror(errno));
-      ::_exit(127);
-    }
-    ::setpgid(pid, pid);
-    return pid;
+    common::spawn_options o;
+    o.environment = common::environment_with(options_.environment);
+    // As prepare_child does for the in-process executor: own group, default signals, one log.
+    o.own_process_group = true;
+    o.default_signals = true;
+    o.stdout_file = dir / "log.txt";
+    o.stderr_to_stdout = true;
+    // The runner waits for and kills its cells by pid, the in-process ones' too.
+    return common::spawn(args, o).release();
   }
 
  private:

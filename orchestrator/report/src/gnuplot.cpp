@@ -9,6 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "busride/common/process.hpp"
 #include "busride/evaluator/spectral.hpp"
 
 namespace busride::orchestration {
@@ -91,10 +92,17 @@ std::vector<fs::path> render_plots(const fs::path& dir, const std::vector<gnuplo
               "unset output\nreset\n";
   write_text_file(dir / "plots.gp", script);
   const char* gnuplot = std::getenv("BUSRIDE_GNUPLOT");
-  const std::string command =
-      fmt::format("{} {} > {} 2>&1", gnuplot && *gnuplot ? gnuplot : "gnuplot",
-                  (dir / "plots.gp").string(), (dir / "gnuplot.log").string());
-  const int rc = std::system(command.c_str());
+  // The script by path, as an argument: no shell, so no path is ever interpreted.
+  common::spawn_options o;
+  o.stdout_file = dir / "gnuplot.log";
+  o.stderr_to_stdout = true;
+  int rc = -1;
+  try {
+    rc = common::spawn({gnuplot && *gnuplot ? gnuplot : "gnuplot", (dir / "plots.gp").string()}, o)
+             .wait();
+  } catch (const std::runtime_error& e) {
+    write_text_file(dir / "gnuplot.log", std::string(e.what()) + "\n");  // shown by the error below
+  }
   std::vector<fs::path> out;
   for (const auto& p : plots) out.push_back(dir / p.file);
   if (rc != 0 || std::any_of(out.begin(), out.end(), [](const fs::path& p) {

@@ -16,6 +16,7 @@
 #include <Eigen/UmfPackSupport>
 
 #include "busride/common/error.hpp"
+#include "busride/common/process.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
@@ -320,24 +321,20 @@ std::map<std::string, std::string> run_ccx_outputs(const std::string& deck_text,
   const char* env = std::getenv("BUSRIDE_CCX");
   const std::string ccx = env && *env ? env : "ccx";
   const fs::path log = dir.path() / (job + ".log");
-  const pid_t pid = fork();
-  if (pid < 0) throw input_error(ccx, std::string("cannot start: ") + std::strerror(errno));
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      ::close(fd);
-    }
-    if (chdir(dir.path().c_str()) != 0) _exit(126);
-    // One thread: the machine is shared, and the decks are small.
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("CCX_NPROC_EQUATION_SOLVER", "1", 1);
-    execlp(ccx.c_str(), ccx.c_str(), "-i", job.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  common::spawn_options o;
+  o.stdout_file = log;
+  o.stderr_to_stdout = true;
+  o.working_directory = dir.path();
+  // One thread: the machine is shared, and the decks are small.
+  o.environment =
+      common::environment_with({{"OMP_NUM_THREADS", "1"}, {"CCX_NPROC_EQUATION_SOLVER", "1"}});
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  try {
+    status = common::spawn({ccx, "-i", job}, o).wait();
+  } catch (const std::runtime_error& e) {
+    throw input_error(ccx, std::string("CalculiX not found (install calculix-ccx, or set "
+                                       "BUSRIDE_CCX): ") +
+                               e.what());
   }
   if (!keep_dir.empty()) {
     std::error_code ec;
@@ -346,8 +343,6 @@ std::map<std::string, std::string> run_ccx_outputs(const std::string& deck_text,
       fs::copy(entry.path(), keep_dir / entry.path().filename(),
                fs::copy_options::overwrite_existing, ec);
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-    throw input_error(ccx, "CalculiX not found (install calculix-ccx, or set BUSRIDE_CCX)");
   const std::string tail = tail_of(log, 12);
   // Name the kept copy when there is one: the temporary folder is gone once this returns.
   const std::string shown_inp = (keep_dir.empty() ? inp : keep_dir / inp.filename()).string();

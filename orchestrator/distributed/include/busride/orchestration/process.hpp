@@ -1,12 +1,15 @@
 #pragma once
-// Child processes of the orchestrator. Each child runs in its own process group and gets
-// PR_SET_PDEATHSIG(SIGKILL), so nothing is orphaned even if the orchestrator is SIGKILLed; the
-// destructor kills and reaps whatever is still running.
+// Child processes of the orchestrator, started by common::spawn. Each child runs in its own
+// process group and dies with the orchestrator (PR_SET_PDEATHSIG(SIGKILL), set by the child: it is
+// busride itself), so nothing is orphaned even if the orchestrator is SIGKILLed; the destructor
+// kills and reaps whatever is still running.
 #include <sys/types.h>
 
 #include <chrono>
 #include <string>
 #include <vector>
+
+#include "busride/common/process.hpp"
 
 namespace busride::orchestration {
 
@@ -25,8 +28,7 @@ class child_processes {
   child_processes& operator=(const child_processes&) = delete;
   ~child_processes();
 
-  // fork + execv(argv[0], argv). Throws std::runtime_error if fork fails; an exec failure shows
-  // as the child exiting with status 127.
+  // Starts argv[0] with argv. Throws std::runtime_error naming the program if it cannot start.
   pid_t spawn(const std::string& name, const std::vector<std::string>& argv);
   // Reaps children that exited since the last call (never blocks).
   std::vector<child_exit> poll();
@@ -41,7 +43,7 @@ class child_processes {
  private:
   struct child {
     std::string name;
-    pid_t pid;
+    common::process process;
   };
   std::vector<child> children_;
 };
