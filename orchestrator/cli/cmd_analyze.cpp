@@ -16,7 +16,7 @@
 #include "busride/evaluator/regression.hpp"
 #include "busride/evaluator/spectral.hpp"
 #include "busride/evaluator/statistics.hpp"
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
 

@@ -12,7 +12,7 @@
 #include "busride/common/error.hpp"
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/comparison.hpp"
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/sweep.hpp"
 #include "cli/command.hpp"
 
 namespace busride::cli {

@@ -18,7 +18,7 @@
 #include "busride/linear/linear_system.hpp"
 #include "busride/occupant/biodynamic_response.hpp"
 #include "busride/occupant/occupant_model.hpp"
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
 

@@ -15,7 +15,7 @@
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/statistics.hpp"
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
 

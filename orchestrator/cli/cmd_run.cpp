@@ -7,8 +7,8 @@
 #include <optional>
 
 #include "busride/common/error.hpp"
-#include "busride/orchestration/distributed.hpp"
-#include "busride/orchestration/results.hpp"
+#include "busride/distributed/distributed.hpp"
+#include "busride/farm/results.hpp"
 #include "busride/sensors/sensor_source.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"

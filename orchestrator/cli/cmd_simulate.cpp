@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "busride/orchestration/chain.hpp"
-#include "busride/orchestration/results.hpp"
+#include "busride/chain/chain.hpp"
+#include "busride/farm/results.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"
 

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "busride/common/error.hpp"
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/sweep.hpp"
 #include "cli/command.hpp"
 
 namespace busride::cli {

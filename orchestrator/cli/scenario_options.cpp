@@ -3,7 +3,7 @@
 #include <sstream>
 
 #include "busride/common/error.hpp"
-#include "busride/orchestration/scenario_text.hpp"
+#include "busride/farm/scenario_text.hpp"
 
 namespace busride::cli {
 

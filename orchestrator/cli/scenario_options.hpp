@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "cli/road_options.hpp"
 
 namespace busride::cli {

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "busride/orchestration/chain.hpp"
-#include "busride/orchestration/distributed.hpp"
+#include "busride/chain/chain.hpp"
+#include "busride/distributed/distributed.hpp"
 
 #include "bench_util.hpp"
 #include "child_process.hpp"

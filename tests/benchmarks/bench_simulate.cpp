@@ -3,7 +3,7 @@
 // Figures only; the ratio CVODE/exact is printed by Google Benchmark's side-by-side times.
 #include <benchmark/benchmark.h>
 
-#include "busride/orchestration/chain.hpp"
+#include "busride/chain/chain.hpp"
 #include "road.pb.h"
 
 namespace {

@@ -18,7 +18,7 @@
 #include <iostream>
 #include <map>
 
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/sweep.hpp"
 
 namespace orch = busride::orchestration;
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "busride/common/error.hpp"
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,4 +1,4 @@
-#include "busride/orchestration/chain.hpp"
+#include "busride/chain/chain.hpp"
 
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/occupant/occupant_stage.hpp"

@@ -1,4 +1,4 @@
-#include "busride/orchestration/timeseries.hpp"
+#include "busride/chain/timeseries.hpp"
 
 #include <cerrno>
 #include <cstring>

@@ -3,7 +3,7 @@
 
 #include <thread>
 
-#include "busride/orchestration/process.hpp"
+#include "busride/distributed/process.hpp"
 
 namespace busride::orchestration {
 

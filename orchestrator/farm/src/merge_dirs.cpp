@@ -2,7 +2,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/sweep.hpp"
 
 namespace busride::orchestration {
 namespace fs = std::filesystem;

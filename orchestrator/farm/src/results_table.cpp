@@ -13,8 +13,8 @@
 #include "busride/common/text_config.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/evaluator/metrics.hpp"
-#include "busride/orchestration/results.hpp"
-#include "busride/orchestration/scenario_text.hpp"
+#include "busride/farm/results.hpp"
+#include "busride/farm/scenario_text.hpp"
 
 namespace busride::orchestration {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "busride/orchestration/scenario_text.hpp"
+#include "busride/farm/scenario_text.hpp"
 
 #include <google/protobuf/text_format.h>
 

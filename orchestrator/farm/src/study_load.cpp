@@ -14,8 +14,8 @@
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/occupant/occupant_model.hpp"
-#include "busride/orchestration/scenario_text.hpp"
-#include "busride/orchestration/study.hpp"
+#include "busride/farm/scenario_text.hpp"
+#include "busride/farm/study.hpp"
 #include "busride/road/road.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 

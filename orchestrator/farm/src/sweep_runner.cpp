@@ -16,10 +16,10 @@
 #include "busride/common/process.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/dds/transport.hpp"
-#include "busride/orchestration/chain.hpp"
-#include "busride/orchestration/report.hpp"
-#include "busride/orchestration/scenario_text.hpp"
-#include "busride/orchestration/sweep.hpp"
+#include "busride/chain/chain.hpp"
+#include "busride/report/report.hpp"
+#include "busride/farm/scenario_text.hpp"
+#include "busride/farm/sweep.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::orchestration {

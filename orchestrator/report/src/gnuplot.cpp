@@ -1,4 +1,4 @@
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 
 #include <fmt/format.h>
 

@@ -16,9 +16,9 @@
 #include "busride/evaluator/workplace_limits.hpp"
 #include "busride/occupant/biodynamic_response.hpp"
 #include "busride/occupant/occupant_model.hpp"
-#include "busride/orchestration/report.hpp"
+#include "busride/report/report.hpp"
 
-#include "busride/orchestration/gnuplot.hpp"
+#include "busride/report/gnuplot.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::orchestration {

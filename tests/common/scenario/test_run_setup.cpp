@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "busride/common/error.hpp"
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 
 namespace busride {
 namespace {

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "busride/common/error.hpp"
-#include "busride/orchestration/chain.hpp"
+#include "busride/chain/chain.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <iostream>
 
 #include "busride/linear/linear_system.hpp"
-#include "busride/orchestration/chain.hpp"
+#include "busride/chain/chain.hpp"
 #include "busride/road/road_stage.hpp"
 
 namespace busride {

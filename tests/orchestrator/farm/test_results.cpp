@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "busride/common/error.hpp"
-#include "busride/orchestration/report.hpp"
-#include "busride/orchestration/results.hpp"
+#include "busride/report/report.hpp"
+#include "busride/farm/results.hpp"
 #include "test_util.hpp"
 
 namespace orch = busride::orchestration;

@@ -9,8 +9,8 @@
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
-#include "busride/orchestration/study.hpp"
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/study.hpp"
+#include "busride/farm/sweep.hpp"
 
 namespace orch = busride::orchestration;
 namespace fs = std::filesystem;

@@ -17,8 +17,8 @@
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/evaluator/metrics.hpp"
-#include "busride/orchestration/chain.hpp"
-#include "busride/orchestration/sweep.hpp"
+#include "busride/chain/chain.hpp"
+#include "busride/farm/sweep.hpp"
 #include "test_util.hpp"
 
 namespace orch = busride::orchestration;

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "busride/orchestration/study.hpp"
+#include "busride/farm/study.hpp"
 
 namespace busride::test {
 

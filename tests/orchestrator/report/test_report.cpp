@@ -5,7 +5,7 @@
 #include <regex>
 #include <set>
 
-#include "busride/orchestration/sweep.hpp"
+#include "busride/farm/sweep.hpp"
 #include "test_util.hpp"
 
 namespace orch = busride::orchestration;

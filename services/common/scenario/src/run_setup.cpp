@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "busride/common/error.hpp"
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "run_setup.pb.h"
 
 namespace busride::common {

@@ -1,4 +1,4 @@
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 
 #include <cmath>
 

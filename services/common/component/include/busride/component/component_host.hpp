@@ -7,7 +7,7 @@
 #include <functional>
 #include <string>
 
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/lockstep.hpp"
 

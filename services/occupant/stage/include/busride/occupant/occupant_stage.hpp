@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
 #include "busride/stage/stage.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 // The road process of a distributed run (`busride component road`): the DDS side of the road
 // stage, run inside the component host (busride/component/component_host.hpp).
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/lockstep.hpp"
 

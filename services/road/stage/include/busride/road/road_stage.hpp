@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/road/road.hpp"
 #include "busride/stage/stage.hpp"
 

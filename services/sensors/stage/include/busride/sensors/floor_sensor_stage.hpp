@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/sensors/floor_replay.hpp"
 
 namespace busride::sensors {

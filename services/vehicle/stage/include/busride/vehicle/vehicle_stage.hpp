@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/stage/stage.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 #include "busride/vehicle/vehicle_simulator.hpp"

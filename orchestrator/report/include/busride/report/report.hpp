@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "busride/orchestration/results.hpp"
-#include "busride/orchestration/study.hpp"
+#include "busride/farm/results.hpp"
+#include "busride/farm/study.hpp"
 
 namespace busride::orchestration {
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "busride/evaluator/evaluator_stage.hpp"
-#include "busride/orchestration/study.hpp"
-#include "busride/orchestration/timeseries.hpp"
+#include "busride/farm/study.hpp"
+#include "busride/chain/timeseries.hpp"
 #include "scenario.pb.h"
 
 #include <google/protobuf/message.h>

@@ -3,7 +3,7 @@
 // orchestrator sends to component processes and what `busride run --scenario FILE` reads.
 #include <string>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "scenario.pb.h"
 
 namespace busride::orchestration {

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "busride/common/run_setup.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "busride/dds/topics.hpp"
 #include "busride/dds/transport.hpp"
-#include "busride/orchestration/timeseries.hpp"
+#include "busride/chain/timeseries.hpp"
 #include "busride/runtime/lockstep.hpp"
 #include "run_summary.pb.h"
 

@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
-#include "busride/orchestration/timeseries.hpp"
+#include "busride/chain/timeseries.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 #include "busride/vehicle/vehicle_stage.hpp"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 
 namespace busride::common {
 

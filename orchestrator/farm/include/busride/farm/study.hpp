@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "busride/common/scenario.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "scenario.pb.h"
 
 namespace busride::orchestration {
