@@ -43,6 +43,31 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmat
 
 set(BUSRIDE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(BUSRIDE_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/configs)
+# `cmake --install` (scripts/setup.sh: /usr/local): bin/busride and the shipped configs, where an
+# installed busride finds them from any folder (busride/common/config_dir.hpp).
+include(GNUInstallDirs)
+set(BUSRIDE_INSTALL_CONFIG_DIR ${CMAKE_INSTALL_DATADIR}/busride/configs)
+install(DIRECTORY configs/ DESTINATION ${BUSRIDE_INSTALL_CONFIG_DIR}
+        PATTERN CMakeLists.txt EXCLUDE)
+# `busride --version`: the commit this build was configured from ("unknown" without git). Each
+# commit or checkout touches the git folder's logs/HEAD, which reconfigures.
+set(BUSRIDE_GIT_DESCRIBE unknown)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE git_describe RESULT_VARIABLE git_rc
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(git_rc EQUAL 0 AND git_describe)
+    set(BUSRIDE_GIT_DESCRIBE ${git_describe})
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --path-format=absolute --git-path logs/HEAD
+                    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                    OUTPUT_VARIABLE git_log_head OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    if(git_log_head AND EXISTS ${git_log_head})
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${git_log_head})
+    endif()
+  endif()
+endif()
 set(BUSRIDE_REFERENCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference CACHE PATH "Reference data (study, test vectors)")
 
 # busride_warnings(target): the project-wide warning set on one of our own targets.

@@ -34,3 +34,6 @@ target_link_libraries(busride PRIVATE busride_orchestration
   busride_road_component busride_vehicle_component busride_occupant_component
   busride_evaluator_component busride_sensors_component
   CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
+set_property(SOURCE cli/main.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  BUSRIDE_VERSION="${PROJECT_VERSION}" BUSRIDE_GIT_DESCRIBE="${BUSRIDE_GIT_DESCRIBE}")
+install(TARGETS busride RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -267,7 +267,8 @@ const registration reg{
                      "folder for PNGs (time histories, PSDs, correlation heat map) and "
                      "correlation.csv");
       return [args] { return run_analyze(*args); };
-    }};
+    },
+    "busride simulate --seats row3 --duration-s 2 --out h.csv && busride analyze h.csv --psd"};
 
 }  // namespace
 }  // namespace busride::cli

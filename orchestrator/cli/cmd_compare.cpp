@@ -186,7 +186,9 @@ const registration reg{
       sub.add_option("--plot", args->plot_dir,
                      "folder for PNG overlays of each pair's time histories and PSDs (gnuplot)");
       return [args] { return run_compare(*args); };
-    }};
+    },
+    "busride simulate --seats row3 --duration-s 2 --out a.csv && busride simulate --seats row3 "
+    "--duration-s 2 --speed-kmh 25 --out b.csv && busride compare a.csv b.csv"};
 
 }  // namespace
 }  // namespace busride::cli

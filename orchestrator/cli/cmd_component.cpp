@@ -68,7 +68,10 @@ runner setup(CLI::App& app) {
   };
 }
 
-const registration reg{"component", "run one component process of a distributed run", setup};
+const registration reg{
+    "component", "run one component process of a distributed run", setup,
+    "for k in road vehicle occupant evaluator; do busride component $k --run demo --domain 7 & "
+    "done; busride run --connect --run-id demo --domain 7 --seats row3 --duration-s 1 --out demo"};
 
 }  // namespace
 }  // namespace busride::cli

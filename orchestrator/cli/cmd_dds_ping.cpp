@@ -59,7 +59,9 @@ const registration reg{
       sub.add_option("--profile", o->profile,
                      "vendor profile instead of the shipped loopback one (configs/dds/)");
       return [o] { return run_dds_ping(*o); };
-    }};
+    },
+    "busride dds-ping --role pong --dds fast --domain 7 & busride dds-ping --role ping --dds "
+    "cyclone --domain 7"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -49,7 +49,8 @@ const registration reg{
           ->required();
       sub.add_option("--domain", o->domain, "DDS domain id of the run")->required();
       return [o] { return run_discovery_server(*o); };
-    }};
+    },
+    "busride discovery-server --network netns-lab-ds --domain 7  # on the host the profile names"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -71,7 +71,9 @@ const registration reg{
                      "a write that cannot complete this long after its deadline fails (default 5)");
       sub.add_flag("--quiet", args->quiet, "no summary on stderr");
       return [args] { return run_emulate(*args); };
-    }};
+    },
+    "busride simulate --seats row3 --duration-s 1 --out h.csv && busride emulate-device --from "
+    "h.csv --to stdout --stop-after 100"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -313,7 +313,8 @@ const registration reg{
                      "daily exposure in hours: A(8), VDV exposure, health caution zone");
       sub.add_flag("--json", args->json, "print one JSON object instead of a table");
       return [args] { return run_evaluate(*args); };
-    }};
+    },
+    "busride simulate --seats row3 --duration-s 2 --out h.csv && busride evaluate h.csv"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -54,6 +54,7 @@ busride::cli::runner setup_fem_modes(CLI::App& sub) {
 }
 
 const busride::cli::registration reg{
-    "fem-modes", "elastic modes of an FE body by CalculiX, into a modes file", setup_fem_modes};
+    "fem-modes", "elastic modes of an FE body by CalculiX, into a modes file", setup_fem_modes,
+    "busride fem-modes county29-body --out county29-body.modes.textproto"};
 
 }  // namespace

@@ -34,7 +34,10 @@ runner setup(CLI::App& app) {
   };
 }
 
-const registration reg{"merge", "merge the output folders of a sharded sweep", setup};
+const registration reg{
+    "merge", "merge the output folders of a sharded sweep", setup,
+    "busride sweep --executor in-process --shard 1/2 --out s1 && busride sweep --executor "
+    "in-process --shard 2/2 --out s2 && busride merge s1 s2 --out all"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -114,6 +114,6 @@ busride::cli::runner setup_modes(CLI::App& sub) {
 }
 
 const busride::cli::registration reg{"modes", "natural frequencies and damping of a vehicle",
-                                     setup_modes};
+                                     setup_modes, "busride modes --preset county29"};
 
 }  // namespace

@@ -269,6 +269,6 @@ const busride::cli::registration reg{
     "occupant-response",
     "an occupant model's apparent mass, impedance and seat-to-head transmissibility (0.5-20 Hz) "
     "against ISO 5982",
-    setup_occupant_response};
+    setup_occupant_response, "busride occupant-response --occupant source-4dof"};
 
 }  // namespace

@@ -175,7 +175,10 @@ const registration reg{
       sub.add_flag("--json", args->json, "print one JSON object instead of a table");
       sub.add_option("--plot", args->plot_dir, "folder for the boxplot (repeats.png, repeats.dat)");
       return [args] { return run_repeats(*args); };
-    }};
+    },
+    "busride simulate --road random --seed 1 --seats row3 --duration-s 2 --out r1.csv && busride "
+    "simulate --road random --seed 2 --seats row3 --duration-s 2 --out r2.csv && busride repeats "
+    "r1.csv r2.csv"};
 
 }  // namespace
 }  // namespace busride::cli

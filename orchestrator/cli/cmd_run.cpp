@@ -273,7 +273,8 @@ runner setup(CLI::App& app) {
   };
 }
 
-const registration reg{"run", "run one scenario as separate DDS processes in lockstep", setup};
+const registration reg{"run", "run one scenario as separate DDS processes in lockstep", setup,
+                       "busride run --seats row3 --duration-s 1 --out run1"};
 
 }  // namespace
 }  // namespace busride::cli

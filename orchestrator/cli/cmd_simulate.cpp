@@ -3,12 +3,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <map>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/orchestration/chain.hpp"
 #include "busride/orchestration/results.hpp"
 #include "cli/command.hpp"
@@ -23,10 +26,10 @@ struct simulate_options {
   bool states = false;
 };
 
-// The seat responses at a glance: ISO 2631-1 figures (Wk, vertical) of every body point.
+// The seat responses at a glance: ISO 2631-1 figures of every body point (Wk, vertical), then
+// of every rated floor (its own figures: Wk on z, Wd on x and y, the vector sums), as `evaluate`
+// of the CSV gives them. A figure the ratings lack is an error, never a printed 0.
 void print_summary(std::ostream& os, const std::vector<orchestration::metric_row>& rows) {
-  os << fmt::format("{:<18} {:<8} {:>10} {:>12} {:>10} {:>8}\n", "seat", "point", "a_w m/s^2",
-                    "VDV m/s^1.75", "MTVV m/s^2", "crest");
   std::map<std::pair<std::string, std::string>, std::map<std::string, double>> table;
   std::vector<std::pair<std::string, std::string>> order;
   for (const auto& r : rows) {
@@ -34,11 +37,29 @@ void print_summary(std::ostream& os, const std::vector<orchestration::metric_row
     if (!table.count(key)) order.push_back(key);
     table[key][r.metric] = r.value;
   }
-  for (const auto& key : order) {
-    auto& m = table[key];
-    os << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
-                      key.second, m["a_w"], m["vdv"], m["mtvv"], m["crest_factor"]);
-  }
+  auto get = [&](const std::pair<std::string, std::string>& key, const std::string& metric) {
+    const auto& m = table.at(key);
+    const auto it = m.find(metric);
+    if (it == m.end())
+      throw std::logic_error("no " + metric + " for " + key.first + "." + key.second);
+    return it->second;
+  };
+  const auto is_floor = [](const auto& key) { return key.second == evaluator::floor_point; };
+  os << fmt::format("{:<18} {:<8} {:>10} {:>12} {:>10} {:>8}\n", "seat", "point", "a_w m/s^2",
+                    "VDV m/s^1.75", "MTVV m/s^2", "crest");
+  for (const auto& key : order)
+    if (!is_floor(key))
+      os << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
+                        key.second, get(key, "a_w"), get(key, "vdv"), get(key, "mtvv"),
+                        get(key, "crest_factor"));
+  if (std::none_of(order.begin(), order.end(), is_floor)) return;
+  os << fmt::format("{:<18} {:<8} {:>10} {:>10} {:>10} {:>12} {:>12}\n", "seat", "point",
+                    "a_wz m/s^2", "a_wx m/s^2", "a_wy m/s^2", "a_v comfort", "a_v health");
+  for (const auto& key : order)
+    if (is_floor(key))
+      os << fmt::format("{:<18} {:<8} {:>10.4f} {:>10.4f} {:>10.4f} {:>12.4f} {:>12.4f}\n",
+                        key.first, key.second, get(key, "a_wz"), get(key, "a_wx"), get(key, "a_wy"),
+                        get(key, "a_v_comfort"), get(key, "a_v_health"));
 }
 
 runner setup(CLI::App& app) {
@@ -69,7 +90,8 @@ runner setup(CLI::App& app) {
   };
 }
 
-const registration reg{"simulate", "simulate one scenario in this process and write a CSV", setup};
+const registration reg{"simulate", "simulate one scenario in this process and write a CSV", setup,
+                       "busride simulate --seats row3 --duration-s 2 --out h.csv"};
 
 }  // namespace
 }  // namespace busride::cli

@@ -175,7 +175,7 @@ runner setup(CLI::App& app) {
 }
 
 const registration reg{"sweep", "run every scenario of a study in parallel (resumable, shardable)",
-                       setup};
+                       setup, "busride sweep --executor in-process --out study"};
 
 }  // namespace
 }  // namespace busride::cli

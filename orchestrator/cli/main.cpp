@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   using namespace busride::cli;
   CLI::App app{"busride: coach ride-vibration co-simulation rated per ISO 2631-1"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "busride 0.1.0");
+  // The version and the commit the build was configured from (CMakeLists.txt: git describe).
+  app.set_version_flag(
+      "--version", std::string("busride " BUSRIDE_VERSION " (commit " BUSRIDE_GIT_DESCRIBE ")"));
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
@@ -35,6 +37,7 @@ int main(int argc, char** argv) {
   for (auto& cmd : all) {
     CLI::App* sub = app.add_subcommand(cmd.name, cmd.summary);
     runners[sub] = cmd.setup(*sub);
+    sub->footer("\nExample:\n  " + cmd.example);
   }
   try {
     app.parse(argc, argv);

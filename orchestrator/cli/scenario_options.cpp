@@ -1,11 +1,30 @@
 #include "cli/scenario_options.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "busride/common/error.hpp"
+#include "busride/evaluator/weighting.hpp"
 #include "busride/orchestration/scenario_text.hpp"
 
 namespace busride::cli {
+namespace {
+
+// Every run is rated: a rate the ISO 2631-1 weighting filters cannot take is refused before
+// anything runs, not after the whole simulation.
+void check_rating_rate(double rate_hz, const std::string& where) {
+  namespace ev = evaluator;
+  if (rate_hz < ev::min_sample_rate_hz || rate_hz > ev::max_sample_rate_hz)
+    throw common::input_error(
+        where, fmt::format("{:g} Hz is outside the rates the ISO 2631-1 weighting filters "
+                           "support ({:g} Hz to {:g} Hz)",
+                           rate_hz, ev::min_sample_rate_hz, ev::max_sample_rate_hz));
+}
+
+}  // namespace
 
 void add_scenario_options(CLI::App& app, scenario_cli_options& o) {
   app.add_option("--scenario", o.scenario_file,
@@ -33,7 +52,11 @@ void add_scenario_options(CLI::App& app, scenario_cli_options& o) {
 }
 
 common::scenario scenario_from_cli(const scenario_cli_options& o) {
-  if (!o.scenario_file.empty()) return orchestration::load_scenario(o.scenario_file);
+  if (!o.scenario_file.empty()) {
+    auto s = orchestration::load_scenario(o.scenario_file);
+    check_rating_rate(1e9 / static_cast<double>(s.step_ns), o.scenario_file + ": rate_hz");
+    return s;
+  }
   common::scenario s;
   s.vehicle = o.preset;
   s.seat_layout = o.seat_layout.empty() ? o.preset : o.seat_layout;
@@ -42,9 +65,14 @@ common::scenario scenario_from_cli(const scenario_cli_options& o) {
   s.speed_kmh = o.speed_kmh;
   s.seats.clear();
   std::stringstream list(o.seats);
-  for (std::string id; std::getline(list, id, ',');)
-    if (!id.empty()) s.seats.push_back(id);
+  for (std::string id; std::getline(list, id, ',');) {
+    if (id.empty()) continue;
+    if (std::find(s.seats.begin(), s.seats.end(), id) != s.seats.end())
+      throw common::input_error("--seats", "seat '" + id + "' is given twice");
+    s.seats.push_back(id);
+  }
   if (s.seats.empty()) throw common::input_error("--seats", "no seat given");
+  if (std::isfinite(o.rate_hz) && o.rate_hz > 0) check_rating_rate(o.rate_hz, "--rate-hz");
   try {
     s.duration_ns = common::seconds_to_ns(o.duration_s);
     s.step_ns = common::step_from_rate_hz(o.rate_hz);

@@ -12,9 +12,6 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 target_link_libraries(busride_occupant PUBLIC busride_linear busride_common
   PRIVATE busride_config_proto fmt::fmt PkgConfig::LIBZIP PkgConfig::TINYXML2 ${CMAKE_DL_LIBS})
-# Where bare model names are looked up unless BUSRIDE_CONFIG_DIR is set at run time.
-target_compile_definitions(busride_occupant PRIVATE
-  BUSRIDE_OCCUPANT_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
 busride_warnings(busride_occupant)
 # protobuf_generate writes "occupant.pb.h" under <build>/configs/schema.
 target_include_directories(busride_occupant PRIVATE ${CMAKE_BINARY_DIR}/configs/schema)

@@ -11,7 +11,6 @@ target_include_directories(busride_vehicle PUBLIC include)
 target_include_directories(busride_vehicle PUBLIC ${CMAKE_BINARY_DIR}/configs/schema)
 target_link_libraries(busride_vehicle PUBLIC busride_linear busride_common busride_config_proto
                                              Eigen3::Eigen)
-target_compile_definitions(busride_vehicle PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
 # UMFPACK (libsuitesparse-dev) for the direct harmonic solution of CalculiX's matrices.
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)

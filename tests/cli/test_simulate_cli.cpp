@@ -5,12 +5,15 @@
 #include <sys/wait.h>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "skip_or_fail.hpp"
 
 namespace {
 
@@ -93,11 +96,80 @@ TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
            {"--duration-s 0.0001", "shorter than one step"},
            {"--duration-s 1e9", "longer than the longest run"},  // once: std::bad_alloc
            {"--duration-s 1e12", "below 9.2e9 s"},
+           {"--seats row3,row3 --duration-s 0.1", "seat 'row3' is given twice"},
+           // Rates the ISO 2631-1 weighting filters cannot take: refused before the run.
+           {"--rate-hz 7 --duration-s 1", "--rate-hz: 7 Hz is outside"},
+           {"--rate-hz 20000 --duration-s 0.1", "250 Hz to 10000 Hz"},
        }) {
     const auto r = run(base + c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(csv)) << c.args << ": wrote " << csv;
   }
+}
+
+// `run` refuses the same rate and a repeated seat before it starts any process (no DDS at all).
+TEST(simulate_cli, run_refuses_a_rate_the_rating_cannot_take_before_it_starts) {
+  const temp_dir dir;
+  const auto out = (dir / "run").string();
+  for (const char* bad : {"--rate-hz 7", "--seats row3,row3"}) {
+    const auto r = run("run --road sine-bump --duration-s 1 " + std::string(bad) + " --out " + out);
+    EXPECT_EQ(r.code, 2) << bad << "\n" << r.output;
+    EXPECT_EQ(r.output.find("spawn"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << bad << ": made " << out;
+  }
+}
+
+// The numbers on a table line after its first `skip` words.
+std::vector<double> numbers_after(const std::string& line, std::size_t skip) {
+  std::istringstream in(line);
+  std::string word;
+  for (std::size_t i = 0; i < skip; ++i) in >> word;
+  std::vector<double> out;
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+
+// The line of `text` that starts with `prefix` ("" if none).
+std::string line_starting(const std::string& text, const std::string& prefix) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) return line;
+  return "";
+}
+
+// Issue 30: the floor's line once printed a_w 0.0000 (a figure the floor does not have). Now it
+// prints the floor's own a_wz, a_wx, a_wy and vector sums, as `evaluate` of the same CSV does.
+TEST(simulate_cli, the_floor_line_holds_the_figures_evaluate_gives_for_the_csv) {
+  const temp_dir dir;
+  const auto csv = (dir / "h.csv").string();
+  const auto sim = run_shell(busride_bin + " simulate --seats row3 --duration-s 2 --out " + csv +
+                             " 2>/dev/null");
+  ASSERT_EQ(sim.code, 0) << sim.output;
+  const auto floor_line = line_starting(sim.output, "row3               floor ");
+  ASSERT_FALSE(floor_line.empty()) << sim.output;
+  const auto f = numbers_after(floor_line, 2);  // a_wz a_wx a_wy a_v_comfort a_v_health
+  ASSERT_EQ(f.size(), 5u) << floor_line;
+  EXPECT_GT(f[0], 0.1) << floor_line;  // the vertical floor moves: never 0
+  const auto ev = run_shell(busride_bin + " evaluate " + csv + " 2>/dev/null");
+  ASSERT_EQ(ev.code, 0) << ev.output;
+  // evaluate prints 4 significant digits, simulate 4 decimals.
+  auto near = [](double a, double b) { return std::abs(a - b) <= 6e-5 + 6e-4 * std::abs(b); };
+  int i = 0;
+  for (const char* axis : {"z", "x", "y"}) {
+    const auto line = line_starting(ev.output, std::string("row3.floor.acc_") + axis + " ");
+    ASSERT_FALSE(line.empty()) << ev.output;
+    const auto e = numbers_after(line, 2);  // channel, W; then a_w ...
+    ASSERT_FALSE(e.empty()) << line;
+    EXPECT_PRED2(near, f[i++], e[0]) << axis << ": " << floor_line << "\n" << line;
+  }
+  const auto sum = line_starting(ev.output, "vector sum row3.floor.acc_*");
+  ASSERT_FALSE(sum.empty()) << ev.output;
+  const auto comfort = sum.find("comfort a_v "), health = sum.find("health a_v ");
+  ASSERT_NE(comfort, std::string::npos) << sum;
+  ASSERT_NE(health, std::string::npos) << sum;
+  EXPECT_PRED2(near, f[3], std::stod(sum.substr(comfort + 12))) << floor_line << "\n" << sum;
+  EXPECT_PRED2(near, f[4], std::stod(sum.substr(health + 11))) << floor_line << "\n" << sum;
 }
 
 // The CSV streams as the chain computes it: to a file or, with --out -, to standard output, with
@@ -138,7 +210,8 @@ bool is_character_device(const char* path) {
 TEST(simulate_cli, an_output_path_that_is_a_full_device_fails_and_stays_a_device) {
   // --out naming a device writes to it in place: /dev/full must give ENOSPC, never be replaced
   // by a renamed regular file.
-  if (!is_character_device("/dev/full")) GTEST_SKIP() << "/dev/full is not a character device here";
+  BUSRIDE_SKIP_OR_FAIL_IF(
+      is_character_device("/dev/full") ? "" : "/dev/full is not a character device here");
   const auto r = run("simulate --road sine-bump --seats row3 --duration-s 1 --out /dev/full");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("/dev/full: write failed: No space left on device"), std::string::npos)

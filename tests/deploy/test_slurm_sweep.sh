@@ -13,7 +13,8 @@
 # (slurmctld listens on the wildcard address, which there means loopback alone), the node gets
 # a host name of its own, and when this script ends the kernel ends whatever it left. Before
 # that, the EXIT trap stops each daemon by the pid it started. Exit 77 (CTest SKIP) when the
-# machine cannot run it (not root, no Slurm or munge); under CI=true that is a failure instead.
+# machine cannot run it (not root, no Slurm or munge, no namespaces: a chroot or a container);
+# under CI=true that is a failure instead.
 set -euo pipefail
 
 busride="$(realpath "${1:?usage: test_slurm_sweep.sh BUSRIDE SOURCE_DIR [EXECUTOR]}")"
@@ -37,6 +38,10 @@ if [ -z "${BUSRIDE_SLURM_TEST_INNER:-}" ]; then
     command -v "$tool" >/dev/null || skip "no '$tool' (Debian packages slurm-wlm, munge, util-linux, iproute2)"
   done
   [ -x "$busride" ] || fail "no busride executable at $busride"
+  # Tried for real: in a chroot or a container without the capability, unshare fails (e.g.
+  # "cannot change root filesystem propagation: Invalid argument").
+  said=$(unshare --net --uts --pid --mount --mount-proc --fork --kill-child -- true 2>&1) ||
+    skip "cannot make the test's namespaces here: ${said:-unshare failed}"
   # The temporary folder belongs to this outer shell, so that it goes even when the namespace
   # is killed. --kill-child: if unshare dies, the namespace's init dies, and with it everything.
   tmp="$(mktemp -d /tmp/busride-slurm.XXXXXX)"

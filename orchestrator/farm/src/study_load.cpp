@@ -13,6 +13,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
+#include "busride/evaluator/weighting.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/orchestration/scenario_text.hpp"
 #include "busride/orchestration/study.hpp"
@@ -266,9 +267,13 @@ study study_from_config(const config::Study& c, const std::string& where, const 
     common::time_ns step_ns = 0;
     if (!std::isfinite(rate))
       fail(at("rate_hz"), f + "rate_hz", fmt::format("must be a finite rate in Hz, got {}", rate));
-    if (rate < 250.0)
+    if (rate < evaluator::min_sample_rate_hz)
       fail(at("rate_hz"), f + "rate_hz",
            fmt::format("{} Hz is below 250 Hz, the lowest rate the ISO 2631-1 filters support",
+                       rate));
+    if (rate > evaluator::max_sample_rate_hz)
+      fail(at("rate_hz"), f + "rate_hz",
+           fmt::format("{} Hz is above 10 kHz, the highest rate the ISO 2631-1 filters support",
                        rate));
     try {
       step_ns = common::step_from_rate_hz(rate);
@@ -431,6 +436,12 @@ study study_from_config(const config::Study& c, const std::string& where, const 
            fmt::format("speed must be in (0, 200] km/h, got {}", sc.speed_kmh()));
     if (sc.step_ns() < 0) fail(at("step_ns"), f + "step_ns", "must be positive");
     const auto step_ns = sc.step_ns() == 0 ? 1'000'000 : sc.step_ns();
+    if (const double rate = 1e9 / static_cast<double>(step_ns);
+        rate < evaluator::min_sample_rate_hz || rate > evaluator::max_sample_rate_hz)
+      fail(at("step_ns"), f + "step_ns",
+           fmt::format("{} ns is a rate of {:g} Hz, outside 250 Hz to 10 kHz, the rates the "
+                       "ISO 2631-1 filters support",
+                       step_ns, rate));
     if (sc.duration_ns() < 0 || (sc.duration_ns() != 0 && sc.duration_ns() < step_ns))
       fail(at("duration_ns"), f + "duration_ns", "duration is shorter than one step");
     if (!sc.has_road()) fail(at("id"), f + "road", "field road is missing");

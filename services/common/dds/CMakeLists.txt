@@ -18,10 +18,8 @@ add_library(busride_dds STATIC src/transport.cpp src/fastdds_backend.cpp src/cyc
 target_include_directories(busride_dds PUBLIC include PRIVATE src)
 target_link_libraries(busride_dds PUBLIC busride_common Threads::Threads
                       PRIVATE busride_config_proto busride_idl_fastdds busride_idl_cyclone fastrtps fastcdr CycloneDDS::ddsc OpenSSL::Crypto ${CMAKE_DL_LIBS})
-# The shipped loopback-only profiles; a participant without an explicit profile always uses them.
+# The shipped loopback-only profiles (a participant without an explicit profile always uses them)
+# and the network profiles are under common::config_dir(): dds/ and networks/.
 target_compile_definitions(busride_dds PRIVATE
-  BUSRIDE_FASTDDS_PROFILE_DEFAULT="${BUSRIDE_CONFIG_DIR}/dds/fastdds-loopback.xml"
-  BUSRIDE_CYCLONEDDS_CONFIG_DEFAULT="${BUSRIDE_CONFIG_DIR}/dds/cyclonedds-loopback.xml"
-  BUSRIDE_NETWORKS_DIR="${BUSRIDE_CONFIG_DIR}/networks"
   BUSRIDE_CYCLONE_SECURITY_DIR="${BUSRIDE_CYCLONE_SECURITY_DIR}")
 busride_warnings(busride_dds)

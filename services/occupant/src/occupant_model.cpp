@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "busride/common/config_dir.hpp"
 #include "busride/common/error.hpp"
 #include "busride/occupant/fmu_model.hpp"
 #include "busride/occupant/lumped_model.hpp"
@@ -13,8 +14,7 @@ namespace busride::occupant {
 namespace {
 
 std::filesystem::path config_dir() {
-  if (const char* env = std::getenv("BUSRIDE_CONFIG_DIR"); env && *env) return env;
-  return BUSRIDE_OCCUPANT_CONFIG_DIR;
+  return common::config_dir();
 }
 
 bool looks_like_path(const std::string& s) {

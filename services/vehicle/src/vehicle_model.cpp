@@ -8,13 +8,10 @@
 #include <sstream>
 #include <utility>
 
+#include "busride/common/config_dir.hpp"
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/vehicle/fe_body.hpp"
-
-#ifndef BUSRIDE_CONFIG_DIR
-#define BUSRIDE_CONFIG_DIR "configs"
-#endif
 
 namespace busride::vehicle {
 namespace {
@@ -89,8 +86,7 @@ std::string dof_suffix(config::Dof d) {
 }  // namespace
 
 std::string config_dir() {
-  if (const char* env = std::getenv("BUSRIDE_CONFIG_DIR"); env && *env) return env;
-  return BUSRIDE_CONFIG_DIR;
+  return common::config_dir().string();
 }
 
 vehicle_model vehicle_model::from_config(const config::Vehicle& cfg, const std::string& where) {

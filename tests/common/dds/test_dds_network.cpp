@@ -26,6 +26,7 @@
 
 #include "busride/dds/transport.hpp"
 #include "netns_probe.hpp"
+#include "skip_or_fail.hpp"
 
 namespace dds = busride::dds;
 using namespace std::chrono_literals;
@@ -141,8 +142,7 @@ std::vector<sock> sockets_in(const std::string& ns) {
 TEST(dds_network, default_profiles_bind_and_send_only_on_loopback) {
   // A chroot or an unprivileged container cannot make namespaces: say so instead of failing.
   // Without namespaces, test_dds_loopback_sockets still checks every socket of a real run.
-  if (const auto why = busride::test::why_no_network_namespaces(); !why.empty())
-    GTEST_SKIP() << why;
+  BUSRIDE_SKIP_OR_FAIL_IF(busride::test::why_no_network_namespaces());
   netns ns(std::to_string(::getpid() % 100000));
   ASSERT_TRUE(ns.ok) << "could not build the test namespace " << ns.name;
   const int domain = dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()));

@@ -26,6 +26,7 @@
 #include "busride/dds/security.hpp"
 #include "busride/dds/transport.hpp"
 #include "child_process.hpp"
+#include "skip_or_fail.hpp"
 
 namespace dds = busride::dds;
 namespace fs = std::filesystem;
@@ -134,7 +135,8 @@ int domain_for(int offset) {
 }  // namespace
 
 TEST(DdsSecurity, CredentialsAreWhatOpensslItselfAccepts) {
-  if (capture("command -v openssl").empty()) GTEST_SKIP() << "no openssl command to check with";
+  BUSRIDE_SKIP_OR_FAIL_IF(capture("command -v openssl").empty() ? "no openssl command to check with"
+                                                                : "");
   credentials c(domain_for(0));
   for (const char* id : {"genuine", "peer"}) {
     const auto cert = (c.run / (std::string(id) + ".cert.pem")).string();

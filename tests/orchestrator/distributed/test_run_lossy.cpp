@@ -13,6 +13,7 @@
 
 #include "lossy_relay.hpp"
 #include "netns_lab.hpp"
+#include "skip_or_fail.hpp"
 #include "test_run_helpers.hpp"
 
 namespace busride::test {
@@ -44,7 +45,7 @@ struct lossy_case {
 class RunLossy : public ::testing::TestWithParam<lossy_case> {};
 
 TEST_P(RunLossy, TimeSeriesIsBitIdenticalToInProcess) {
-  if (const auto why = cannot_run_here(); !why.empty()) GTEST_SKIP() << why;
+  BUSRIDE_SKIP_OR_FAIL_IF(cannot_run_here());
   const auto& c = GetParam();
   const auto dir = fresh_dir(std::string("lossy-") + c.name);
   const std::vector<std::string> coupling =

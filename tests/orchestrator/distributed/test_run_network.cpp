@@ -34,6 +34,7 @@
 #include <set>
 
 #include "netns_lab.hpp"
+#include "skip_or_fail.hpp"
 #include "test_run_helpers.hpp"
 
 namespace busride::test {
@@ -221,7 +222,7 @@ double max_relative_difference(const csv_table& got, const csv_table& ref, std::
 }
 
 void expect_lab_run_matches_in_process(const lab_run& r, const std::string& name) {
-  if (const auto why = cannot_build_lab(); !why.empty()) GTEST_SKIP() << why;
+  BUSRIDE_SKIP_OR_FAIL_IF(cannot_build_lab());
   const auto dir = fresh_dir(name);
   std::string log;
   ASSERT_EQ(run(with_out({"simulate"}, (dir / "simulate.csv").string()), dir, log), 0) << log;
@@ -357,7 +358,7 @@ TEST(RunNetwork, FastThroughAStandaloneDiscoveryServerEqualsInProcess) {
 // the run, naming the component and its lost lease, and the others are told to abort.
 void lose_vehicle(const std::string& vendor, bool link_down, const std::string& name,
                   const std::string& network = "netns-lab") {
-  if (const auto why = cannot_build_lab(); !why.empty()) GTEST_SKIP() << why;
+  BUSRIDE_SKIP_OR_FAIL_IF(cannot_build_lab());
   const auto dir = fresh_dir(name);
   own_interfaces_watch watch;
   ASSERT_TRUE(watch.ok());

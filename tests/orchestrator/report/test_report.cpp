@@ -6,6 +6,7 @@
 #include <set>
 
 #include "busride/orchestration/sweep.hpp"
+#include "skip_or_fail.hpp"
 #include "test_util.hpp"
 
 namespace orch = busride::orchestration;
@@ -99,7 +100,7 @@ TEST_F(Report, EveryPlotIsAPngReferencedFromTheHtml) {
 
 TEST_F(Report, OpensInHeadlessChromiumWithEveryImageLoaded) {
   const auto chromium = find_chromium();
-  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed";
+  BUSRIDE_SKIP_OR_FAIL_IF(chromium.empty() ? "chromium is not installed" : "");
   const fs::path out = dir_->path / "out";
   busride::test::temp_dir profile("chromium-profile");
   std::string dom;

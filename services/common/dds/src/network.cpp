@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "backend.hpp"
+#include "busride/common/config_dir.hpp"
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "network.pb.h"
@@ -31,10 +32,14 @@ bool has_suffix(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+fs::path networks_dir() {
+  return common::config_dir() / "networks";
+}
+
 std::string available_names() {
   std::set<std::string> names;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(BUSRIDE_NETWORKS_DIR, ec))
+  for (const auto& e : fs::directory_iterator(networks_dir(), ec))
     if (e.path().extension() == ".textproto") names.insert(e.path().stem().string());
   std::string out = "loopback";
   for (const auto& n : names) out += ", " + n;
@@ -126,8 +131,7 @@ network_profile load_network(const std::string& name_or_file) {
                        has_suffix(name_or_file, ".textproto") ||
                        has_suffix(name_or_file, ".txtpb") || has_suffix(name_or_file, ".pbtxt") ||
                        has_suffix(name_or_file, ".json");
-  fs::path file = is_path ? fs::path(name_or_file)
-                          : fs::path(BUSRIDE_NETWORKS_DIR) / (name_or_file + ".textproto");
+  fs::path file = is_path ? fs::path(name_or_file) : networks_dir() / (name_or_file + ".textproto");
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) {
     if (is_path) throw common::input_error(file.string(), "network profile file does not exist");

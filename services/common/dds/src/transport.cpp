@@ -8,6 +8,7 @@
 #include <set>
 
 #include "backend.hpp"
+#include "busride/common/config_dir.hpp"
 #include "busride/common/error.hpp"
 
 namespace busride::dds {
@@ -161,7 +162,9 @@ std::string resolve_profile(vendor v, const std::string& explicit_profile) {
     }
   }
   if (path.empty()) {
-    path = v == vendor::fast ? BUSRIDE_FASTDDS_PROFILE_DEFAULT : BUSRIDE_CYCLONEDDS_CONFIG_DEFAULT;
+    path = (common::config_dir() / "dds" /
+            (v == vendor::fast ? "fastdds-loopback.xml" : "cyclonedds-loopback.xml"))
+               .string();
     where = "shipped loopback profile";
   }
   std::error_code ec;

@@ -1,5 +1,6 @@
 #include "busride/common/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "busride/common/error.hpp"
@@ -32,6 +33,10 @@ void validate(const scenario& s) {
                                  " s is longer than the longest run (7 days = " +
                                  std::to_string(max_duration_ns / ns_per_second) + " s)");
   if (s.seats.empty()) throw input_error(where, "field seats is empty");
+  // A seat twice would write its columns twice and rate it twice.
+  for (auto it = s.seats.begin(); it != s.seats.end(); ++it)
+    if (std::find(s.seats.begin(), it, *it) != it)
+      throw input_error(where, "field seats lists seat '" + *it + "' twice");
 }
 
 }  // namespace busride::common

@@ -54,8 +54,8 @@ class occupant_model {
 // Index of `point` in model.point_names(); throws std::out_of_range naming the model if absent.
 int point_index(const occupant_model& model, const std::string& point);
 
-// Loads configs/occupants/<name>.textproto (from BUSRIDE_CONFIG_DIR in the environment, or the
-// build's configs directory) when given a bare name, or the file at a path (.textproto or
+// Loads configs/occupants/<name>.textproto (under common::config_dir(): BUSRIDE_CONFIG_DIR in the
+// environment, the installed or the source tree's configs) when given a bare name, or the file at a path (.textproto or
 // .json, or an FMI 2.0 co-simulation .fmu: fmu_model.hpp). Bad files throw common::input_error
 // naming file, line and field.
 std::unique_ptr<occupant_model> load_occupant_model(const std::string& name_or_path);

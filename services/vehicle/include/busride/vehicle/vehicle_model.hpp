@@ -167,7 +167,7 @@ class vehicle_model {
   std::string modes_file_;
 };
 
-// Directory of the shipped presets (env BUSRIDE_CONFIG_DIR overrides the build-time default).
+// Directory of the shipped presets: common::config_dir() (env BUSRIDE_CONFIG_DIR first).
 std::string config_dir();
 
 // Seat layout: a preset name (configs/seats/<name>.textproto) or a path. Ids unique, values finite.
