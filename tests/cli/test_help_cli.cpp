@@ -89,8 +89,7 @@ TEST(help_cli, every_subcommand_lists_an_example_of_itself) {
 // Examples not run here, and why: each still must exist (above).
 const std::set<std::string> not_run = {
     "discovery-server",  // serves on the host its network profile names (a lab of namespaces)
-    "merge", "sweep",    // the whole default study: test_sweep and tests/deploy run it
-    "fem-modes",         // CalculiX: test_fe_body runs the same solve
+    "fem-modes",         // a minute of CalculiX: test_fe_body runs the same solve
 };
 
 TEST(help_cli, every_example_runs_as_written_from_an_empty_folder) {
@@ -108,9 +107,9 @@ TEST(help_cli, every_example_runs_as_written_from_an_empty_folder) {
     fs::create_directories(dir);
     // The example as a user pastes it into bash (its last command's status, after what it put
     // in the background); `timeout` bounds a hang.
-    const auto r =
-        run_shell("cd " + quoted(dir.string()) + " && PATH=" + quoted((root / "bin").string()) +
-                  ":\"$PATH\" timeout 300 bash -c " + quoted(example + "\nrc=$?; wait; exit $rc") + " 2>&1");
+    const auto r = run_shell(
+        "cd " + quoted(dir.string()) + " && PATH=" + quoted((root / "bin").string()) +
+        ":\"$PATH\" timeout 300 bash -c " + quoted(example + "\nrc=$?; wait; exit $rc") + " 2>&1");
     EXPECT_EQ(r.code, 0) << name << ": " << example << "\n" << r.output;
   }
   std::error_code ec;
