@@ -25,7 +25,8 @@ shards=4
 fail() { echo "FAIL: $*" >&2; exit 1; }
 skip() {
   if [ "${CI:-}" = true ]; then
-    echo "FAIL: $* (CI must run this test: scripts/setup.sh installs slurm-wlm and munge)" >&2
+    echo "FAIL: $* (CI must run this test: as root where namespaces can be made, with" \
+      "scripts/setup.sh's slurm-wlm and munge)" >&2
     exit 1
   fi
   echo "SKIP: $*" >&2
