@@ -1,16 +1,11 @@
 #include "busride/vehicle/config_dir.hpp"
 
-#include <cstdlib>
-
-#ifndef BUSRIDE_CONFIG_DIR
-#define BUSRIDE_CONFIG_DIR "configs"
-#endif
+#include "busride/common/config_dir.hpp"
 
 namespace busride::vehicle {
 
 std::string config_dir() {
-  if (const char* env = std::getenv("BUSRIDE_CONFIG_DIR"); env && *env) return env;
-  return BUSRIDE_CONFIG_DIR;
+  return common::config_dir().string();
 }
 
 }  // namespace busride::vehicle

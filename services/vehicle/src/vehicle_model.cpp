@@ -8,6 +8,7 @@
 #include <sstream>
 #include <utility>
 
+#include "busride/common/config_dir.hpp"
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/vehicle/fe_body.hpp"

@@ -3,7 +3,7 @@
 
 namespace busride::vehicle {
 
-// Directory of the shipped presets (env BUSRIDE_CONFIG_DIR overrides the build-time default).
+// Directory of the shipped presets: common::config_dir() (env BUSRIDE_CONFIG_DIR first).
 std::string config_dir();
 
 }  // namespace busride::vehicle
