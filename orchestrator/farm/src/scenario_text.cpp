@@ -7,22 +7,6 @@
 
 namespace busride::orchestration {
 
-config::Scenario to_config(const scenario& s) {
-  config::Scenario c;
-  c.set_id(s.id);
-  c.set_vehicle(s.vehicle);
-  c.set_seat_layout(s.seat_layout);
-  c.set_occupant(s.occupant);
-  *c.mutable_road() = s.road;
-  c.set_speed_kmh(s.speed_kmh);
-  for (const auto& seat : s.seats) c.add_seats(seat);
-  c.set_duration_ns(s.duration_ns);
-  c.set_step_ns(s.step_ns);
-  c.set_integrator(s.method == linear::integrator::cvode ? config::CVODE : config::EXACT);
-  c.set_coupling(s.coupling_mode == coupling::two_way ? config::TWO_WAY : config::ONE_WAY);
-  return c;
-}
-
 scenario from_config(const config::Scenario& c, const std::string& where) {
   scenario s;
   if (!c.id().empty()) s.id = c.id();

@@ -10,6 +10,7 @@
 
 #include "busride/common/error.hpp"
 #include "busride/scenario/run_setup.hpp"
+#include "busride/scenario/scenario_config.hpp"
 #include "run_setup.pb.h"
 
 namespace busride::common {
@@ -35,20 +36,8 @@ std::string join(const std::vector<std::string>& items) {
 }  // namespace
 
 std::string encode_run_setup(const distributed_setup& d) {
-  const auto& s = d.s;
   config::RunSetup m;
-  auto& sc = *m.mutable_scenario();
-  sc.set_id(s.id);
-  sc.set_vehicle(s.vehicle);
-  sc.set_seat_layout(s.seat_layout);
-  sc.set_occupant(s.occupant);
-  *sc.mutable_road() = s.road;
-  sc.set_speed_kmh(s.speed_kmh);
-  for (const auto& seat : s.seats) sc.add_seats(seat);
-  sc.set_duration_ns(s.duration_ns);
-  sc.set_step_ns(s.step_ns);
-  sc.set_integrator(s.method == linear::integrator::cvode ? config::CVODE : config::EXACT);
-  sc.set_coupling(s.coupling_mode == coupling::two_way ? config::TWO_WAY : config::ONE_WAY);
+  *m.mutable_scenario() = to_config(d.s);
   m.set_grant_window(d.grant_window);
   m.set_timeseries(d.timeseries);
   for (const auto& [seat, csv] : d.sensor_csv) (*m.mutable_sensor_csv())[seat] = csv;
@@ -133,20 +122,7 @@ distributed_setup decode_run_setup(const std::string& text, const std::string& w
         errors.message_.empty() ? "not a valid busride.config.RunSetup" : errors.message_);
   // Every field is taken from the message (its zero when absent), not from the struct defaults.
   distributed_setup d;
-  auto& s = d.s;
-  const auto& sc = m.scenario();
-  s.id = sc.id();
-  s.vehicle = sc.vehicle();
-  s.seat_layout = sc.seat_layout();
-  s.occupant = sc.occupant();
-  s.road = sc.road();
-  s.speed_kmh = sc.speed_kmh();
-  s.seats.assign(sc.seats().begin(), sc.seats().end());
-  s.duration_ns = sc.duration_ns();
-  s.step_ns = sc.step_ns();
-  s.method =
-      sc.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
-  s.coupling_mode = sc.coupling() == config::TWO_WAY ? coupling::two_way : coupling::one_way;
+  d.s = scenario_fields(m.scenario());
   d.grant_window = m.grant_window();
   d.timeseries = m.timeseries();
   d.sensor_csv.insert(m.sensor_csv().begin(), m.sensor_csv().end());

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "busride/scenario/scenario.hpp"
+#include "busride/scenario/scenario_config.hpp"
 #include "scenario.pb.h"
 
 namespace busride::orchestration {
@@ -12,7 +13,7 @@ using common::coupling;
 using common::parse_coupling;
 using common::scenario;
 
-config::Scenario to_config(const scenario& s);
+using common::to_config;
 // `where` names the source (file) in error messages.
 scenario from_config(const config::Scenario& c, const std::string& where);
 
