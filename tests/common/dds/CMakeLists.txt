@@ -20,7 +20,9 @@ add_dependencies(test_dds_loopback_sockets busride)
 add_executable(test_dds_intruder test_dds_intruder.cpp)
 busride_warnings(test_dds_intruder)
 target_link_libraries(test_dds_intruder PRIVATE busride_dds)
-busride_test(test_dds_security DDS SOURCES test_dds_security.cpp LIBS busride_dds)
+# REAL_TIME: the secure handshakes must finish inside each case's 4 s window; beside a CalculiX
+# test on the other core the Fast DDS case once read nothing in it.
+busride_test(test_dds_security DDS REAL_TIME SOURCES test_dds_security.cpp LIBS busride_dds)
 target_compile_definitions(test_dds_security PRIVATE BUSRIDE_DDS_INTRUDER="$<TARGET_FILE:test_dds_intruder>")
 add_dependencies(test_dds_security test_dds_intruder)
 # The generated network-profile files, parsed back (no participant, no network).
