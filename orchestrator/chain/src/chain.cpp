@@ -22,11 +22,9 @@ double coupled_mass_kg(const scenario& s, const chain_models& m) {
 std::vector<std::string> signal_names(const scenario& s, const std::vector<std::string>& points) {
   std::vector<std::string> names;
   for (const auto& seat : s.seats) {
-    names.push_back(seat + ".floor.z");
-    names.push_back(seat + ".floor.vel_z");
-    names.push_back(seat + ".floor.acc_z");
-    names.push_back(seat + ".floor.acc_x");  // fore-aft, as a floor-fixed accelerometer reads it
-    names.push_back(seat + ".floor.acc_y");  // lateral
+    // z, vel_z, acc_z, then acc_x (fore-aft) and acc_y (lateral) as a floor-fixed accelerometer
+    // reads them: the stages' floor_motion layout.
+    for (const auto& f : stage::floor_motion_signals()) names.push_back(seat + ".floor." + f);
     for (const auto& p : points) names.push_back(seat + "." + p + ".acc_z");
     names.push_back(seat + ".seat.force_z");
   }

@@ -71,11 +71,18 @@ stage_chain::stage_chain(std::vector<std::unique_ptr<stage>> stages)
   }
 }
 
-void stage_chain::gather(wire& w, bool at_end) {
-  const auto source = at_end || w.feedback ? stages_[w.producer]->output(w.port)
-                                           : std::span<const double>(previous_[w.producer][w.port]);
+std::span<const double> stage_chain::source(const wire& w, bool at_end) const {
+  // A later producer has not stepped yet: its current output is its value at t.
+  if (at_end || w.feedback) return stages_[w.producer]->output(w.port);
+  return previous_[w.producer][w.port];
+}
+
+std::span<const double> stage_chain::view(wire& w, bool at_end) {
+  const auto from = source(w, at_end);
+  if (w.pick.empty()) return from;
   auto& into = at_end ? w.end : w.begin;
-  for (std::size_t i = 0; i < w.pick.size(); ++i) into[i] = source[w.pick[i]];
+  for (std::size_t i = 0; i < w.pick.size(); ++i) into[i] = from[w.pick[i]];
+  return into;
 }
 
 void stage_chain::initialize(common::time_ns t0) {
@@ -88,11 +95,7 @@ void stage_chain::initialize(common::time_ns t0) {
         in_[c][i] = {};
         continue;
       }
-      std::span<const double> now = stages_[w.producer]->output(w.port);
-      if (!w.pick.empty()) {
-        gather(w, true);
-        now = w.end;
-      }
+      const auto now = view(w, true);
       in_[c][i] = {now, now};
     }
     stages_[c]->initialize(t0, in_[c]);
@@ -113,23 +116,8 @@ void stage_chain::do_step(common::time_ns t, common::time_ns h) {
       auto& v = in_[c][i];
       const auto mode = inputs[i].input_hold;
       v = {};
-      if (mode != hold::sample) {  // the value at t
-        if (!w.pick.empty()) {
-          gather(w, false);
-          v.begin = w.begin;
-        } else {
-          v.begin = w.feedback ? stages_[w.producer]->output(w.port)
-                               : std::span<const double>(previous_[w.producer][w.port]);
-        }
-      }
-      if (mode != hold::zero_order) {  // the value at t + h
-        if (!w.pick.empty()) {
-          gather(w, true);
-          v.end = w.end;
-        } else {
-          v.end = stages_[w.producer]->output(w.port);
-        }
-      }
+      if (mode != hold::sample) v.begin = view(w, false);   // the value at t
+      if (mode != hold::zero_order) v.end = view(w, true);  // the value at t + h
     }
     stages_[c]->do_step(t, h, in_[c]);
   }

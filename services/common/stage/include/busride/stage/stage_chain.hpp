@@ -34,8 +34,10 @@ class stage_chain {
                                      // empty: the layouts are the same
     std::vector<double> begin, end;  // gathered values (pick non-empty)
   };
-  void gather(wire& w, bool at_end);
-  input_values values_of(const wire& w) const;
+  // The producer's values an input reads at t (at_end false) or at t + h, in the producer's layout.
+  std::span<const double> source(const wire& w, bool at_end) const;
+  // The input's values at t or at t + h, in its own layout (gathered when the layouts differ).
+  std::span<const double> view(wire& w, bool at_end);
   std::vector<std::unique_ptr<stage>> stages_;
   std::vector<std::vector<wire>> wires_;  // per stage, per input port
   // The value at t of every output port something reads with first-order hold, per stage and
