@@ -1,6 +1,7 @@
 // busride component KIND: one process of a distributed run (spawned by `busride run`, or started
 // by hand / on another host to join a run started with `busride run --connect`). Each kind's
-// body lives beside its service (services/<name>/component).
+// declaration (or, for a sensor or sink, its body) lives beside its service
+// (services/<name>/component); the stages run in one host (busride/component/stage_host.hpp).
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/dds/network.hpp"
@@ -23,11 +24,18 @@ struct component_cli {
   std::string secure_dir;
 };
 
+// A stage's kind runs in the generic stage host: its declaration is all it adds.
+template <component::stage_process (*declare)(const common::distributed_setup&)>
+void run_stage(dds::participant& p, runtime::component_runtime& rt,
+               const common::distributed_setup& d) {
+  component::run_stage(p, rt, d, declare(d));
+}
+
 component::component_body body_of(const component::component_options& o) {
-  if (o.kind == "road") return road::run_road_component;
-  if (o.kind == "vehicle") return vehicle::run_vehicle_component;
-  if (o.kind == "occupant") return occupant::run_occupant_component;
-  if (o.kind == "evaluator") return evaluator::run_evaluator_component;
+  if (o.kind == "road") return run_stage<road::road_process>;
+  if (o.kind == "vehicle") return run_stage<vehicle::vehicle_process>;
+  if (o.kind == "occupant") return run_stage<occupant::occupant_process>;
+  if (o.kind == "evaluator") return run_stage<evaluator::evaluator_process>;
   if (o.kind == "sensor") return sensors::sensor_component(o);
   if (o.kind == "sink") return sensors::run_output_component;
   throw common::input_error("component kind", "unknown '" + o.kind +

@@ -17,7 +17,7 @@
 #include "busride/component/seat_samples.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
-#include "busride/evaluator/evaluator_component.hpp"
+#include "busride/component/stage_host.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/chain/chain.hpp"
 #include "busride/distributed/distributed.hpp"
@@ -405,7 +405,7 @@ run_result run_distributed(const run_options& o) {
       auto& m = batch[i];
       if (m.run != result.run_id) continue;
       metric_guard.check("the metrics", metric_senders[i], dds::topic::metric);
-      if (m.name == evaluator::probe_metric_name)
+      if (m.name == component::probe_metric_name)
         metric_synced = true;
       else
         metrics.push_back(std::move(m));

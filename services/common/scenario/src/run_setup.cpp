@@ -294,8 +294,8 @@ bool vehicle_runs(const distributed_setup& d) {
 }  // namespace
 
 std::vector<std::string> floor_rated_seats(const distributed_setup& d) {
-  // The occupant model passes on the vehicle's floor with its body response (BodyResponse
-  // floor_acc_mps2): a seat qualifies where both models run.
+  // The evaluator rates the vehicle model's floor beside the occupant model's body: a seat
+  // qualifies where both models run.
   std::vector<std::string> out;
   for (const auto& seat : occupant_seats(d))
     if (!floor_from_sensor(d, seat)) out.push_back(seat);
@@ -323,7 +323,8 @@ int expected_wheel_readers(const distributed_setup& d) {
   return 1 + outputs_of(d, "road");
 }
 int expected_floor_readers(const distributed_setup& d) {
-  return (occupant_seats(d).empty() ? 0 : 1) + (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
+  return (occupant_seats(d).empty() ? 0 : 1) + (floor_rated_seats(d).empty() ? 0 : 1) +
+         (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
 }
 int expected_body_readers(const distributed_setup& d) {
   return 1 + (d.timeseries ? 1 : 0) + outputs_of(d, "body");

@@ -1,11 +1,14 @@
 #include "busride/evaluator/evaluator_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/statistics.hpp"
+
+#include <spdlog/spdlog.h>
 
 namespace busride::evaluator {
 
@@ -94,7 +97,8 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
 }
 
 evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points,
-                                 double fs_hz, std::vector<std::string> floor_seats)
+                                 double fs_hz, std::vector<std::string> floor_seats,
+                                 std::vector<std::string> measured_seats)
     : seats_(std::move(seats)),
       points_(std::move(points)),
       fs_hz_(fs_hz),
@@ -108,6 +112,20 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
                        floor_seats_,
                        {"acc_x", "acc_y", "acc_z"},
                        st::hold::sample});
+  if (!measured_seats.empty()) {
+    inputs_.push_back(
+        {std::string(st::topic::measured_body), true, measured_seats, points_, st::hold::sample});
+    measured_rating_ = std::make_unique<evaluator_stage>(measured_seats, points_, fs_hz_);
+    for (const auto& seat : measured_seats) {
+      const auto at = std::find(seats_.begin(), seats_.end(), seat);
+      if (at == seats_.end())
+        throw std::invalid_argument("evaluator: measured seat '" + seat +
+                                    "' is not a seat of the run");
+      measured_.push_back({static_cast<std::size_t>(at - seats_.begin()),
+                           std::vector<std::vector<double>>(points_.size()),
+                           std::vector<std::vector<double>>(points_.size())});
+    }
+  }
   channels_.reserve(seats_.size() * points_.size());
   try {
     for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
@@ -124,10 +142,41 @@ void evaluator_stage::record_all(std::span<const ::busride::stage::input_values>
   const auto n = points_.size();
   for (std::size_t i = 0; i < seats_.size(); ++i)
     for (std::size_t j = 0; j < n; ++j) record(i, j, body[i * n + j]);
-  if (floor_seats_.empty()) return;
-  const auto floor = in[1].end;  // acc_x, acc_y, acc_z per floor seat
-  for (std::size_t i = 0; i < floor_seats_.size(); ++i)
-    record_floor(i, floor[3 * i], floor[3 * i + 1], floor[3 * i + 2]);
+  std::size_t port = 1;
+  if (!floor_seats_.empty()) {
+    const auto floor = in[port++].end;  // acc_x, acc_y, acc_z per floor seat
+    for (std::size_t i = 0; i < floor_seats_.size(); ++i)
+      record_floor(i, floor[3 * i], floor[3 * i + 1], floor[3 * i + 2]);
+  }
+  if (measured_.empty()) return;
+  const auto measured = in[port].end;
+  for (std::size_t i = 0; i < measured_.size(); ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double x = measured[i * n + j];
+      measured_rating_->record(i, j, x);
+      measured_[i].measured[j].push_back(x);
+      measured_[i].model[j].push_back(body[measured_[i].seat * n + j]);
+    }
+}
+
+std::vector<metric_row> evaluator_stage::finish() {
+  auto rows = rate();
+  if (!measured_rating_) return rows;
+  for (auto& r : measured_rating_->rate()) {
+    r.metric = "measured_" + r.metric;
+    rows.push_back(std::move(r));
+  }
+  for (const auto& m : measured_)
+    for (std::size_t j = 0; j < points_.size(); ++j) {
+      const auto compared = comparison_rows(seats_[m.seat], points_[j], m.model[j], m.measured[j]);
+      if (compared.size() < 5)
+        spdlog::warn(
+            "evaluator: {}.{}: MAPE or r is undefined (no sample above the MAPE floor, or a "
+            "constant series) and left out",
+            seats_[m.seat], points_[j]);
+      rows.insert(rows.end(), compared.begin(), compared.end());
+    }
+  return rows;
 }
 
 void evaluator_stage::initialize(common::time_ns,

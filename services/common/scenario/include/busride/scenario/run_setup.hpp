@@ -115,7 +115,7 @@ std::vector<component_spec> components_of(const distributed_setup& d);
 
 // Remote readers each writer must match before the run starts.
 int expected_wheel_readers(const distributed_setup& d);  // vehicle
-int expected_floor_readers(const distributed_setup& d);  // occupant if any (+ orchestrator series)
+int expected_floor_readers(const distributed_setup& d);  // occupant, evaluator (+ series, sinks)
 int expected_body_readers(const distributed_setup& d);   // evaluator (+ orchestrator series)
 int expected_floor_writers(const distributed_setup& d);  // vehicle + one per sensor seat
 int expected_body_writers(const distributed_setup& d);   // occupant + one per body sensor

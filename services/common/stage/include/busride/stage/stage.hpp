@@ -22,6 +22,8 @@ inline constexpr std::string_view floor_motion = "floor_motion";    // vehicle �
 inline constexpr std::string_view body_response = "body_response";  // occupant → rating
 inline constexpr std::string_view seat_force = "seat_force";        // occupant → vehicle, two-way
 inline constexpr std::string_view vehicle_state = "vehicle_state";  // vehicle's [q; q̇]
+// A body sensor's measurement beside the occupant model (--side-by-side) → rating.
+inline constexpr std::string_view measured_body = "measured_body";
 }  // namespace topic
 
 // The values of the topics whose layout every side shares: wheel_input's item is `<contact>.z` of

@@ -4,6 +4,7 @@
 // on the run's length (each channel is accumulated as it arrives, see channel_accumulator). The
 // same figures, in the same order and units, come from the in-process path (rate_body_point) and
 // the evaluator process (evaluator/component). No DDS.
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -60,14 +61,18 @@ std::vector<metric_row> comparison_rows(const std::string& seat, const std::stri
                                         std::span<const double> model,
                                         std::span<const double> measured);
 
-// As a stage: inputs body_response per seat (the points; sampled at each step's end) and, when
-// there are floor seats, floor_motion per floor seat (acc_x, acc_y, acc_z; sampled); no outputs;
-// finish() rates (rate()).
+// As a stage: inputs body_response per seat (the points; sampled at each step's end), when there
+// are floor seats floor_motion per floor seat (acc_x, acc_y, acc_z; sampled), and when a body
+// sensor runs beside the model (--side-by-side) measured_body per measured seat; no outputs;
+// finish() rates (rate()), then the measurement ("measured_<metric>") and the comparison of
+// model and measurement point by point (comparison_rows).
 class evaluator_stage final : public ::busride::stage::stage {
  public:
-  // floor_seats: the seats whose floor is rated beside the body points (floor_rating).
+  // floor_seats: the seats whose floor is rated beside the body points (floor_rating);
+  // measured_seats: seats of `seats` whose body is also measured.
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz,
-                  std::vector<std::string> floor_seats = {});
+                  std::vector<std::string> floor_seats = {},
+                  std::vector<std::string> measured_seats = {});
   // Takes the acceleration of `point` (index into points) at `seat` (index into seats) for the
   // next step of that channel. Throws std::runtime_error naming the seat, point and sample for a
   // non-finite value.
@@ -83,10 +88,18 @@ class evaluator_stage final : public ::busride::stage::stage {
   void do_step(common::time_ns t, common::time_ns h,
                std::span<const ::busride::stage::input_values> in) override;
   std::span<const double> output(std::size_t) const override { return {}; }
-  std::vector<metric_row> finish() override { return rate(); }
+  std::vector<metric_row> finish() override;
 
  private:
   void record_all(std::span<const ::busride::stage::input_values> in);
+  // The measurement beside the model: its own rating and, per seat and point, both series for
+  // the comparison (16 bytes per step and point).
+  struct measured_seat {
+    std::size_t seat;                                  // index into seats_
+    std::vector<std::vector<double>> model, measured;  // per point
+  };
+  std::unique_ptr<evaluator_stage> measured_rating_;
+  std::vector<measured_seat> measured_;
   std::vector<std::string> seats_;
   std::vector<std::string> points_;
   double fs_hz_;

@@ -1,15 +1,12 @@
 #pragma once
-// The road process of a distributed run (`busride component road`): the DDS side of the road
-// stage, run inside the component host (busride/component/component_host.hpp).
-#include "busride/scenario/run_setup.hpp"
-#include "busride/dds/transport.hpp"
-#include "busride/runtime/lockstep.hpp"
+// The road process of a distributed run (`busride component road`): the road stage as the
+// component host runs it (busride/component/stage_host.hpp).
+#include "busride/component/stage_host.hpp"
 
 namespace busride::road {
 
-// Runs the road of the assigned run until its shutdown. Throws common::input_error for bad
-// input and runtime::run_failure when the run fails.
-void run_road_component(dds::participant& p, runtime::component_runtime& rt,
-                        const common::distributed_setup& d);
+// The road stage of the assigned run and how its wheel input travels. Throws
+// common::input_error for a bad road configuration.
+component::stage_process road_process(const common::distributed_setup& d);
 
 }  // namespace busride::road
