@@ -31,11 +31,38 @@ void run_stage(dds::participant& p, runtime::component_runtime& rt,
   component::run_stage(p, rt, d, declare(d));
 }
 
+using declaration = component::stage_process (*)(const common::distributed_setup&);
+
+declaration declaration_of(const std::string& kind) {
+  if (kind == "road") return road::road_process;
+  if (kind == "vehicle") return vehicle::vehicle_process;
+  if (kind == "occupant") return occupant::occupant_process;
+  if (kind == "evaluator") return evaluator::evaluator_process;
+  return nullptr;
+}
+
 component::component_body body_of(const component::component_options& o) {
   if (o.kind == "road") return run_stage<road::road_process>;
   if (o.kind == "vehicle") return run_stage<vehicle::vehicle_process>;
   if (o.kind == "occupant") return run_stage<occupant::occupant_process>;
   if (o.kind == "evaluator") return run_stage<evaluator::evaluator_process>;
+  if (o.kind.find('+') != std::string::npos) {
+    // Co-located stages (`busride run --colocate`): one host, the stages in chain order.
+    const auto group = common::colocation_group(o.kind, "component kind");
+    return [group](dds::participant& p, runtime::component_runtime& rt,
+                   const common::distributed_setup& d) {
+      if (common::process_of(d, common::kinds_of(group).front()) != group) {
+        std::string groups;
+        for (const auto& g : d.colocate) groups += (groups.empty() ? "" : ", ") + g;
+        throw common::input_error("component " + group,
+                                  "the run does not co-locate these stages (its --colocate: " +
+                                      (groups.empty() ? "none" : groups) + ")");
+      }
+      std::vector<component::stage_process> stages;
+      for (const auto& kind : common::kinds_of(group)) stages.push_back(declaration_of(kind)(d));
+      component::run_stages(p, rt, d, std::move(stages));
+    };
+  }
   if (o.kind == "sensor") return sensors::sensor_component(o);
   if (o.kind == "sink") return sensors::run_output_component;
   throw common::input_error("component kind", "unknown '" + o.kind +
@@ -45,9 +72,10 @@ component::component_body body_of(const component::component_options& o) {
 
 runner setup(CLI::App& app) {
   auto c = std::make_shared<component_cli>();
-  app.add_option("kind", c->o.kind, "road | vehicle | occupant | evaluator | sensor | sink")
-      ->required()
-      ->check(CLI::IsMember({"road", "vehicle", "occupant", "evaluator", "sensor", "sink"}));
+  app.add_option("kind", c->o.kind,
+                 "road | vehicle | occupant | evaluator | sensor | sink, or stages co-located "
+                 "in one process joined by '+' (road+vehicle+occupant+evaluator)")
+      ->required();
   app.add_option("--run", c->o.run, "run id (as given to or printed by `busride run`)")->required();
   app.add_option("--domain", c->o.domain, "DDS domain id of the run")->required();
   app.add_option("--dds", c->vendor, "fast | cyclone")->capture_default_str();
@@ -66,6 +94,15 @@ runner setup(CLI::App& app) {
   app.add_option("--column", c->o.column,
                  "sensor: CSV column (default <seat>.floor.acc_z or the only vertical channel)");
   return [c] {
+    auto& k = c->o.kind;
+    if (k.find('+') != std::string::npos)
+      k = common::colocation_group(k, "component kind");  // in chain order, as the run names it
+    else if (k != "road" && k != "vehicle" && k != "occupant" && k != "evaluator" &&
+             k != "sensor" && k != "sink")
+      throw common::input_error("component kind",
+                                "unknown '" + k +
+                                    "' (road | vehicle | occupant | evaluator | sensor | sink, "
+                                    "or stages joined by '+')");
     c->o.vendor = dds::parse_vendor(c->vendor);
     dds::validate_domain_id(c->o.domain, "--domain");
     dds::use_network(dds::load_network(c->network), c->o.domain);

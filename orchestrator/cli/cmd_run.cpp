@@ -26,6 +26,7 @@ struct run_cli {
   bool connect = false;
   bool secure = false;
   bool pin_cpus = false;
+  std::vector<std::string> colocate;
   std::string network = "loopback";
   bool timeseries = false;
   std::string out;
@@ -86,6 +87,10 @@ runner setup(CLI::App& app) {
                "occupant and sensors to another (faster strict lockstep with "
                "BUSRIDE_STEP_THREAD=own, either way with the default; not for a host running "
                "other work)");
+  app.add_option("--colocate", c->colocate,
+                 "run these stages as one process (KIND,KIND,…; repeatable; kinds: road, vehicle, "
+                 "occupant, evaluator): they hand each other their values directly and still "
+                 "publish their topics for sinks, sensors and the time series");
   app.add_flag("--secure", c->secure,
                "DDS Security: authentication (PKI-DH), access control (signed governance and "
                "permissions) and encryption (AES-GCM) with a CA and certificates made for this "
@@ -148,6 +153,8 @@ runner setup(CLI::App& app) {
     o.setup.s = scenario_from_cli(c->scenario);
     o.setup.grant_window = c->window;
     o.setup.timeseries = c->timeseries;
+    for (const auto& g : c->colocate)
+      o.setup.colocate.push_back(common::colocation_group(g, "--colocate " + g));
     if (c->floor_csv.empty() != c->floor_seat.empty())
       throw common::input_error("--floor-from-csv/--floor-seat", "give both or neither");
     if (!c->floor_csv.empty()) {

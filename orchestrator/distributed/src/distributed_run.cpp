@@ -11,17 +11,17 @@
 #include <filesystem>
 #include <sstream>
 
+#include "busride/chain/chain.hpp"
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
+#include "busride/component/stage_host.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
-#include "busride/component/stage_host.hpp"
-#include "busride/evaluator/evaluator_stage.hpp"
-#include "busride/chain/chain.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/distributed/process.hpp"
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
@@ -334,9 +334,21 @@ run_result run_distributed(const run_options& o) {
   result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
   result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
                                : dds::validate_domain_id(o.domain, "--domain");
-  auto vendor_of = [&](const std::string& kind) {
+  auto vendor_of_kind = [&](const std::string& kind) {
     const auto it = o.vendor.find(kind);
     return it == o.vendor.end() ? o.default_vendor : it->second;
+  };
+  // Co-located stages share one participant: they must share a vendor.
+  for (const auto& g : d.colocate)
+    for (const auto& kind : common::kinds_of(g))
+      if (vendor_of_kind(kind) != vendor_of_kind(common::kinds_of(g).front()))
+        throw common::input_error(
+            "--colocate " + g, "its stages share one participant, but the " +
+                                   common::kinds_of(g).front() + " runs " +
+                                   dds::to_string(vendor_of_kind(common::kinds_of(g).front())) +
+                                   " and the " + kind + " " + dds::to_string(vendor_of_kind(kind)));
+  auto vendor_of = [&](const std::string& kind) {
+    return vendor_of_kind(common::kinds_of(kind).front());
   };
 
   const auto comps = components_of(d);
@@ -468,7 +480,7 @@ run_result run_distributed(const run_options& o) {
         spdlog::warn("{}: its summary could not be read", l.id());
     }
 
-    const auto& count_text = co.finish_message("evaluator");
+    const auto& count_text = co.finish_message(common::process_of(d, "evaluator"));
     const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
     co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
     sort_metrics(metrics, d.s.seats, points);

@@ -181,7 +181,7 @@ TEST(RunSetup, ComponentsAndEndpointCountsFollowTheSensorsAndTheSeries) {
   common::distributed_setup d;
   EXPECT_EQ(common::components_of(d).size(), 4u);  // road, vehicle, occupant, evaluator
   EXPECT_EQ(common::expected_floor_writers(d), 1);
-  EXPECT_EQ(common::expected_floor_readers(d), 1);
+  EXPECT_EQ(common::expected_floor_readers(d), 2);  // the occupant, the evaluator (floor rating)
   EXPECT_EQ(common::floor_rated_seats(d), d.s.seats);
   d.sensor_csv["row3"] = "floor.csv";
   d.timeseries = true;
@@ -191,7 +191,8 @@ TEST(RunSetup, ComponentsAndEndpointCountsFollowTheSensorsAndTheSeries) {
   EXPECT_EQ(comps[3].kind, "sensor");
   EXPECT_EQ(comps[3].seat, "row3");
   EXPECT_EQ(common::expected_floor_writers(d), 2);  // the vehicle and the sensor
-  EXPECT_EQ(common::expected_floor_readers(d), 2);  // the occupant and the orchestrator's series
+  // The occupant, the evaluator (front_passenger's floor) and the orchestrator's series.
+  EXPECT_EQ(common::expected_floor_readers(d), 3);
   EXPECT_EQ(common::expected_body_readers(d), 2);
   auto rated = d.s.seats;
   rated.erase(std::find(rated.begin(), rated.end(), "row3"));
@@ -201,6 +202,69 @@ TEST(RunSetup, ComponentsAndEndpointCountsFollowTheSensorsAndTheSeries) {
   d.sensor_csv.clear();
   d.sensors.push_back({"body", "row3", "file:/b.csv", "", false, {}, {}});
   EXPECT_EQ(common::floor_rated_seats(d), std::vector<std::string>{"front_passenger"});
+}
+
+TEST(RunSetup, ColocatedStagesAreOneProcessAndTakeTheirInputsDirectly) {
+  EXPECT_EQ(common::colocation_group("evaluator,road,vehicle,occupant", "--colocate"),
+            "road+vehicle+occupant+evaluator");  // chain order, whatever the order given
+  for (const char* bad : {"road", "road,sensor", "road,road", "road,vehicle,wheel",
+                          "vehicle,evaluator", "road,occupant"})
+    EXPECT_THROW(common::colocation_group(bad, "--colocate"), common::input_error) << bad;
+
+  common::distributed_setup d;
+  d.s.coupling_mode = common::coupling::two_way;
+  d.colocate = {"road+vehicle+occupant+evaluator"};
+  const auto comps = common::components_of(d);
+  ASSERT_EQ(comps.size(), 1u);
+  EXPECT_EQ(comps[0].id, "road+vehicle+occupant+evaluator");
+  EXPECT_EQ(common::process_of(d, "occupant"), "road+vehicle+occupant+evaluator");
+  for (const auto& [consumer, topic] :
+       std::vector<std::pair<std::string, std::string>>{{"vehicle", "wheel_input"},
+                                                        {"occupant", "floor_motion"},
+                                                        {"evaluator", "floor_motion"},
+                                                        {"evaluator", "body_response"},
+                                                        {"vehicle", "seat_force"}})
+    EXPECT_TRUE(common::internal_input(d, consumer, topic)) << consumer << " " << topic;
+  // Nobody reads a topic over DDS but the series and sinks.
+  EXPECT_EQ(common::expected_wheel_readers(d), 0);
+  EXPECT_EQ(common::expected_floor_readers(d), 0);
+  EXPECT_EQ(common::expected_body_readers(d), 0);
+  EXPECT_EQ(common::expected_force_readers(d), 0);
+  EXPECT_NO_THROW(common::validate(d));
+  const auto text = common::encode_run_setup(d);
+  EXPECT_NE(text.find("colocate: \"road+vehicle+occupant+evaluator\""), std::string::npos) << text;
+
+  // Road and vehicle in one process, the rest apart: the occupant reads the floor over DDS.
+  common::distributed_setup upstream;
+  upstream.colocate = {"road+vehicle"};
+  upstream.timeseries = true;
+  EXPECT_EQ(common::components_of(upstream).size(), 3u);
+  EXPECT_TRUE(common::internal_input(upstream, "vehicle", "wheel_input"));
+  EXPECT_FALSE(common::internal_input(upstream, "occupant", "floor_motion"));
+  EXPECT_EQ(common::expected_wheel_readers(upstream), 0);
+  EXPECT_EQ(common::expected_floor_readers(upstream), 3);  // occupant, evaluator, series
+
+  // A floor sensor at row3: the co-located occupant takes front_passenger's floor from the
+  // vehicle beside it and row3's over DDS.
+  common::distributed_setup sensed;
+  sensed.colocate = {"vehicle+occupant"};
+  sensed.sensors.push_back({"floor", "row3", "udp:127.0.0.1:9", "", false, {}, {}});
+  EXPECT_FALSE(common::internal_input(sensed, "occupant", "floor_motion", "row3"));
+  EXPECT_TRUE(common::internal_input(sensed, "occupant", "floor_motion", "front_passenger"));
+  EXPECT_EQ(common::expected_floor_readers(sensed), 2);  // the occupant, the evaluator
+  // The co-located vehicle's floor writer waits only for the evaluator; the occupant's reader
+  // (row3 only) waits only for the sensor.
+  EXPECT_EQ(common::expected_floor_readers(sensed, "vehicle+occupant"), 1);
+  EXPECT_EQ(common::expected_floor_writers(sensed, "vehicle+occupant"), 1);
+
+  // A stage the run does not have, a kind in two groups.
+  common::distributed_setup no_road;
+  no_road.sensors.push_back({"road", "both", "udp:127.0.0.1:9", "", false, {}, {}});
+  no_road.colocate = {"road+vehicle"};
+  EXPECT_THROW(common::validate(no_road), common::input_error);
+  common::distributed_setup twice;
+  twice.colocate = {"road+vehicle", "vehicle+occupant"};
+  EXPECT_THROW(common::validate(twice), common::input_error);
 }
 
 }  // namespace

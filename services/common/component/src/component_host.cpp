@@ -3,12 +3,15 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 
 namespace busride::component {
 
-runtime::pacing pacing_of(const std::string& kind) {
+namespace {
+runtime::pacing pacing_of_one(const std::string& kind) {
   runtime::pacing p;
   // The vehicle reads grants too: the road may lead them (set_lead), the vehicle may not.
   p.reads_grants = kind == "road" || kind == "sensor" || kind == "vehicle";
@@ -21,6 +24,27 @@ runtime::pacing pacing_of(const std::string& kind) {
   } else {
     p.slack = -1;  // road, vehicle, sensor: the occupant cannot be ahead of them
     p.report_every = 64;
+  }
+  return p;
+}
+}  // namespace
+
+runtime::pacing pacing_of(const std::string& kind) {
+  const auto kinds = common::kinds_of(kind);
+  if (kinds.size() == 1) return pacing_of_one(kind);
+  // Co-located stages step together: the process reads grants if a stage of it does, never
+  // leads (a stage that follows its inputs may not run ahead), and reports as its last stage
+  // that bounds the grant would (the occupant: every step; a group that ends upstream of the
+  // occupant: never holds the grant back).
+  runtime::pacing p;
+  p.reads_grants = false;
+  p.slack = -1;
+  p.report_every = 64;
+  for (const auto& k : kinds) {
+    const auto one = pacing_of_one(k);
+    p.reads_grants = p.reads_grants || one.reads_grants;
+    if (one.slack >= 0) p.slack = p.slack < 0 ? one.slack : std::min(p.slack, one.slack);
+    p.report_every = std::min(p.report_every, one.report_every);
   }
   return p;
 }

@@ -8,6 +8,7 @@
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
+#include "busride/stage/stage_chain.hpp"
 
 namespace busride::component {
 namespace {
@@ -26,20 +27,24 @@ class port_reader {
   virtual void release_before(common::step_index k) = 0;
 };
 
-// The items of a port as the topic keys them: its seats, or "" for a topic without seats.
-std::vector<std::string> keys_of(const st::port& port) {
-  return port.per_seat ? port.seats : std::vector<std::string>{""};
+// The key under which the topic files item `i` of a port: its seat, or "" without seats.
+std::string key_of(const st::port& port, std::size_t item) {
+  return port.per_seat ? port.seats.at(item) : std::string();
 }
 
 // `gather(value, item)` writes one item's signals from the inbox's value of a step.
 template <class T, class V, class Gather>
 class topic_reader final : public port_reader {
  public:
-  topic_reader(runtime::subscription<T, V> sub, const st::port& port, Gather gather)
+  // `items`: the port's items it reads (the others come from a stage beside it).
+  topic_reader(runtime::subscription<T, V> sub, const st::port& port,
+               const std::vector<std::size_t>& items, Gather gather)
       : sub_(std::move(sub)),
-        keys_(keys_of(port)),
+        items_(items),
         width_(port.signals.size()),
-        gather_(std::move(gather)) {}
+        gather_(std::move(gather)) {
+    for (const auto item : items_) keys_.push_back(key_of(port, item));
+  }
   void drain() override { sub_.drain(); }
   int matched() const override { return sub_.matched(); }
   bool has(common::step_index k) const override {
@@ -48,12 +53,13 @@ class topic_reader final : public port_reader {
   }
   void values(common::step_index k, std::span<double> out) const override {
     for (std::size_t i = 0; i < keys_.size(); ++i)
-      gather_(sub_.inbox().at(keys_[i], k), out.subspan(i * width_, width_));
+      gather_(sub_.inbox().at(keys_[i], k), out.subspan(items_[i] * width_, width_));
   }
   void release_before(common::step_index k) override { sub_.inbox().release_before(k); }
 
  private:
   runtime::subscription<T, V> sub_;
+  std::vector<std::size_t> items_;
   std::vector<std::string> keys_;
   std::size_t width_;
   Gather gather_;
@@ -61,8 +67,9 @@ class topic_reader final : public port_reader {
 
 template <class T, class V, class Gather>
 std::unique_ptr<port_reader> make_reader(runtime::subscription<T, V> sub, const st::port& port,
-                                         Gather gather) {
-  return std::make_unique<topic_reader<T, V, Gather>>(std::move(sub), port, std::move(gather));
+                                         const std::vector<std::size_t>& items, Gather gather) {
+  return std::make_unique<topic_reader<T, V, Gather>>(std::move(sub), port, items,
+                                                      std::move(gather));
 }
 
 // Where each signal of `port` sits among a topic's `all` signals; throws naming the port.
@@ -79,45 +86,51 @@ std::vector<std::size_t> pick(const st::port& port, const std::vector<std::strin
   return at;
 }
 
-// How many participants write or read a topic in this run (run_setup.hpp).
-int expected_writers(std::string_view topic, const common::distributed_setup& d) {
-  if (topic == st::topic::floor_motion) return common::expected_floor_writers(d);
-  if (topic == st::topic::body_response) return common::expected_body_writers(d);
+// How many writers a reader of `process` must match, and readers a writer (run_setup.hpp): those
+// of other processes (a stage beside it hands its values over directly).
+int expected_writers(std::string_view topic, const common::distributed_setup& d,
+                     const std::string& process) {
+  if (topic == st::topic::floor_motion) return common::expected_floor_writers(d, process);
+  if (topic == st::topic::body_response) return common::expected_body_writers(d, process);
   if (topic == st::topic::measured_body) return static_cast<int>(common::measured_seats(d).size());
   return 1;  // wheel_input: the road or a road sensor; seat_force: the occupant
 }
 
-int expected_readers(std::string_view topic, const common::distributed_setup& d) {
-  if (topic == st::topic::wheel_input) return common::expected_wheel_readers(d);
-  if (topic == st::topic::floor_motion) return common::expected_floor_readers(d);
-  if (topic == st::topic::body_response) return common::expected_body_readers(d);
-  return 1;  // seat_force: the vehicle
+int expected_readers(std::string_view topic, const common::distributed_setup& d,
+                     const std::string& process) {
+  if (topic == st::topic::wheel_input) return common::expected_wheel_readers(d, process);
+  if (topic == st::topic::floor_motion) return common::expected_floor_readers(d, process);
+  if (topic == st::topic::body_response) return common::expected_body_readers(d, process);
+  if (topic == st::topic::seat_force) return common::expected_force_readers(d, process);
+  return 1;
 }
 
 std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& run,
                                        const common::distributed_setup& d, const st::port& port,
+                                       const std::vector<std::size_t>& items,
                                        const std::string& stage_kind) {
   const auto& topic = port.topic;
   if (topic == st::topic::wheel_input) {
     runtime::subscription<dds::wheel_input> sub(p, dds::topic::wheel_input, run,
                                                 wheel_steps_filer(d.s.step_ns));
     const auto contacts = port.signals.size() / 2;
-    return make_reader(std::move(sub), port, [contacts](const dds::wheel_input& w, auto out) {
-      if (w.elevation_m.size() != contacts || w.elevation_rate_mps.size() != contacts)
-        throw common::input_error("WheelInput step " + std::to_string(w.k),
-                                  "has " + std::to_string(w.elevation_m.size()) +
-                                      " contacts, the vehicle has " + std::to_string(contacts));
-      std::copy(w.elevation_m.begin(), w.elevation_m.end(), out.begin());
-      std::copy(w.elevation_rate_mps.begin(), w.elevation_rate_mps.end(),
-                out.begin() + static_cast<std::ptrdiff_t>(contacts));
-    });
+    return make_reader(
+        std::move(sub), port, items, [contacts](const dds::wheel_input& w, auto out) {
+          if (w.elevation_m.size() != contacts || w.elevation_rate_mps.size() != contacts)
+            throw common::input_error("WheelInput step " + std::to_string(w.k),
+                                      "has " + std::to_string(w.elevation_m.size()) +
+                                          " contacts, the vehicle has " + std::to_string(contacts));
+          std::copy(w.elevation_m.begin(), w.elevation_m.end(), out.begin());
+          std::copy(w.elevation_rate_mps.begin(), w.elevation_rate_mps.end(),
+                    out.begin() + static_cast<std::ptrdiff_t>(contacts));
+        });
   }
   if (topic == st::topic::floor_motion) {
     runtime::subscription<dds::floor_motion, seat_floor> sub(
         p, dds::topic::floor_motion, run,
         [](dds::floor_motion& f, auto& in) { file_seats(f, in); });
     return make_reader(
-        std::move(sub), port,
+        std::move(sub), port, items,
         [at = pick(port, st::floor_motion_signals(), stage_kind)](const seat_floor& f, auto out) {
           const double all[] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2, f.x_ddot_mps2, f.y_ddot_mps2};
           for (std::size_t j = 0; j < at.size(); ++j) out[j] = all[at[j]];
@@ -128,7 +141,7 @@ std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& r
         p,
         topic == st::topic::body_response ? dds::topic::body_response : dds::topic::measured_body,
         run, body_filer(port.signals));
-    return make_reader(std::move(sub), port, [](const seat_body& b, auto out) {
+    return make_reader(std::move(sub), port, items, [](const seat_body& b, auto out) {
       std::copy(b.acc_mps2.begin(), b.acc_mps2.end(), out.begin());
     });
   }
@@ -136,7 +149,7 @@ std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& r
     runtime::subscription<dds::seat_force, double> sub(
         p, dds::topic::seat_force, run, [](dds::seat_force& f, auto& in) { file_seats(f, in); });
     // The topic's force pushes the floor down; the stages take it positive up.
-    return make_reader(std::move(sub), port, [](double f, auto out) { out[0] = -f; });
+    return make_reader(std::move(sub), port, items, [](double f, auto out) { out[0] = -f; });
   }
   throw std::invalid_argument(stage_kind + ": input topic '" + topic + "' has no DDS topic");
 }
@@ -215,7 +228,7 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
                                      const output_flow& flow) {
   const auto port_index = st::output_port(s, flow.topic);
   const auto& port = s.outputs()[port_index];
-  const auto items = flow.items.empty() ? port.seats : flow.items;
+  const auto items = flow.items.value_or(port.seats);
   const auto what = std::string(s.kind()) + " output '" + flow.topic + "'";
   const auto step_ns = d.s.step_ns;
   const auto out = [&s, port_index] { return s.output(port_index); };
@@ -304,49 +317,106 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
   throw std::invalid_argument(what + " has no DDS topic");
 }
 
-// The values a step hands to one input port, kept from step to step.
-struct input_buffer {
+// An input of the process: a stage's input port that no stage beside it produces, read from DDS,
+// with the values a step hands it, kept from step to step.
+struct external_input {
+  std::size_t stage, port;
+  const st::port* declared;
+  std::unique_ptr<port_reader> reader;
   std::vector<double> begin, end;
+};
+
+// An output flow of one of the stages.
+struct flow_writer {
+  output_flow flow;
+  std::unique_ptr<port_writer> writer;
 };
 
 }  // namespace
 
 void run_stage(dds::participant& p, runtime::component_runtime& rt,
                const common::distributed_setup& d, stage_process process) {
-  auto& s = *process.stage;
-  const std::string kind(s.kind());
-  const auto steps = d.s.steps();
+  std::vector<stage_process> one;
+  one.push_back(std::move(process));
+  run_stages(p, rt, d, std::move(one));
+}
 
-  std::vector<std::unique_ptr<port_reader>> readers;
-  std::vector<input_buffer> buffers;
-  for (const auto& port : s.inputs()) {
-    readers.push_back(subscribe(p, rt.run(), d, port, kind));
-    buffers.push_back({std::vector<double>(port.size(), 0.0), std::vector<double>(port.size())});
+void run_stages(dds::participant& p, runtime::component_runtime& rt,
+                const common::distributed_setup& d, std::vector<stage_process> processes) {
+  const auto steps = d.s.steps();
+  const auto step_ns = d.s.step_ns;
+  // Only a process of one source may lead the grant: a stage that follows its inputs may not.
+  const auto lead = processes.size() == 1 ? processes[0].lead : 0;
+  bool publishes_metrics = false;
+  std::vector<std::string> kinds;
+  std::vector<std::vector<std::string>> topics;                  // per stage, per input port ...
+  std::vector<std::vector<std::vector<std::string>>> item_keys;  // ... and its items' seats
+  std::vector<output_flow> flows;
+  std::vector<std::size_t> flow_stage;
+  std::vector<std::unique_ptr<st::stage>> stages;
+  for (auto& process : processes) {
+    kinds.emplace_back(process.stage->kind());
+    topics.emplace_back();
+    item_keys.emplace_back();
+    for (const auto& in : process.stage->inputs()) {
+      topics.back().push_back(in.topic);
+      item_keys.back().emplace_back();
+      for (std::size_t item = 0; item < in.items(); ++item)
+        item_keys.back().back().push_back(key_of(in, item));
+    }
+    for (auto& f : process.outputs) {
+      flows.push_back(std::move(f));
+      flow_stage.push_back(stages.size());
+    }
+    publishes_metrics = publishes_metrics || process.publishes_metrics;
+    stages.push_back(std::move(process.stage));
   }
-  std::vector<std::unique_ptr<port_writer>> writers;
-  for (const auto& flow : process.outputs) writers.push_back(publish(p, rt.run(), d, s, flow));
+  // Co-located stages hand each other their values in the chain (the same holds as in
+  // `busride simulate`); what no stage beside them produces comes over DDS.
+  st::stage_chain chain(std::move(stages), [&](std::size_t c, std::size_t i, std::size_t item) {
+    return !common::internal_input(d, kinds[c], topics[c][i], item_keys[c][i][item]);
+  });
+  std::string who;
+  for (const auto& k : kinds) who += (who.empty() ? "" : "+") + k;
+  const auto process = common::process_of(d, kinds.front());
+
+  std::vector<external_input> inputs;
+  for (std::size_t c = 0; c < chain.size(); ++c)
+    for (std::size_t i = 0; i < chain.at(c).inputs().size(); ++i) {
+      if (!chain.external(c, i)) continue;
+      const auto& port = chain.at(c).inputs()[i];
+      std::vector<std::size_t> items;  // the ones no stage beside it gives
+      for (std::size_t item = 0; item < port.items(); ++item)
+        if (!common::internal_input(d, kinds[c], port.topic, key_of(port, item)))
+          items.push_back(item);
+      inputs.push_back({c, i, &port, subscribe(p, rt.run(), d, port, items, kinds[c]),
+                        std::vector<double>(port.size(), 0.0),
+                        std::vector<double>(port.size(), 0.0)});
+    }
+  std::vector<flow_writer> writers;
+  for (std::size_t f = 0; f < flows.size(); ++f)
+    writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(flow_stage[f]), flows[f])});
   std::optional<dds::writer<dds::metric>> metrics;
-  if (process.publishes_metrics)
+  if (publishes_metrics)
     metrics.emplace(p.create_writer<dds::metric>(dds::topic::metric, dds::qos_kind::control));
   rt.add_drain([&] {
-    for (auto& r : readers) r->drain();
+    for (auto& in : inputs) in.reader->drain();
   });
 
-  const auto& inputs = s.inputs();
   rt.start(
       [&] {
-        for (std::size_t i = 0; i < writers.size(); ++i)
-          if (writers[i]->matched() < expected_readers(process.outputs[i].topic, d)) return false;
-        for (std::size_t i = 0; i < readers.size(); ++i)
-          if (readers[i]->matched() < expected_writers(inputs[i].topic, d)) return false;
+        for (const auto& w : writers)
+          if (w.writer->matched() < expected_readers(w.flow.topic, d, process)) return false;
+        for (const auto& in : inputs)
+          if (in.reader->matched() < expected_writers(in.declared->topic, d, process)) return false;
         return !metrics || metrics->matched() >= 1;
       },
       [&] {
-        return std::all_of(readers.begin(), readers.end(),
-                           [](const auto& r) { return r->has(runtime::probe_step); });
+        return std::all_of(inputs.begin(), inputs.end(),
+                           [](const auto& in) { return in.reader->has(runtime::probe_step); });
       },
       [&] {
-        for (auto& w : writers) w->probe();
+        for (auto& w : writers) w.writer->probe();
         if (metrics) {
           dds::metric probe;
           probe.run = rt.run();
@@ -355,84 +425,82 @@ void run_stage(dds::participant& p, runtime::component_runtime& rt,
         }
       },
       runtime::grant_policy(d.grant_window, steps));
-  if (process.lead > 0) rt.set_lead(process.lead);
+  if (lead > 0) rt.set_lead(lead);
 
-  // Which steps of an input port a step needs: k for what is sampled at the step's end, k − 1 for
-  // a feedback held over the step (none at step 0, where the stages' feedback is not yet made),
+  // Which steps of an input a step needs: k for what is sampled at the step's end, k − 1 for a
+  // feedback held over the step (none at step 0, where the stages' feedback is not yet made),
   // both for a first-order hold.
-  const auto needs = [&](std::size_t i, common::step_index k) {
-    switch (inputs[i].input_hold) {
-      case st::hold::sample:
-        return readers[i]->has(k);
-      case st::hold::zero_order:
-        return k == 0 || readers[i]->has(k - 1);
-      case st::hold::first_order:
-        return readers[i]->has(k) && (k == 0 || readers[i]->has(k - 1));
+  const auto has_inputs = [&](common::step_index k) {
+    for (const auto& in : inputs) {
+      const auto& r = *in.reader;
+      switch (in.declared->input_hold) {
+        case st::hold::sample:
+          if (!r.has(k)) return false;
+          break;
+        case st::hold::zero_order:
+          if (k > 0 && !r.has(k - 1)) return false;
+          break;
+        case st::hold::first_order:
+          if (!r.has(k) || (k > 0 && !r.has(k - 1))) return false;
+          break;
+      }
     }
-    return false;
+    return true;
   };
-  std::vector<st::input_values> in(inputs.size());
   const auto gather = [&](common::step_index k) {
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      auto& b = buffers[i];
-      const auto hold = inputs[i].input_hold;
+    for (auto& in : inputs) {
+      const auto hold = in.declared->input_hold;
       if (hold == st::hold::zero_order) {
-        if (k > 0) readers[i]->values(k - 1, b.begin);
-        in[i] = {b.begin, {}};
+        if (k > 0) in.reader->values(k - 1, in.begin);
+        chain.set_input(in.stage, in.port, {in.begin, {}});
         continue;
       }
-      readers[i]->values(k, b.end);
+      in.reader->values(k, in.end);
       if (hold == st::hold::first_order && k > 0)
-        readers[i]->values(k - 1, b.begin);
+        in.reader->values(k - 1, in.begin);
       else
-        b.begin = b.end;
-      in[i] = {b.begin, b.end};
+        std::copy(in.end.begin(), in.end.end(), in.begin.begin());
+      chain.set_input(in.stage, in.port, {in.begin, in.end});
     }
   };
   const auto emit = [&](common::step_index k, bool before_report) {
-    for (std::size_t i = 0; i < writers.size(); ++i) {
-      if (process.outputs[i].before_report != before_report) continue;
-      writers[i]->add(k);
-      if (writers[i]->steps() >= process.outputs[i].batch) writers[i]->write();
+    for (auto& w : writers) {
+      if (w.flow.before_report != before_report) continue;
+      w.writer->add(k);
+      if (w.writer->steps() >= w.flow.batch) w.writer->write();
     }
   };
 
   rt.run_steps(
-      0, steps,
-      [&](common::step_index k) {
-        if (rt.granted() < k) return false;
-        for (std::size_t i = 0; i < readers.size(); ++i)
-          if (!needs(i, k)) return false;
-        return true;
-      },
+      0, steps, [&](common::step_index k) { return rt.granted() >= k && has_inputs(k); },
       [&](common::step_index k) {
         gather(k);
         if (k == 0)
-          s.initialize(0, in);
+          chain.initialize(0);
         else
-          s.do_step(common::step_time(k - 1, d.s.step_ns),
-                    common::step_time(k, d.s.step_ns) - common::step_time(k - 1, d.s.step_ns), in);
+          chain.do_step(common::step_time(k - 1, step_ns),
+                        common::step_time(k, step_ns) - common::step_time(k - 1, step_ns));
         emit(k, true);
         rt.completed(k);
         emit(k, false);
-        for (std::size_t i = 0; i < readers.size(); ++i)
-          readers[i]->release_before(inputs[i].input_hold == st::hold::sample ? k + 1 : k);
+        for (auto& in : inputs)
+          in.reader->release_before(in.declared->input_hold == st::hold::sample ? k + 1 : k);
       },
       [&] {
-        for (std::size_t i = 0; i < writers.size(); ++i)
-          if (process.outputs[i].flush_before_wait) writers[i]->write();
+        for (auto& w : writers)
+          if (w.flow.flush_before_wait) w.writer->write();
       },
       [&](common::step_index k) {
         std::string what;
-        for (std::size_t i = 0; i < readers.size(); ++i) {
+        for (const auto& in : inputs) {
           if (!what.empty()) what += " and ";
-          const auto at = inputs[i].input_hold == st::hold::zero_order ? k - 1 : k;
-          what += inputs[i].topic + " " + std::to_string(at) +
-                  (inputs[i].per_seat ? " of every seat" : "");
+          const auto at = in.declared->input_hold == st::hold::zero_order ? k - 1 : k;
+          what += in.declared->topic + " " + std::to_string(at) +
+                  (in.declared->per_seat ? " of every seat" : "");
         }
         return what.empty() ? "the grant of step " + std::to_string(k) : what;
       });
-  for (auto& w : writers) w->write();
+  for (auto& w : writers) w.writer->write();
 
   if (!metrics) {
     rt.finish();
@@ -440,9 +508,9 @@ void run_stage(dds::participant& p, runtime::component_runtime& rt,
   }
   std::vector<st::metric_row> rated;
   try {
-    rated = s.finish();
+    rated = chain.finish();
   } catch (const std::exception& e) {
-    throw runtime::run_failure(kind + ": " + e.what());
+    throw runtime::run_failure(who + ": " + e.what());
   }
   dds::metric m;
   m.run = rt.run();

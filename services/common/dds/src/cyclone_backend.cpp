@@ -291,6 +291,10 @@ class cyc_reader final : public reader_impl {
     const dds_entity_t t = create_topic<N>(*c_, topic);
     qos_ptr qos;
     apply_qos(q, qos.q);
+    // Co-located stages (--colocate) hand each other their values directly: a reader takes
+    // nothing its own participant writes. Cyclone would deliver it inside the write, and a write
+    // made in this reader's own data-available listener would wait for that listener forever.
+    dds_qset_ignorelocal(qos.q, DDS_IGNORELOCAL_PARTICIPANT);
     listener_ptr l(c_->n.get());
     dds_lset_data_available(l.l, on_data);
     dds_lset_subscription_matched(l.l, on_sub_matched);

@@ -35,6 +35,10 @@ std::string join(const std::vector<std::string>& items) {
 
 }  // namespace
 
+namespace {
+std::vector<component_spec> components_of_separate(const distributed_setup& d);
+}  // namespace
+
 std::string encode_run_setup(const distributed_setup& d) {
   config::RunSetup m;
   *m.mutable_scenario() = to_config(d.s);
@@ -76,6 +80,7 @@ std::string encode_run_setup(const distributed_setup& d) {
   }
   for (const auto& p : d.body_points) m.add_body_points(p);
   m.set_coupled_mass_kg(d.coupled_mass_kg);
+  for (const auto& g : d.colocate) m.add_colocate(g);
   std::string text;
   if (!google::protobuf::TextFormat::PrintToString(m, &text))
     throw std::runtime_error("encode_run_setup: the run setup does not print as text format");
@@ -152,6 +157,7 @@ distributed_setup decode_run_setup(const std::string& text, const std::string& w
   for (const auto& c : m.contacts()) d.contacts.push_back({c.name(), c.x_m(), c.y_m()});
   d.body_points.assign(m.body_points().begin(), m.body_points().end());
   d.coupled_mass_kg = m.coupled_mass_kg();
+  for (const auto& g : m.colocate()) d.colocate.push_back(colocation_group(g, where + " colocate"));
   // The orchestrator ships what it read from the models: without them a component would run
   // on no contacts or no points.
   if (d.contacts.empty())
@@ -221,6 +227,19 @@ void validate(const distributed_setup& d) {
       throw input_error(o.option(), "the same topic and seat twice");
     output_ids.push_back(o.id());
   }
+  std::vector<std::string> grouped;
+  std::vector<std::string> present;
+  for (const auto& c : components_of_separate(d)) present.push_back(c.kind);
+  for (const auto& g : d.colocate)
+    for (const auto& kind : kinds_of(g)) {
+      if (std::find(grouped.begin(), grouped.end(), kind) != grouped.end())
+        throw input_error("--colocate " + g, "the " + kind + " is in two groups");
+      if (std::find(present.begin(), present.end(), kind) == present.end())
+        throw input_error("--colocate " + g, "this run has no " + kind +
+                                                 " process (a sensor stands in for it, or "
+                                                 "nothing needs it)");
+      grouped.push_back(kind);
+    }
   const auto& r = d.realtime;
   if (!(r.factor >= 0) || !std::isfinite(r.factor))
     throw input_error("--realtime", "factor must be a positive number, got " + exact(r.factor));
@@ -302,7 +321,8 @@ std::vector<std::string> floor_rated_seats(const distributed_setup& d) {
   return out;
 }
 
-std::vector<component_spec> components_of(const distributed_setup& d) {
+namespace {
+std::vector<component_spec> components_of_separate(const distributed_setup& d) {
   const bool modelled = !occupant_seats(d).empty();
   std::vector<component_spec> out;
   if (vehicle_runs(d)) {
@@ -318,24 +338,145 @@ std::vector<component_spec> components_of(const distributed_setup& d) {
   out.push_back({"evaluator", "evaluator", ""});
   return out;
 }
+}  // namespace
 
-int expected_wheel_readers(const distributed_setup& d) {
-  return 1 + outputs_of(d, "road");
+std::vector<component_spec> components_of(const distributed_setup& d) {
+  std::vector<component_spec> out;
+  for (auto& c : components_of_separate(d)) {
+    const auto process = process_of(d, c.kind);
+    if (process == c.kind || c.kind == "sensor" || c.kind == "sink") {
+      out.push_back(std::move(c));
+      continue;
+    }
+    // A group takes the place of its first stage.
+    if (std::none_of(out.begin(), out.end(),
+                     [&](const component_spec& o) { return o.id == process; }))
+      out.push_back({process, process, ""});
+  }
+  return out;
 }
-int expected_floor_readers(const distributed_setup& d) {
-  return (occupant_seats(d).empty() ? 0 : 1) + (floor_rated_seats(d).empty() ? 0 : 1) +
+
+const std::vector<std::string>& stage_kinds() {
+  static const std::vector<std::string> kinds{"road", "vehicle", "occupant", "evaluator"};
+  return kinds;
+}
+
+std::vector<std::string> kinds_of(const std::string& process) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (;;) {
+    const auto at = process.find('+', from);
+    out.push_back(process.substr(from, at == std::string::npos ? at : at - from));
+    if (at == std::string::npos) return out;
+    from = at + 1;
+  }
+}
+
+std::string colocation_group(const std::string& kinds, const std::string& option) {
+  std::vector<std::string> given;
+  std::string list = kinds;
+  std::replace(list.begin(), list.end(), ',', '+');
+  for (const auto& k : kinds_of(list)) {
+    if (std::find(stage_kinds().begin(), stage_kinds().end(), k) == stage_kinds().end())
+      throw input_error(option, "'" + k +
+                                    "' is not a stage kind (road, vehicle, occupant, "
+                                    "evaluator; sensors and sinks stay processes of their own)");
+    if (std::find(given.begin(), given.end(), k) != given.end())
+      throw input_error(option, "the " + k + " is named twice");
+    given.push_back(k);
+  }
+  if (given.size() < 2) throw input_error(option, "a group co-locates at least two kinds");
+  // One process steps its stages together: a stage outside between two of them would wait for
+  // the process, which waits for it.
+  std::string group;
+  std::size_t first = stage_kinds().size(), last = 0;
+  for (std::size_t i = 0; i < stage_kinds().size(); ++i)
+    if (std::find(given.begin(), given.end(), stage_kinds()[i]) != given.end()) {
+      group += (group.empty() ? "" : "+") + stage_kinds()[i];
+      first = std::min(first, i);
+      last = i;
+    }
+  for (std::size_t i = first; i <= last; ++i) {
+    const auto& between = stage_kinds()[i];
+    if (std::find(given.begin(), given.end(), between) == given.end())
+      throw input_error(option,
+                        "co-located stages must follow one another in the chain road → "
+                        "vehicle → occupant → evaluator: the " +
+                            between + " between them would wait for this process, and it for the " +
+                            between);
+  }
+  return group;
+}
+
+std::string process_of(const distributed_setup& d, const std::string& kind) {
+  for (const auto& g : d.colocate) {
+    const auto kinds = kinds_of(g);
+    if (std::find(kinds.begin(), kinds.end(), kind) != kinds.end()) return g;
+  }
+  return kind;
+}
+
+bool internal_input(const distributed_setup& d, const std::string& consumer,
+                    const std::string& topic, const std::string& seat) {
+  const std::string producer = topic == "wheel_input"     ? "road"
+                               : topic == "floor_motion"  ? "vehicle"
+                               : topic == "body_response" ? "occupant"
+                               : topic == "seat_force"    ? "occupant"
+                                                          : "";
+  if (producer.empty() || consumer == producer) return false;
+  const auto process = process_of(d, consumer);
+  if (process == consumer || process != process_of(d, producer)) return false;
+  // A sensor in the producer's place at this seat: its samples come over DDS. (A co-located
+  // road exists only without a road sensor; two-way coupling has no sensor seats.)
+  if (topic == "floor_motion") return !floor_from_sensor(d, seat);
+  if (topic == "body_response") return !body_from_sensor(d, seat);
+  return true;
+}
+
+namespace {
+// Whether `consumer` runs and reads `topic` over DDS: some item of its input is not handed over
+// by a stage beside it.
+bool reads_over_dds(const distributed_setup& d, const std::string& consumer,
+                    const std::string& topic, const std::vector<std::string>& seats) {
+  return std::any_of(seats.begin(), seats.end(), [&](const std::string& seat) {
+    return !internal_input(d, consumer, topic, seat);
+  });
+}
+// Counts a participant of `process` unless it is `own` (the writer's or reader's own process:
+// what is handed over there travels no topic).
+int other(const distributed_setup& d, const std::string& kind, const std::string& own) {
+  return process_of(d, kind) == own ? 0 : 1;
+}
+}  // namespace
+
+int expected_wheel_readers(const distributed_setup& d, const std::string& own) {
+  return (reads_over_dds(d, "vehicle", "wheel_input", {""}) ? other(d, "vehicle", own) : 0) +
+         outputs_of(d, "road");
+}
+int expected_floor_readers(const distributed_setup& d, const std::string& own) {
+  const auto modelled = occupant_seats(d);
+  const auto rated = floor_rated_seats(d);
+  const bool occupant =
+      !modelled.empty() && reads_over_dds(d, "occupant", "floor_motion", modelled);
+  const bool evaluator = !rated.empty() && reads_over_dds(d, "evaluator", "floor_motion", rated);
+  return (occupant ? other(d, "occupant", own) : 0) + (evaluator ? other(d, "evaluator", own) : 0) +
          (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
 }
-int expected_body_readers(const distributed_setup& d) {
-  return 1 + (d.timeseries ? 1 : 0) + outputs_of(d, "body");
+int expected_body_readers(const distributed_setup& d, const std::string& own) {
+  return (reads_over_dds(d, "evaluator", "body_response", d.s.seats) ? other(d, "evaluator", own)
+                                                                     : 0) +
+         (d.timeseries ? 1 : 0) + outputs_of(d, "body");
 }
-int expected_floor_writers(const distributed_setup& d) {
-  return 1 + static_cast<int>(d.sensor_csv.size()) +
+int expected_force_readers(const distributed_setup& d, const std::string& own) {
+  return reads_over_dds(d, "vehicle", "seat_force", d.s.seats) ? other(d, "vehicle", own) : 0;
+}
+int expected_floor_writers(const distributed_setup& d, const std::string& own) {
+  return other(d, "vehicle", own) + static_cast<int>(d.sensor_csv.size()) +
          static_cast<int>(std::count_if(d.sensors.begin(), d.sensors.end(),
                                         [](const sensor_spec& l) { return l.kind == "floor"; }));
 }
-int expected_body_writers(const distributed_setup& d) {
-  return (occupant_seats(d).empty() ? 0 : 1) +
+int expected_body_writers(const distributed_setup& d, const std::string& own) {
+  return (occupant_seats(d).empty() ? 0 : other(d, "occupant", own)) +
          static_cast<int>(std::count_if(
              d.sensors.begin(), d.sensors.end(),
              [](const sensor_spec& l) { return l.kind == "body" && !l.beside_model; }));

@@ -22,6 +22,9 @@ std::size_t index_of(const std::vector<std::string>& names, const std::string& n
 }  // namespace
 
 stage_chain::stage_chain(std::vector<std::unique_ptr<stage>> stages)
+    : stage_chain(std::move(stages), [](std::size_t, std::size_t, std::size_t) { return false; }) {}
+
+stage_chain::stage_chain(std::vector<std::unique_ptr<stage>> stages, const external_fn& external)
     : stages_(std::move(stages)),
       wires_(stages_.size()),
       previous_(stages_.size()),
@@ -33,6 +36,17 @@ stage_chain::stage_chain(std::vector<std::unique_ptr<stage>> stages)
     for (const auto& in : consumer.inputs()) {
       const auto context = where(consumer, in);
       wire w{};
+      const auto port = wires_[c].size();
+      std::vector<bool> outside_item(in.items());
+      std::size_t outside_items = 0;
+      for (std::size_t item = 0; item < in.items(); ++item)
+        outside_items += (outside_item[item] = external(c, port, item)) ? 1 : 0;
+      if (outside_items == in.items()) {
+        w.external = true;
+        wires_[c].push_back(std::move(w));
+        continue;
+      }
+      w.mixed = outside_items > 0;
       int producers = 0;
       for (std::size_t p = 0; p < stages_.size(); ++p)
         for (std::size_t o = 0; o < stages_[p]->outputs().size(); ++o)
@@ -53,12 +67,16 @@ stage_chain::stage_chain(std::vector<std::unique_ptr<stage>> stages)
       if (out.per_seat != in.per_seat)
         throw std::invalid_argument(context + ": per seat on one side only");
       for (std::size_t item = 0; item < in.items(); ++item) {
+        if (outside_item[item]) {
+          w.pick.insert(w.pick.end(), in.signals.size(), outside);
+          continue;
+        }
         const auto at = in.per_seat ? index_of(out.seats, in.seats[item], "seat", context) : 0;
         for (const auto& signal : in.signals)
           w.pick.push_back(at * out.signals.size() +
                            index_of(out.signals, signal, "signal", context));
       }
-      bool same = w.pick.size() == out.size();
+      bool same = !w.mixed && w.pick.size() == out.size();
       for (std::size_t i = 0; same && i < w.pick.size(); ++i) same = w.pick[i] == i;
       if (same) w.pick.clear();
       w.begin.resize(w.pick.size());
@@ -81,8 +99,21 @@ std::span<const double> stage_chain::view(wire& w, bool at_end) {
   const auto from = source(w, at_end);
   if (w.pick.empty()) return from;
   auto& into = at_end ? w.end : w.begin;
-  for (std::size_t i = 0; i < w.pick.size(); ++i) into[i] = from[w.pick[i]];
+  const auto given = at_end ? w.given.end : w.given.begin;
+  for (std::size_t i = 0; i < w.pick.size(); ++i)
+    into[i] = w.pick[i] == outside ? given[i] : from[w.pick[i]];
   return into;
+}
+
+void stage_chain::set_input(std::size_t stage, std::size_t port, input_values values) {
+  if (!external(stage, port))
+    throw std::logic_error(where(*stages_.at(stage), stages_[stage]->inputs().at(port)) +
+                           " is wired in the chain: it takes no values from outside");
+  auto& w = wires_[stage][port];
+  if (w.external)
+    in_[stage][port] = values;
+  else
+    w.given = values;
 }
 
 void stage_chain::initialize(common::time_ns t0) {
@@ -90,6 +121,7 @@ void stage_chain::initialize(common::time_ns t0) {
     const auto& inputs = stages_[c]->inputs();
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       auto& w = wires_[c][i];
+      if (w.external) continue;
       // A feedback input has no value yet at t0: the stage starts from its own (none given).
       if (w.feedback) {
         in_[c][i] = {};
@@ -113,6 +145,7 @@ void stage_chain::do_step(common::time_ns t, common::time_ns h) {
     const auto& inputs = stages_[c]->inputs();
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       auto& w = wires_[c][i];
+      if (w.external) continue;
       auto& v = in_[c][i];
       const auto mode = inputs[i].input_hold;
       v = {};

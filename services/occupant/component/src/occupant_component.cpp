@@ -21,7 +21,8 @@ component::stage_process occupant_process(const common::distributed_setup& d) {
   // report, which is the longer way to the vehicle's next step (occupant → orchestrator → grant
   // → vehicle) than the seat force (occupant → vehicle).
   if (d.s.coupling_mode == common::coupling::two_way)
-    p.outputs.push_back({std::string(stage::topic::seat_force), {}, "occupant", 1, false});
+    p.outputs.push_back(
+        {std::string(stage::topic::seat_force), std::nullopt, "occupant", 1, false});
   p.outputs.push_back({std::string(stage::topic::body_response),
                        {},
                        "occupant:" + d.s.occupant,

@@ -19,7 +19,7 @@ component::stage_process road_process(const common::distributed_setup& d) {
   // writes each step when it is granted. It hears of the grant every lead_grant_stride steps.
   const auto batch = component::steps_per_sample(d);
   if (batch > 1) p.lead = 2 * std::max(batch, runtime::lead_grant_stride);
-  p.outputs.push_back({std::string(stage::topic::wheel_input), {}, "road", batch});
+  p.outputs.push_back({std::string(stage::topic::wheel_input), std::nullopt, "road", batch});
   return p;
 }
 

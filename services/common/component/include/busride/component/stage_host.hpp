@@ -7,6 +7,7 @@
 // outputs travel and how. The host knows the topics' layouts, no physics
 // (docs/time-and-lockstep.md).
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,10 +23,12 @@ inline constexpr const char* probe_metric_name = "probe";
 
 // How one output port of the stage travels.
 struct output_flow {
-  std::string topic;               // the stage's output port on this topic (stage::topic)
-  std::vector<std::string> items;  // a per-seat port: the seats it publishes (empty: every seat)
-  std::string source;              // the samples' source name ("vehicle", "occupant:<model>")
-  common::step_index batch = 1;    // the most steps per sample
+  std::string topic;  // the stage's output port on this topic (stage::topic)
+  // A per-seat port: the seats it publishes (none is allowed: a sensor may stand in for every
+  // seat, and the writer still takes part); nullopt: every seat.
+  std::optional<std::vector<std::string>> items;
+  std::string source;            // the samples' source name ("vehicle", "occupant:<model>")
+  common::step_index batch = 1;  // the most steps per sample
   // Written before the step is reported: the port is on the way of the next step (a floor, a
   // wheel input). Else after the report: a sink's topic, or a feedback whose report is the longer
   // way round (the occupant's seat force).
@@ -48,5 +51,11 @@ struct stage_process {
 // when the run fails, common::input_error for a malformed sample.
 void run_stage(dds::participant& p, runtime::component_runtime& rt,
                const common::distributed_setup& d, stage_process process);
+// Runs several stages in one process (`busride run --colocate`), in chain order: stages that
+// feed each other hand their values over directly, as in the in-process chain (the same holds),
+// and every declared output still goes out on its topic for the readers elsewhere. The process
+// reports its steps as the last of its stages would.
+void run_stages(dds::participant& p, runtime::component_runtime& rt,
+                const common::distributed_setup& d, std::vector<stage_process> processes);
 
 }  // namespace busride::component

@@ -77,7 +77,25 @@ struct distributed_setup {
   // What the vehicle stage removes per coupled seat: the occupant's translational mass when the
   // vehicle removes the coupled mass (vehicle::removes_coupled_mass), else 0.
   double coupled_mass_kg = 0;
+  // Stages run as one process (--colocate): each group's kinds joined by '+' in chain order.
+  std::vector<std::string> colocate;
 };
+
+// The stage kinds, in the order a chain steps them, and the kinds `--colocate` takes.
+const std::vector<std::string>& stage_kinds();
+// "vehicle,road" → "road+vehicle": a --colocate group in chain order. Throws input_error naming
+// `option` for a kind that is not a stage, a repeated kind, or fewer than two kinds.
+std::string colocation_group(const std::string& kinds, const std::string& option);
+// The stage kinds of a process id or kind: "road+vehicle" → {road, vehicle}; "vehicle" →
+// {vehicle}.
+std::vector<std::string> kinds_of(const std::string& process);
+// The process that runs a stage of `kind`: its --colocate group, or the kind itself.
+std::string process_of(const distributed_setup& d, const std::string& kind);
+// Whether the stage `consumer` takes input `topic` (a stage::topic name) at `seat` ("" for a
+// topic without seats) from a stage of its own process, handed over directly, instead of from
+// DDS: where the producer is co-located with it and no sensor stands in for it at that seat.
+bool internal_input(const distributed_setup& d, const std::string& consumer,
+                    const std::string& topic, const std::string& seat = "");
 
 // Whether a sensor stands in for the vehicle's floor / the occupant's body response at `seat`.
 bool floor_from_sensor(const distributed_setup& d, const std::string& seat);
@@ -87,9 +105,9 @@ std::vector<std::string> occupant_seats(const distributed_setup& d);
 // The seats whose body sensor runs beside the model (--side-by-side): the evaluator compares the
 // two there. Their measurements travel on topic::measured_body.
 std::vector<std::string> measured_seats(const distributed_setup& d);
-// The seats whose three-axis floor the evaluator rates: where the occupant model runs on the
-// vehicle model's floor, which it passes on with its body response (a floor sensor stands in
-// with the vertical axis only; a body sensor in place of the model sends no floor).
+// The seats whose three-axis floor the evaluator rates (from floor_motion): where the occupant
+// model runs on the vehicle model's floor (a floor sensor stands in with the vertical axis only;
+// a body sensor in place of the model leaves that seat's floor unrated).
 std::vector<std::string> floor_rated_seats(const distributed_setup& d);
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
 const output_spec* find_output(const distributed_setup& d, const std::string& id);
@@ -105,19 +123,26 @@ void validate(const distributed_setup& d);
 
 // One process of a run: id is also its DDS participant name.
 struct component_spec {
-  std::string id;    // "road", "vehicle", "occupant", "evaluator", "sensor-<seat>"
-  std::string kind;  // "road", "vehicle", "occupant", "evaluator", "sensor"
+  std::string id;    // "road", "vehicle", "occupant", "evaluator", "sensor-<seat>", a group
+  std::string kind;  // "road", "vehicle", "occupant", "evaluator", "sensor", "sink", a group
   std::string seat;  // sensors only
 };
 // In start order; a live sensor's id is sensor_spec::id(). The occupant is left out when every
 // seat has a body sensor, and then the road and vehicle too unless the time series needs floors.
 std::vector<component_spec> components_of(const distributed_setup& d);
 
-// Remote readers each writer must match before the run starts.
-int expected_wheel_readers(const distributed_setup& d);  // vehicle
-int expected_floor_readers(const distributed_setup& d);  // occupant, evaluator (+ series, sinks)
-int expected_body_readers(const distributed_setup& d);   // evaluator (+ orchestrator series)
-int expected_floor_writers(const distributed_setup& d);  // vehicle + one per sensor seat
-int expected_body_writers(const distributed_setup& d);   // occupant + one per body sensor
+// Readers each writer must match before the run starts, and writers each reader: those of
+// processes other than `own` (the asking writer's or reader's process; in it, co-located stages
+// hand their values over directly); a consumer that takes every item directly is none.
+int expected_wheel_readers(const distributed_setup& d, const std::string& own = "");  // vehicle
+// occupant, evaluator (+ series, sinks)
+int expected_floor_readers(const distributed_setup& d, const std::string& own = "");
+// evaluator (+ series, sinks)
+int expected_body_readers(const distributed_setup& d, const std::string& own = "");
+int expected_force_readers(const distributed_setup& d, const std::string& own = "");  // vehicle
+// vehicle + one per sensor seat
+int expected_floor_writers(const distributed_setup& d, const std::string& own = "");
+// occupant + one per body sensor
+int expected_body_writers(const distributed_setup& d, const std::string& own = "");
 
 }  // namespace busride::common
