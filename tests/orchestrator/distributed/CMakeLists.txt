@@ -19,3 +19,6 @@ target_compile_definitions(test_run_intruder PRIVATE BUSRIDE_DDS_INTRUDER="$<TAR
 # duplication, in a network namespace of its own (root and nftables only, else skipped).
 busride_test(test_run_lossy DDS SOURCES test_run_lossy.cpp)
 add_dependencies(test_run_lossy busride)
+# Co-located stages (`busride run --colocate`, issue 25) against separate processes.
+busride_test(test_run_colocate DDS SOURCES test_run_colocate.cpp)
+add_dependencies(test_run_colocate busride)
