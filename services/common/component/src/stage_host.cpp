@@ -182,24 +182,30 @@ class topic_writer final : public port_writer {
   }
   int matched() const override { return out_.matched(); }
   void probe() override { out_.write(probe_); }
-  void add(common::step_index k) override { fill_(sample_, add_step_(sample_, k)); }
+  void add(common::step_index k) override {
+    fill_(sample_, add_step_(sample_, k));
+    pending_ = true;
+  }
   common::step_index steps() const override {
     if constexpr (requires { sample_.steps; })
       return sample_.steps;
     else
-      return 1;
+      return pending_ ? 1 : 0;
   }
   void write() override {
-    if constexpr (requires { sample_.steps; })
+    if constexpr (requires { sample_.steps; }) {
       write_steps(out_, sample_);
-    else
+    } else if (pending_) {  // a sample of one step: written once
       out_.write(sample_);
+    }
+    pending_ = false;
   }
 
  private:
   dds::writer<T> out_;
   T probe_;
   T sample_;
+  bool pending_ = false;  // a step was added since the last write
   AddStep add_step_;
   Fill fill_;
 };
