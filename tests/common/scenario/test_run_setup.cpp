@@ -181,7 +181,9 @@ TEST(RunSetup, ComponentsAndEndpointCountsFollowTheSensorsAndTheSeries) {
   common::distributed_setup d;
   EXPECT_EQ(common::components_of(d).size(), 4u);  // road, vehicle, occupant, evaluator
   EXPECT_EQ(common::expected_floor_writers(d), 1);
-  EXPECT_EQ(common::expected_floor_readers(d), 2);  // the occupant, the evaluator (floor rating)
+  // The occupant; the evaluator rates the floor relayed with the body responses.
+  EXPECT_EQ(common::expected_floor_readers(d), 1);
+  EXPECT_TRUE(common::floor_relayed(d));
   EXPECT_EQ(common::floor_rated_seats(d), d.s.seats);
   d.sensor_csv["row3"] = "floor.csv";
   d.timeseries = true;
@@ -191,8 +193,7 @@ TEST(RunSetup, ComponentsAndEndpointCountsFollowTheSensorsAndTheSeries) {
   EXPECT_EQ(comps[3].kind, "sensor");
   EXPECT_EQ(comps[3].seat, "row3");
   EXPECT_EQ(common::expected_floor_writers(d), 2);  // the vehicle and the sensor
-  // The occupant, the evaluator (front_passenger's floor) and the orchestrator's series.
-  EXPECT_EQ(common::expected_floor_readers(d), 3);
+  EXPECT_EQ(common::expected_floor_readers(d), 2);  // the occupant and the orchestrator's series
   EXPECT_EQ(common::expected_body_readers(d), 2);
   auto rated = d.s.seats;
   rated.erase(std::find(rated.begin(), rated.end(), "row3"));
@@ -242,7 +243,7 @@ TEST(RunSetup, ColocatedStagesAreOneProcessAndTakeTheirInputsDirectly) {
   EXPECT_TRUE(common::internal_input(upstream, "vehicle", "wheel_input"));
   EXPECT_FALSE(common::internal_input(upstream, "occupant", "floor_motion"));
   EXPECT_EQ(common::expected_wheel_readers(upstream), 0);
-  EXPECT_EQ(common::expected_floor_readers(upstream), 3);  // occupant, evaluator, series
+  EXPECT_EQ(common::expected_floor_readers(upstream), 2);  // occupant, series
 
   // A floor sensor at row3: the co-located occupant takes front_passenger's floor from the
   // vehicle beside it and row3's over DDS.
@@ -251,11 +252,20 @@ TEST(RunSetup, ColocatedStagesAreOneProcessAndTakeTheirInputsDirectly) {
   sensed.sensors.push_back({"floor", "row3", "udp:127.0.0.1:9", "", false, {}, {}});
   EXPECT_FALSE(common::internal_input(sensed, "occupant", "floor_motion", "row3"));
   EXPECT_TRUE(common::internal_input(sensed, "occupant", "floor_motion", "front_passenger"));
-  EXPECT_EQ(common::expected_floor_readers(sensed), 2);  // the occupant, the evaluator
-  // The co-located vehicle's floor writer waits only for the evaluator; the occupant's reader
-  // (row3 only) waits only for the sensor.
-  EXPECT_EQ(common::expected_floor_readers(sensed, "vehicle+occupant"), 1);
+  EXPECT_EQ(common::expected_floor_readers(sensed), 1);  // the occupant
+  // The co-located vehicle's floor writer waits for nobody; the occupant's reader (row3 only)
+  // waits only for the sensor.
+  EXPECT_EQ(common::expected_floor_readers(sensed, "vehicle+occupant"), 0);
   EXPECT_EQ(common::expected_floor_writers(sensed, "vehicle+occupant"), 1);
+
+  // The evaluator beside the occupant alone reads floor_motion itself; beside the vehicle it
+  // takes the floor directly.
+  common::distributed_setup sink_side;
+  sink_side.colocate = {"occupant+evaluator"};
+  EXPECT_FALSE(common::floor_relayed(sink_side));
+  EXPECT_EQ(common::expected_floor_readers(sink_side), 2);  // the occupant and the evaluator
+  EXPECT_EQ(common::expected_floor_readers(sink_side, "occupant+evaluator"), 0);
+  EXPECT_FALSE(common::floor_relayed(d));
 
   // A stage the run does not have, a kind in two groups.
   common::distributed_setup no_road;

@@ -1,6 +1,7 @@
 #include "busride/component/stage_host.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -32,33 +33,40 @@ std::string key_of(const st::port& port, std::size_t item) {
   return port.per_seat ? port.seats.at(item) : std::string();
 }
 
-// `gather(value, item)` writes one item's signals from the inbox's value of a step.
+// `gather(value, item)` writes one item's signals from the inbox's value of a step. Two ports may
+// read one subscription (the evaluator's body points and the floor relayed with them): the
+// first drains it.
 template <class T, class V, class Gather>
 class topic_reader final : public port_reader {
  public:
   // `items`: the port's items it reads (the others come from a stage beside it).
-  topic_reader(runtime::subscription<T, V> sub, const st::port& port,
+  topic_reader(std::shared_ptr<runtime::subscription<T, V>> sub, bool drains, const st::port& port,
                const std::vector<std::size_t>& items, Gather gather)
       : sub_(std::move(sub)),
+        drains_(drains),
         items_(items),
         width_(port.signals.size()),
         gather_(std::move(gather)) {
     for (const auto item : items_) keys_.push_back(key_of(port, item));
   }
-  void drain() override { sub_.drain(); }
-  int matched() const override { return sub_.matched(); }
+  void drain() override {
+    if (drains_) sub_->drain();
+  }
+  int matched() const override { return sub_->matched(); }
   bool has(common::step_index k) const override {
     return std::all_of(keys_.begin(), keys_.end(),
-                       [&](const std::string& key) { return sub_.inbox().has(key, k); });
+                       [&](const std::string& key) { return sub_->inbox().has(key, k); });
   }
   void values(common::step_index k, std::span<double> out) const override {
     for (std::size_t i = 0; i < keys_.size(); ++i)
-      gather_(sub_.inbox().at(keys_[i], k), out.subspan(items_[i] * width_, width_));
+      gather_(sub_->inbox().at(keys_[i], k), out.subspan(items_[i] * width_, width_));
   }
-  void release_before(common::step_index k) override { sub_.inbox().release_before(k); }
+  void release_before(common::step_index k) override { sub_->inbox().release_before(k); }
+  const std::shared_ptr<runtime::subscription<T, V>>& subscription() const { return sub_; }
 
  private:
-  runtime::subscription<T, V> sub_;
+  std::shared_ptr<runtime::subscription<T, V>> sub_;
+  bool drains_;
   std::vector<std::size_t> items_;
   std::vector<std::string> keys_;
   std::size_t width_;
@@ -68,8 +76,9 @@ class topic_reader final : public port_reader {
 template <class T, class V, class Gather>
 std::unique_ptr<port_reader> make_reader(runtime::subscription<T, V> sub, const st::port& port,
                                          const std::vector<std::size_t>& items, Gather gather) {
-  return std::make_unique<topic_reader<T, V, Gather>>(std::move(sub), port, items,
-                                                      std::move(gather));
+  return std::make_unique<topic_reader<T, V, Gather>>(
+      std::make_shared<runtime::subscription<T, V>>(std::move(sub)), true, port, items,
+      std::move(gather));
 }
 
 // Where each signal of `port` sits among a topic's `all` signals; throws naming the port.
@@ -103,6 +112,45 @@ int expected_readers(std::string_view topic, const common::distributed_setup& d,
   if (topic == st::topic::body_response) return common::expected_body_readers(d, process);
   if (topic == st::topic::seat_force) return common::expected_force_readers(d, process);
   return 1;
+}
+
+// A body response's points, in the port's order (body_filer puts them so).
+struct gather_body {
+  void operator()(const seat_body& b, std::span<double> out) const {
+    std::copy(b.acc_mps2.begin(), b.acc_mps2.end(), out.begin());
+  }
+};
+using body_subscription = runtime::subscription<dds::body_response, seat_body>;
+using body_reader = topic_reader<dds::body_response, seat_body, gather_body>;
+
+// The floor a sink rates, relayed in the body-response batches of the occupant it drove
+// (common::floor_relayed): read from the body port's own subscription.
+std::unique_ptr<port_reader> relayed_floor_reader(std::shared_ptr<body_subscription> bodies,
+                                                  const st::port& port,
+                                                  const std::string& stage_kind) {
+  std::vector<std::size_t> at;  // of acc_x, acc_y, acc_z in BodyResponse floor_acc_mps2
+  for (const auto& signal : port.signals) {
+    if (signal == "acc_x")
+      at.push_back(0);
+    else if (signal == "acc_y")
+      at.push_back(1);
+    else if (signal == "acc_z")
+      at.push_back(2);
+    else
+      throw std::invalid_argument(stage_kind +
+                                  ": the floor relayed with the body responses has acc_x, acc_y "
+                                  "and acc_z, not '" +
+                                  signal + "'");
+  }
+  std::vector<std::size_t> items(port.items());
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = i;
+  auto gather = [at](const seat_body& b, std::span<double> out) {
+    if (!b.has_floor)
+      throw runtime::run_failure("the body response carries no floor acceleration to rate");
+    for (std::size_t j = 0; j < at.size(); ++j) out[j] = b.floor_acc_mps2[at[j]];
+  };
+  return std::make_unique<topic_reader<dds::body_response, seat_body, decltype(gather)>>(
+      std::move(bodies), false, port, items, std::move(gather));
 }
 
 std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& run,
@@ -141,9 +189,7 @@ std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& r
         p,
         topic == st::topic::body_response ? dds::topic::body_response : dds::topic::measured_body,
         run, body_filer(port.signals));
-    return make_reader(std::move(sub), port, items, [](const seat_body& b, auto out) {
-      std::copy(b.acc_mps2.begin(), b.acc_mps2.end(), out.begin());
-    });
+    return make_reader(std::move(sub), port, items, gather_body{});
   }
   if (topic == st::topic::seat_force) {
     runtime::subscription<dds::seat_force, double> sub(
@@ -229,9 +275,12 @@ std::vector<std::size_t> slots_of(const std::vector<std::string>& items,
   return at;
 }
 
+// A stage's floor input at the step's end (stage::floor_motion_signals per seat), or none.
+using floor_source = std::function<std::span<const double>()>;
+
 std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run,
                                      const common::distributed_setup& d, const st::stage& s,
-                                     const output_flow& flow) {
+                                     const output_flow& flow, const floor_source& floor) {
   const auto port_index = st::output_port(s, flow.topic);
   const auto& port = s.outputs()[port_index];
   const auto items = flow.items.value_or(port.seats);
@@ -287,20 +336,30 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
     for (std::size_t i = 0; i < s.outputs().size(); ++i)
       if (s.outputs()[i].topic == st::topic::seat_force) force_port = i;
     const auto points = port.signals;
+    const bool with_floor = static_cast<bool>(floor);
     return make_writer(
         p.create_writer<dds::body_response>(dds::topic::body_response, dds::qos_kind::data),
-        body_sample(run, flow.source, points, items),
-        [step_ns](dds::body_response& b, common::step_index k) {
-          return add_step(b, k, step_ns, false);
+        body_sample(run, flow.source, points, items, with_floor),
+        [step_ns, with_floor](dds::body_response& b, common::step_index k) {
+          return add_step(b, k, step_ns, with_floor);
         },
-        [out, &s, force_port, slots, width](dds::body_response& b, std::size_t step) {
+        [out, &s, force_port, slots, width, floor](dds::body_response& b, std::size_t step) {
           const auto acc = out();
           const auto n = slots.size();
+          // z, vel_z, acc_z, acc_x, acc_y per seat: the floor input has the port's seats.
+          const auto floor_values = floor ? floor() : std::span<const double>{};
+          constexpr std::size_t floor_width = 5;
           for (std::size_t slot = 0; slot < n; ++slot) {
             const auto v = step * n + slot;
             std::copy_n(acc.begin() + static_cast<std::ptrdiff_t>(slots[slot] * width), width,
                         b.acc_mps2.begin() + static_cast<std::ptrdiff_t>(v * width));
             if (force_port) b.seat_force_n[v] = s.output(*force_port)[slots[slot]];
+            if (floor) {
+              const auto f = floor_values.subspan(slots[slot] * floor_width, floor_width);
+              b.floor_acc_mps2[3 * v] = f[3];
+              b.floor_acc_mps2[3 * v + 1] = f[4];
+              b.floor_acc_mps2[3 * v + 2] = f[2];
+            }
           }
         });
   }
@@ -328,6 +387,7 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
 struct external_input {
   std::size_t stage, port;
   const st::port* declared;
+  std::string writers_of;  // the topic whose writers its reader matches
   std::unique_ptr<port_reader> reader;
   std::vector<double> begin, end;
 };
@@ -395,13 +455,42 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
       for (std::size_t item = 0; item < port.items(); ++item)
         if (!common::internal_input(d, kinds[c], port.topic, key_of(port, item)))
           items.push_back(item);
-      inputs.push_back({c, i, &port, subscribe(p, rt.run(), d, port, items, kinds[c]),
+      std::unique_ptr<port_reader> reader;
+      std::string writers_of = port.topic;
+      if (kinds[c] == "evaluator" && port.topic == st::topic::floor_motion &&
+          common::floor_relayed(d)) {
+        // The floor comes with the body responses: from the body port's subscription.
+        const auto body = std::find_if(inputs.begin(), inputs.end(), [&](const auto& in) {
+          return in.stage == c && in.declared->topic == st::topic::body_response;
+        });
+        const auto* bodies =
+            body == inputs.end() ? nullptr : dynamic_cast<body_reader*>(body->reader.get());
+        if (!bodies)
+          throw std::logic_error("evaluator: a relayed floor needs the body responses over DDS");
+        reader = relayed_floor_reader(bodies->subscription(), port, kinds[c]);
+        writers_of = st::topic::body_response;
+      } else {
+        reader = subscribe(p, rt.run(), d, port, items, kinds[c]);
+      }
+      inputs.push_back({c, i, &port, writers_of, std::move(reader),
                         std::vector<double>(port.size(), 0.0),
                         std::vector<double>(port.size(), 0.0)});
     }
   std::vector<flow_writer> writers;
-  for (std::size_t f = 0; f < flows.size(); ++f)
-    writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(flow_stage[f]), flows[f])});
+  for (std::size_t f = 0; f < flows.size(); ++f) {
+    // The occupant's body responses carry the floor it was driven by when a sink rates it from
+    // them (common::floor_relayed): its floor input's values at the step's end.
+    floor_source relay;
+    const auto c = flow_stage[f];
+    if (flows[f].topic == st::topic::body_response && common::floor_relayed(d))
+      for (std::size_t i = 0; i < chain.at(c).inputs().size(); ++i)
+        if (chain.at(c).inputs()[i].topic == st::topic::floor_motion) {
+          if (chain.at(c).inputs()[i].signals != st::floor_motion_signals())
+            throw std::logic_error(kinds[c] + ": relays a floor without every floor signal");
+          relay = [&chain, c, i] { return chain.input(c, i).end; };
+        }
+    writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(c), flows[f], relay)});
+  }
   std::optional<dds::writer<dds::metric>> metrics;
   if (publishes_metrics)
     metrics.emplace(p.create_writer<dds::metric>(dds::topic::metric, dds::qos_kind::control));
@@ -414,7 +503,7 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
         for (const auto& w : writers)
           if (w.writer->matched() < expected_readers(w.flow.topic, d, process)) return false;
         for (const auto& in : inputs)
-          if (in.reader->matched() < expected_writers(in.declared->topic, d, process)) return false;
+          if (in.reader->matched() < expected_writers(in.writers_of, d, process)) return false;
         return !metrics || metrics->matched() >= 1;
       },
       [&] {

@@ -433,6 +433,12 @@ bool internal_input(const distributed_setup& d, const std::string& consumer,
   return true;
 }
 
+bool floor_relayed(const distributed_setup& d) {
+  const auto evaluator = process_of(d, "evaluator");
+  return !floor_rated_seats(d).empty() && evaluator != process_of(d, "vehicle") &&
+         evaluator != process_of(d, "occupant");
+}
+
 namespace {
 // Whether `consumer` runs and reads `topic` over DDS: some item of its input is not handed over
 // by a stage beside it.
@@ -458,7 +464,8 @@ int expected_floor_readers(const distributed_setup& d, const std::string& own) {
   const auto rated = floor_rated_seats(d);
   const bool occupant =
       !modelled.empty() && reads_over_dds(d, "occupant", "floor_motion", modelled);
-  const bool evaluator = !rated.empty() && reads_over_dds(d, "evaluator", "floor_motion", rated);
+  const bool evaluator =
+      !rated.empty() && !floor_relayed(d) && reads_over_dds(d, "evaluator", "floor_motion", rated);
   return (occupant ? other(d, "occupant", own) : 0) + (evaluator ? other(d, "evaluator", own) : 0) +
          (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
 }

@@ -10,11 +10,10 @@ occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& 
   for (std::size_t i = 0; i < s.seats.size(); ++i)
     seats_.push_back(model.make_seat(s.method, s.step_ns, mode));
   namespace st = ::busride::stage;
-  inputs_.push_back({std::string(st::topic::floor_motion),
-                     true,
-                     s.seats,
-                     {"z", "vel_z", "acc_z"},
-                     st::hold::first_order});
+  // The whole floor (stage::floor_motion_signals): the seat models use z, vel_z and acc_z; the
+  // horizontal axes travel on with the body responses to the floor rating (stage_host.cpp).
+  inputs_.push_back({std::string(st::topic::floor_motion), true, s.seats,
+                     st::floor_motion_signals(), st::hold::first_order});
   outputs_.push_back({std::string(st::topic::body_response), true, s.seats, point_names_});
   outputs_.push_back({std::string(st::topic::seat_force), true, s.seats, {"force_z"}});
   body_.assign(s.seats.size() * point_names_.size(), 0.0);
@@ -23,8 +22,11 @@ occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& 
 
 namespace {
 
+// z, vel_z, acc_z of a seat's floor_motion item (stage::floor_motion_signals: z, vel_z, acc_z,
+// acc_x, acc_y).
 floor_motion floor_item(std::span<const double> values, std::size_t seat) {
-  return {values[3 * seat], values[3 * seat + 1], values[3 * seat + 2]};
+  const auto at = seat * ::busride::stage::floor_motion_signals().size();
+  return {values[at], values[at + 1], values[at + 2]};
 }
 
 }  // namespace

@@ -109,6 +109,12 @@ std::vector<std::string> measured_seats(const distributed_setup& d);
 // model runs on the vehicle model's floor (a floor sensor stands in with the vertical axis only;
 // a body sensor in place of the model leaves that seat's floor unrated).
 std::vector<std::string> floor_rated_seats(const distributed_setup& d);
+// Whether the evaluator takes the floor it rates from the occupant's body responses, which carry
+// the floor they were driven by in their batches (the cheap way for a sink: no floor sample per
+// step to one more reader): where the evaluator runs apart from both the vehicle and the
+// occupant. Beside the vehicle it takes the floor directly; beside the occupant alone, from
+// floor_motion.
+bool floor_relayed(const distributed_setup& d);
 const sensor_spec* find_sensor(const distributed_setup& d, const std::string& id);
 const output_spec* find_output(const distributed_setup& d, const std::string& id);
 

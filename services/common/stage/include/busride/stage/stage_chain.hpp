@@ -33,6 +33,10 @@ class stage_chain {
     const auto& w = wires_.at(stage).at(port);
     return w.external || w.mixed;
   }
+  // The values the last initialize / do_step handed to an input.
+  const input_values& input(std::size_t stage, std::size_t port) const {
+    return in_.at(stage).at(port);
+  }
   void initialize(common::time_ns t0);
   void do_step(common::time_ns t, common::time_ns h);
   // Each stage's finish(), in order.

@@ -14,7 +14,7 @@
 
 namespace busride::occupant {
 
-// As a stage: input floor_motion per seat (z, vel_z, acc_z; first-order hold); outputs
+// As a stage: input floor_motion per seat (stage::floor_motion_signals; first-order hold); outputs
 // body_response per seat (the acceleration of every body point, named as the model names them)
 // and seat_force per seat ("force_z": the seat's force on the floor, positive up).
 class occupant_stage final : public ::busride::stage::stage {
