@@ -1,9 +1,11 @@
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
-#include <unordered_map>
+#include <vector>
 
 #include "busride/road/road.hpp"
 
@@ -93,18 +95,99 @@ double cosine_sum_profile::variance() const {
 namespace {
 constexpr std::int64_t nodes_per_chunk = 4096;  // intervals per chunk; nodes 0..4096 inclusive
 // A run moves along the road: its contacts need two or three chunks at a time (front and rear
-// axle a wheelbase apart). The cache is cleared when it holds this many, so memory stays bounded
-// (16 × 64 KiB per profile) however long the run; a chunk built again is bitwise the same
-// (exact at its start, then the same rotations), so results do not depend on the cache.
+// axle a wheelbase apart). The cache holds at most this many and evicts the one farthest from
+// the chunk asked for, so memory stays bounded (16 × 64 KiB per profile) however long the run;
+// a chunk built again is bitwise the same (exact at its start, then the same rotations), so
+// results do not depend on the cache.
 constexpr std::size_t max_cached_chunks = 16;
 }  // namespace
 
+// Real time (issue 25): building a chunk costs 4097 × terms phasor rotations (17 ms for an ISO
+// 8608 road at 1 kHz, once every 2.5 s at 60 km/h), which on demand is a stall of that length on
+// the road's step. So while a contact is in chunk c, chunk c + 1 is built ahead a few nodes per
+// evaluation, done by the time the contact is halfway through c: the same rotations in the same
+// order, split across calls, so the table is bitwise the one built at once. Storage of evicted
+// chunks is reused, so the step path allocates nothing once the cache is full.
 struct tabulated_profile::cache {
   struct chunk {
+    std::int64_t index = 0;
     Eigen::ArrayXd z, dz;
   };
+  // A chunk being built: its phasors after the nodes done so far.
+  struct build {
+    std::shared_ptr<chunk> c;
+    std::int64_t next = 0;  // next node to fill
+    Eigen::ArrayXd re, im, rot_re, rot_im, amp, amp_w, next_re;
+  };
   std::mutex mutex;
-  std::unordered_map<std::int64_t, std::shared_ptr<const chunk>> chunks;
+  std::vector<std::shared_ptr<const chunk>> chunks;  // at most max_cached_chunks
+  std::vector<std::shared_ptr<chunk>> spare;         // evicted, no longer used by anyone
+  std::optional<build> pending;
+
+  const chunk* find(std::int64_t index) const {
+    for (const auto& c : chunks)
+      if (c->index == index) return c.get();
+    return nullptr;
+  }
+  std::shared_ptr<const chunk> get(std::int64_t index) const {
+    for (const auto& c : chunks)
+      if (c->index == index) return c;
+    return nullptr;
+  }
+  void start(const cosine_sum_profile& exact, double step_m, std::int64_t index) {
+    const auto& terms = exact.terms();
+    const auto n = static_cast<Eigen::Index>(terms.size());
+    if (!pending) pending.emplace();
+    auto& b = *pending;
+    for (auto* a : {&b.re, &b.im, &b.rot_re, &b.rot_im, &b.amp, &b.amp_w, &b.next_re}) a->resize(n);
+    const double s0 = static_cast<double>(index * nodes_per_chunk) * step_m;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& t = terms[static_cast<std::size_t>(i)];
+      const double w = two_pi * t.frequency_cpm;
+      b.re(i) = std::cos(w * s0 + t.phase_rad);
+      b.im(i) = std::sin(w * s0 + t.phase_rad);
+      b.rot_re(i) = std::cos(w * step_m);
+      b.rot_im(i) = std::sin(w * step_m);
+      b.amp(i) = t.amplitude_m;
+      b.amp_w(i) = t.amplitude_m * w;
+    }
+    if (!spare.empty()) {
+      b.c = std::move(spare.back());
+      spare.pop_back();
+    } else {
+      b.c = std::make_shared<chunk>();
+      b.c->z.resize(nodes_per_chunk + 1);
+      b.c->dz.resize(nodes_per_chunk + 1);
+    }
+    b.c->index = index;
+    b.next = 0;
+  }
+  // Fills the pending chunk's nodes up to `until` (exclusive); files it when complete.
+  void advance(std::int64_t until) {
+    auto& b = *pending;
+    for (; b.next < std::min(until, nodes_per_chunk + 1); ++b.next) {
+      b.c->z(b.next) = (b.amp * b.re).sum();
+      b.c->dz(b.next) = -(b.amp_w * b.im).sum();
+      b.next_re = b.re * b.rot_re - b.im * b.rot_im;
+      b.im = b.re * b.rot_im + b.im * b.rot_re;
+      b.re = b.next_re;
+    }
+    if (b.next <= nodes_per_chunk) return;
+    const auto index = b.c->index;
+    if (chunks.size() >= max_cached_chunks) {
+      // Evict the chunk farthest from the one just built; keep its storage if nobody holds it.
+      auto far = std::max_element(chunks.begin(), chunks.end(), [&](const auto& x, const auto& y) {
+        return std::abs(x->index - index) < std::abs(y->index - index);
+      });
+      if (far->use_count() == 1) spare.push_back(std::const_pointer_cast<chunk>(*far));
+      chunks.erase(far);
+    }
+    chunks.push_back(std::move(b.c));
+    b.c.reset();
+  }
+  bool building(std::int64_t index) const {
+    return pending && pending->c && pending->c->index == index;
+  }
 };
 
 tabulated_profile::tabulated_profile(std::shared_ptr<const cosine_sum_profile> exact, double step_m)
@@ -112,6 +195,8 @@ tabulated_profile::tabulated_profile(std::shared_ptr<const cosine_sum_profile> e
   if (!exact_) throw std::invalid_argument("tabulated_profile needs a profile");
   if (!(step_m > 0.0) || !std::isfinite(step_m))
     throw std::invalid_argument("table step must be finite and > 0");
+  cache_->chunks.reserve(max_cached_chunks);
+  cache_->spare.reserve(max_cached_chunks + 1);
 }
 
 tabulated_profile::~tabulated_profile() = default;
@@ -132,38 +217,25 @@ void tabulated_profile::evaluate(double s_m, double& z_m, double& slope) const {
   std::shared_ptr<const cache::chunk> c;
   {
     std::lock_guard lock(cache_->mutex);
-    auto it = cache_->chunks.find(chunk_index);
-    if (it != cache_->chunks.end()) c = it->second;
-  }
-  if (!c) {
-    // Build outside the lock: phasors rotated node by node, exact at the chunk start.
-    const auto& terms = exact_->terms();
-    const auto n = static_cast<Eigen::Index>(terms.size());
-    Eigen::ArrayXd re(n), im(n), rot_re(n), rot_im(n), amp(n), amp_w(n);
-    const double s0 = static_cast<double>(chunk_index * nodes_per_chunk) * step_m_;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto& t = terms[static_cast<std::size_t>(i)];
-      const double w = two_pi * t.frequency_cpm;
-      re(i) = std::cos(w * s0 + t.phase_rad);
-      im(i) = std::sin(w * s0 + t.phase_rad);
-      rot_re(i) = std::cos(w * step_m_);
-      rot_im(i) = std::sin(w * step_m_);
-      amp(i) = t.amplitude_m;
-      amp_w(i) = t.amplitude_m * w;
+    auto& k = *cache_;
+    c = k.get(chunk_index);
+    if (!c) {  // not built ahead (the first chunk, or a jump): at once
+      if (!k.building(chunk_index)) {
+        if (k.pending && k.pending->c) k.spare.push_back(std::move(k.pending->c));
+        k.start(*exact_, step_m_, chunk_index);
+      }
+      k.advance(nodes_per_chunk + 1);
+      c = k.get(chunk_index);
     }
-    auto built = std::make_shared<cache::chunk>();
-    built->z.resize(nodes_per_chunk + 1);
-    built->dz.resize(nodes_per_chunk + 1);
-    for (std::int64_t j = 0; j <= nodes_per_chunk; ++j) {
-      built->z(j) = (amp * re).sum();
-      built->dz(j) = -(amp_w * im).sum();
-      const Eigen::ArrayXd next_re = re * rot_re - im * rot_im;
-      im = re * rot_im + im * rot_re;
-      re = next_re;
+    // The next chunk ahead, done by the middle of this one.
+    const auto ahead = chunk_index + 1;
+    if (!k.find(ahead) && ahead <= 9e15 / nodes_per_chunk) {
+      if (!k.building(ahead)) {
+        if (k.pending && k.pending->c) k.spare.push_back(std::move(k.pending->c));
+        k.start(*exact_, step_m_, ahead);
+      }
+      k.advance(std::min<std::int64_t>(nodes_per_chunk + 1, 2 * (local + 1) + 2));
     }
-    std::lock_guard lock(cache_->mutex);
-    if (cache_->chunks.size() >= max_cached_chunks) cache_->chunks.clear();
-    c = cache_->chunks.emplace(chunk_index, std::move(built)).first->second;
   }
 
   // Cubic Hermite on [node, node + 1].
