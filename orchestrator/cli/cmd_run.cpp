@@ -262,6 +262,20 @@ runner setup(CLI::App& app) {
     if (o.setup.realtime.factor > 0)
       spdlog::info("real time x{}: {} overruns (tolerance {} ms), worst lateness {:.3f} ms",
                    o.setup.realtime.factor, r.overruns, c->tolerance_ms, summary.max_lateness_ms());
+    if (o.setup.realtime.factor > 0 && summary.overrun_bursts_size() > 0) {
+      // The longest burst (then the latest of those): what a rig sees as one stall.
+      const config::OverrunBurst* worst = nullptr;
+      for (const auto& b : summary.overrun_bursts())
+        if (!worst || b.steps() > worst->steps() ||
+            (b.steps() == worst->steps() && b.worst_lateness_ms() > worst->worst_lateness_ms()))
+          worst = &b;
+      spdlog::info(
+          "worst overrun burst: {} steps from step {}, worst lateness {:.3f} ms ({} bursts; "
+          "1 s windows at x{:.3f} to x{:.3f} real time)",
+          worst->steps(), worst->first_step(), worst->worst_lateness_ms(),
+          summary.overrun_bursts_size(), summary.realtime_factor_window_min(),
+          summary.realtime_factor_window_max());
+    }
     for (const auto& s : summary.sensors())
       spdlog::info(
           "{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "

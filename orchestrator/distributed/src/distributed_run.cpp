@@ -11,17 +11,17 @@
 #include <filesystem>
 #include <sstream>
 
+#include "busride/chain/chain.hpp"
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
-#include "busride/evaluator/evaluator_component.hpp"
-#include "busride/evaluator/evaluator_stage.hpp"
-#include "busride/chain/chain.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/distributed/process.hpp"
+#include "busride/evaluator/evaluator_component.hpp"
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
@@ -217,6 +217,23 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
   summary.set_overruns(co.overruns());
   if (d.realtime.factor > 0 && co.latency().count() > 0)
     summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
+  if (const auto* rt = co.realtime_figures()) {
+    summary.clear_lateness_histogram();
+    for (std::size_t i = 0; i < rt->histogram().size(); ++i) {
+      auto& b = *summary.add_lateness_histogram();
+      b.set_upper_us(static_cast<double>(runtime::realtime_stats::bucket_upper_us[i]));
+      b.set_count(static_cast<std::uint32_t>(rt->histogram()[i]));
+    }
+    summary.set_realtime_factor_window_min(rt->window_factor_min());
+    summary.set_realtime_factor_window_max(rt->window_factor_max());
+    summary.clear_overrun_bursts();
+    for (const auto& burst : rt->bursts()) {
+      auto& b = *summary.add_overrun_bursts();
+      b.set_first_step(static_cast<std::uint32_t>(burst.first_step));
+      b.set_steps(static_cast<std::uint32_t>(burst.steps));
+      b.set_worst_lateness_ms(static_cast<double>(burst.worst_lateness_ns) / 1e6);
+    }
+  }
   summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
   summary.clear_components();
   for (const auto& c : comps) {

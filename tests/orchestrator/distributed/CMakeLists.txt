@@ -19,3 +19,6 @@ target_compile_definitions(test_run_intruder PRIVATE BUSRIDE_DDS_INTRUDER="$<TAR
 # duplication, in a network namespace of its own (root and nftables only, else skipped).
 busride_test(test_run_lossy DDS SOURCES test_run_lossy.cpp)
 add_dependencies(test_run_lossy busride)
+# A real-time loop a rig can close (issue 25): summary figures, input age, the closed loop.
+busride_test(test_realtime_run DDS REAL_TIME SOURCES test_realtime_run.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_realtime_run busride)

@@ -455,6 +455,7 @@ void coordinator::set_realtime(const realtime_pacing& pacing) {
   if (!(pacing.factor > 0) || pacing.step_ns <= 0)
     throw std::invalid_argument("realtime pacing needs a positive factor and step");
   realtime_ = pacing;
+  stats_.emplace(pacing.step_ns, pacing.tolerance_ns);
 }
 
 common::time_ns coordinator::due(common::step_index k) const {
@@ -490,17 +491,19 @@ void coordinator::grant_if_due() {
       // Step 0 (the initial state, with every component's first-touch costs: discretisations,
       // first writes on each path) is done: the clock starts now, with step 1 due at once.
       t0_ = now_ns - static_cast<common::time_ns>(realtime_->step_ns / realtime_->factor);
+      timed_ = step;
       continue;
     }
-    const auto late = now_ns - due(step + 1);  // the step's deadline: the next step's grant
-    max_lateness_ns_ = std::max(max_lateness_ns_, late);
-    if (late > realtime_->tolerance_ns) {
-      ++overruns_;
-      if (realtime_->hard)
-        throw run_failure("step " + std::to_string(step) + " completed " + milliseconds_text(late) +
+    // Every step this grant covered completed now; each one's deadline is the next one's grant.
+    for (auto k = timed_ + 1; k <= step; ++k) {
+      const auto late = now_ns - due(k + 1);
+      max_lateness_ns_ = std::max(max_lateness_ns_, late);
+      if (stats_->add(k, now_ns, late) && realtime_->hard)
+        throw run_failure("step " + std::to_string(k) + " completed " + milliseconds_text(late) +
                           " after its deadline (--deadline hard, " + "tolerance " +
                           milliseconds_text(realtime_->tolerance_ns) + ")");
     }
+    timed_ = step;
   }
   in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));
   std::optional<common::step_index> next;

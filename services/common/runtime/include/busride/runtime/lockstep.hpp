@@ -31,6 +31,7 @@
 #include "busride/common/time.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/grant_policy.hpp"
+#include "busride/runtime/realtime_stats.hpp"
 #include "busride/runtime/step_inbox.hpp"
 #include "busride/runtime/step_latency.hpp"
 
@@ -285,7 +286,9 @@ class coordinator {
   void set_realtime(const realtime_pacing& pacing);
   // Steps completed later than deadline + tolerance, and the worst lateness (ns; negative: every
   // step completed before its deadline). Only with set_realtime().
-  std::int64_t overruns() const { return overruns_; }
+  std::int64_t overruns() const { return stats_ ? stats_->overruns() : 0; }
+  // Lateness histogram, overrun bursts and 1 s window factors; only with set_realtime().
+  const realtime_stats* realtime_figures() const { return stats_ ? &*stats_ : nullptr; }
   common::time_ns max_lateness_ns() const { return max_lateness_ns_; }
   // Waits until every component announced "ready" for this run and own_matched() holds.
   void wait_ready(const std::function<bool()>& own_matched);
@@ -359,7 +362,8 @@ class coordinator {
   bool running_ = false;
   std::optional<realtime_pacing> realtime_;
   std::optional<common::time_ns> t0_;
-  std::int64_t overruns_ = 0;
+  std::optional<realtime_stats> stats_;
+  common::step_index timed_ = -1;  // the last step whose lateness was taken
   common::time_ns max_lateness_ns_ = std::numeric_limits<common::time_ns>::min();
 };
 

@@ -1,0 +1,77 @@
+// A real-time loop a rig can close (issue 25): what summary.json reports about the timing of a
+// real-time run. Behaviour only (never how fast): the figures must agree with each other.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_run_helpers.hpp"
+
+namespace fs = std::filesystem;
+using namespace busride::test;
+
+namespace {
+
+nlohmann::json read_json(const fs::path& p) {
+  return nlohmann::json::parse(slurp(p));
+}
+
+// At 20 times real time (50 µs a step, below a DDS round trip) with tolerance 0 most steps are
+// late: the histogram holds every timed step, the buckets above 0 hold the overruns, and the
+// bursts cover exactly the overrun steps, each its worst lateness within the run's worst.
+TEST(RealtimeRun, SummaryHistogramAndBurstsAddUpToTheStepsAndTheOverruns) {
+  const auto dir = fresh_dir("rt-summary");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "row3", "--duration-s", "0.3", "--realtime", "20",
+                 "--deadline-tolerance-ms", "0", "--out", (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const auto steps = std::stoll(s.at("steps").get<std::string>());
+  const auto overruns = std::stoll(s.at("overruns").get<std::string>());
+  ASSERT_GT(overruns, 0) << s.dump(1);
+  std::int64_t total = 0, above = 0;
+  double last_upper = -1;
+  for (const auto& b : s.at("lateness_histogram")) {
+    const double upper = b.at("upper_us").get<double>();
+    EXPECT_GT(upper, last_upper);  // fixed, increasing bounds
+    last_upper = upper;
+    total += b.at("count").get<std::int64_t>();
+    if (upper > 0) above += b.at("count").get<std::int64_t>();
+  }
+  EXPECT_EQ(total, steps);
+  EXPECT_EQ(above, overruns);
+  std::int64_t in_bursts = 0, last_end = -1;
+  double worst = 0;
+  for (const auto& b : s.at("overrun_bursts")) {
+    const auto first = b.at("first_step").get<std::int64_t>();
+    const auto n = b.at("steps").get<std::int64_t>();
+    EXPECT_GT(first, last_end + 1);  // bursts are maximal: a gap between any two
+    EXPECT_GE(n, 1);
+    last_end = first + n - 1;
+    EXPECT_LE(last_end, steps);
+    in_bursts += n;
+    worst = std::max(worst, b.at("worst_lateness_ms").get<double>());
+  }
+  EXPECT_EQ(in_bursts, overruns);
+  EXPECT_DOUBLE_EQ(worst, s.at("max_lateness_ms").get<double>());
+  EXPECT_NE(log.find("worst overrun burst: "), std::string::npos) << log;
+}
+
+// At 1 x real time the 1 s windows exist and their factors bracket the run's.
+TEST(RealtimeRun, SummaryHasTheRealTimeFactorOfEachSecondWindow) {
+  const auto dir = fresh_dir("rt-windows");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "row3", "--duration-s", "2.2", "--realtime", "--out",
+                 (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const double lo = s.at("realtime_factor_window_min").get<double>();
+  const double hi = s.at("realtime_factor_window_max").get<double>();
+  EXPECT_GT(lo, 0);
+  EXPECT_LE(lo, hi);
+}
+
+}  // namespace
