@@ -38,6 +38,9 @@ struct run_cli {
   std::string late_input = "wait";
   double input_timeout_s = 5.0;
   std::int64_t max_garbled = -1;
+  double input_margin_ms = 2.0;
+  int rt_priority = 0;
+  double spin_us = 0;
   bool side_by_side = false;
   std::vector<std::string> body_channels, body_tilts;
 };
@@ -143,6 +146,16 @@ runner setup(CLI::App& app) {
                "mape, r)");
   app.add_option("--max-garbled", c->max_garbled,
                  "more garbled lines than this from one source end the run (default: no limit)");
+  app.add_option("--input-margin-ms", c->input_margin_ms,
+                 "live sources: step k is granted when each source's sample k has arrived (on "
+                 "its own clock, drift followed) plus this margin")
+      ->capture_default_str();
+  app.add_option("--rt-priority", c->rt_priority,
+                 "run every process's stepping and DDS threads under SCHED_FIFO at this priority "
+                 "(1-99) with its memory locked (needs CAP_SYS_NICE and CAP_IPC_LOCK or root)");
+  app.add_option("--spin-us", c->spin_us,
+                 "with --realtime: busy-wait the last S microseconds before each grant instead "
+                 "of sleeping (takes a core)");
   return [c, realtime] {
     orchestration::run_options o;
     o.setup.s = scenario_from_cli(c->scenario);
@@ -218,6 +231,17 @@ runner setup(CLI::App& app) {
                                 "must be a positive number of seconds (at most 86400)");
     rt.input_timeout_ns = common::seconds_to_ns(c->input_timeout_s);
     rt.max_garbled = c->max_garbled;
+    if (!(c->input_margin_ms >= 0) || !std::isfinite(c->input_margin_ms) ||
+        c->input_margin_ms > 10000)
+      throw common::input_error("--input-margin-ms", "must be 0 to 10000 milliseconds");
+    rt.input_margin_ns = static_cast<common::time_ns>(c->input_margin_ms * 1e6 + 0.5);
+    if (c->rt_priority < 0 || c->rt_priority > 99)
+      throw common::input_error(
+          "--rt-priority", "must be 1 to 99 (SCHED_FIFO), got " + std::to_string(c->rt_priority));
+    rt.rt_priority = c->rt_priority;
+    if (!(c->spin_us >= 0) || !std::isfinite(c->spin_us) || c->spin_us > 1e6)
+      throw common::input_error("--spin-us", "must be 0 to 1000000 microseconds");
+    rt.spin_ns = static_cast<common::time_ns>(c->spin_us * 1e3 + 0.5);
     if (c->max_garbled < -1) throw common::input_error("--max-garbled", "must be 0 or more");
     o.default_vendor = dds::parse_vendor(c->vendor);
     for (const auto& [kind, text] : c->vendor_override)
@@ -279,10 +303,10 @@ runner setup(CLI::App& app) {
     for (const auto& s : summary.sensors())
       spdlog::info(
           "{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "
-          "p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+          "p50 {:.0f} us p99 {:.0f} us max {:.0f} us, drift {:.1f} ppm",
           s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
           s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
-          s.input_age().p99_us(), s.input_age().max_us());
+          s.input_age().p99_us(), s.input_age().max_us(), s.drift_ppm());
     return exit_ok;
   };
 }

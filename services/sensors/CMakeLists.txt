@@ -4,7 +4,7 @@
 # adapter on this.
 add_library(busride_sensors STATIC src/floor_replay.cpp src/sensor_source.cpp src/csv_line.cpp
   src/posix_fd.cpp src/sample_stream.cpp src/device_sink.cpp src/device_emulator.cpp
-  src/step_resampler.cpp src/live_input.cpp src/sensor_channels.cpp src/sample_history.cpp)
+  src/step_resampler.cpp src/live_input.cpp src/sensor_channels.cpp src/sample_history.cpp src/source_clock.cpp)
 target_include_directories(busride_sensors PUBLIC include)
 target_link_libraries(busride_sensors PUBLIC busride_common busride_evaluator Threads::Threads)
 busride_warnings(busride_sensors)

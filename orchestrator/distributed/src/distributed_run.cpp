@@ -24,6 +24,7 @@
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
+#include "busride/runtime/realtime.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
 #include "busride/sensors/sensor_source.hpp"
 
@@ -224,6 +225,7 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
       b.set_upper_us(static_cast<double>(runtime::realtime_stats::bucket_upper_us[i]));
       b.set_count(static_cast<std::uint32_t>(rt->histogram()[i]));
     }
+    summary.set_warm_up_steps(static_cast<std::uint32_t>(co.warm_up_steps()));
     summary.set_realtime_factor_window_min(rt->window_factor_min());
     summary.set_realtime_factor_window_max(rt->window_factor_max());
     summary.clear_overrun_bursts();
@@ -365,14 +367,26 @@ run_result run_distributed(const run_options& o) {
   if (o.secure) make_credentials(o, comps, ids, vendor_of, result, credentials, own);
   std::optional<common::cpu_placement> cpus;
   if (o.pin_cpus) cpus = place_cpus(result.run_id);
+  // Before the participant: its threads start on SCHED_FIFO too.
+  runtime::enter_realtime(d.realtime.rt_priority, "orchestrator");
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
   runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
   for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
-  if (d.realtime.factor > 0)
-    co.set_realtime({d.realtime.factor, d.s.step_ns, d.realtime.hard, d.realtime.tolerance_ns});
+  if (d.realtime.factor > 0) {
+    runtime::realtime_pacing pace;
+    pace.factor = d.realtime.factor;
+    pace.step_ns = d.s.step_ns;
+    pace.hard = d.realtime.hard;
+    pace.tolerance_ns = d.realtime.tolerance_ns;
+    // Live sources pace the run on their own clocks (issue 25); recorded floors do not.
+    for (const auto& l : d.sensors) pace.clocked_by.push_back(l.id());
+    pace.margin_ns = d.realtime.input_margin_ns;
+    pace.spin_ns = d.realtime.spin_ns;
+    co.set_realtime(pace);
+  }
   common::step_index next_row = 0;  // the next time-series row to write
   config::RunSummary scratch_summary;
   config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;

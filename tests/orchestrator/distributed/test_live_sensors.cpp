@@ -647,3 +647,27 @@ TEST(LiveSensors, ADeviceAtAnotherRateIsResampledWithAWarningStatingItsRate) {
   for (const auto& [name, value] : want) EXPECT_NEAR(live.at(name), value, 1e-12 * value) << name;
   EXPECT_NE(slurp(dir / "live" / "summary.json").find("\"resampled\": true"), std::string::npos);
 }
+
+// Issue 25: the run's clock is the device's. A device whose time stamps run 100 ppm fast (a
+// 1 kHz recording played at 1000.1 lines per second) is followed: summary.json reports about
+// -100 ppm of drift, and every sample is used at its own device time, so the metrics are the
+// offline replay's exactly.
+TEST(LiveSensors, TheClockFollowsADeviceWhoseTimeStampsRun100PpmFast) {
+  const auto dir = fresh_dir("drift");
+  const auto rec = dir / "floor.csv";
+  write_recording(rec, 4, true);
+  const auto offline = offline_replay(dir, rec, 4);
+  const std::string address = "127.0.0.1:" + std::to_string(udp_port(3));
+  const live_run r(
+      dir,
+      with(scenario(4), {"--sensor", "floor:row3=udp:" + address, "--realtime", "--out",
+                         (dir / "live").string()}),
+      {"emulate-device", "--from", rec.string(), "--to", "udp:" + address, "--rate-hz", "1000.1"});
+  ASSERT_EQ(r.run_rc, 0) << r.log;
+  EXPECT_EQ(slurp(dir / "live" / "metrics.csv"), slurp(offline / "metrics.csv"));
+  const auto summary = slurp(dir / "live" / "summary.json");
+  const auto at = summary.find("\"drift_ppm\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const double ppm = std::atof(summary.c_str() + at + 13);
+  EXPECT_NEAR(ppm, -100, 30) << summary;
+}

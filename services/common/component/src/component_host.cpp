@@ -46,6 +46,7 @@ void host_component(const component_options& o, const component_body& body) {
         common::decode_run_setup(a.config_text, "scenario assignment of run '" + o.run + "'");
     spdlog::debug("{}: run {} on domain {} ({}), {} steps", id, o.run, o.domain,
                   dds::to_string(o.vendor), d.s.steps());
+    runtime::enter_realtime(d.realtime.rt_priority, id);  // issue 25: its threads on SCHED_FIFO
     body(*p, rt, d);
   } catch (const std::exception& e) {
     rt.fail(e.what());

@@ -274,6 +274,13 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
   stepper.run(max_block * 4, timeouts_.idle, [&] { throw_idle(what(next)); });
 }
 
+void component_runtime::report_clock(common::time_ns offset_ns, double drift_ppm) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%lld %.6f", static_cast<long long>(offset_ns), drift_ppm);
+  const auto last = last_reported_;
+  report(last, dds::step_status::clock, text);
+}
+
 void component_runtime::completed(common::step_index k) {
   if (!policy_) return;
   if (woke_ != clock::time_point{})
@@ -414,6 +421,13 @@ void coordinator::pump(std::chrono::nanoseconds) {
       case dds::step_status::work:
         m.work = r.message;
         continue;
+      case dds::step_status::clock: {
+        long long offset = 0;
+        double ppm = 0;
+        if (m.clocked && std::sscanf(r.message.c_str(), "%lld %lf", &offset, &ppm) == 2)
+          m.clock.emplace(static_cast<common::time_ns>(offset), ppm * 1e-6);
+        continue;
+      }
       case dds::step_status::failed:
         throw run_failure("component " + where(r.component) + " failed: " + r.message);
       case dds::step_status::finished:
@@ -454,13 +468,49 @@ void coordinator::pump(std::chrono::nanoseconds) {
 void coordinator::set_realtime(const realtime_pacing& pacing) {
   if (!(pacing.factor > 0) || pacing.step_ns <= 0)
     throw std::invalid_argument("realtime pacing needs a positive factor and step");
+  if (!pacing.clocked_by.empty() && pacing.factor != 1.0)
+    throw std::invalid_argument("realtime pacing by live sources runs at factor 1");
   realtime_ = pacing;
   stats_.emplace(pacing.step_ns, pacing.tolerance_ns);
+  for (const auto& id : pacing.clocked_by) members_.at(id).clocked = true;
+}
+
+bool coordinator::clock_known() const {
+  if (!realtime_) return false;
+  if (!clocked()) return t0_.has_value();
+  return std::all_of(members_.begin(), members_.end(),
+                     [](const auto& m) { return !m.second.clocked || m.second.clock; });
+}
+
+common::step_index coordinator::due_by(common::time_ns now_ns) const {
+  if (!clocked()) {
+    const auto elapsed = static_cast<long double>(now_ns - *t0_) * realtime_->factor;
+    return static_cast<common::step_index>(elapsed / realtime_->step_ns);
+  }
+  // The step every source has delivered by now (minus the margin).
+  auto k = std::numeric_limits<common::step_index>::max();
+  for (const auto& [name, m] : members_) {
+    if (!m.clocked) continue;
+    const auto since = now_ns - realtime_->margin_ns - m.clock->first;
+    const auto per_step = static_cast<long double>(realtime_->step_ns) * (1.0L + m.clock->second);
+    k = std::min(
+        k, since < 0 ? common::step_index{-1} : static_cast<common::step_index>(since / per_step));
+  }
+  return k;
 }
 
 common::time_ns coordinator::due(common::step_index k) const {
   // k·h in integers, then scaled: exact for factor 1.
   const auto t = common::step_time(k, realtime_->step_ns);
+  if (clocked()) {
+    auto latest = std::numeric_limits<common::time_ns>::min();
+    for (const auto& [name, m] : members_)
+      if (m.clocked)
+        latest = std::max(latest, m.clock->first + t +
+                                      static_cast<common::time_ns>(
+                                          std::llround(m.clock->second * static_cast<double>(t))));
+    return latest + realtime_->margin_ns;
+  }
   return *t0_ +
          (realtime_->factor == 1.0
               ? t
@@ -487,15 +537,21 @@ void coordinator::grant_if_due() {
             .count());
     ++retired;
     if (!realtime_) continue;
-    if (!t0_) {
+    if (timed_ < 0) {
       // Step 0 (the initial state, with every component's first-touch costs: discretisations,
-      // first writes on each path) is done: the clock starts now, with step 1 due at once.
-      t0_ = now_ns - static_cast<common::time_ns>(realtime_->step_ns / realtime_->factor);
+      // first writes on each path) is done: the clock starts now, with step 1 due at once (live
+      // sources: the clock is theirs).
+      if (!clocked())
+        t0_ = now_ns - static_cast<common::time_ns>(realtime_->step_ns / realtime_->factor);
       timed_ = step;
       continue;
     }
     // Every step this grant covered completed now; each one's deadline is the next one's grant.
     for (auto k = timed_ + 1; k <= step; ++k) {
+      if (clocked() && (first_timed_ < 0 || k < first_timed_)) {
+        ++warm_up_;  // granted while catching up with the sources
+        continue;
+      }
       const auto late = now_ns - due(k + 1);
       max_lateness_ns_ = std::max(max_lateness_ns_, late);
       if (stats_->add(k, now_ns, late) && realtime_->hard)
@@ -508,13 +564,15 @@ void coordinator::grant_if_due() {
   in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<std::ptrdiff_t>(retired));
   std::optional<common::step_index> next;
   if (realtime_) {
-    if (!t0_) {
+    if (timed_ < 0 || !clock_known()) {
       if (granted_ < 0) next = 0;
     } else {
       // The newest step whose time has come, within the window.
-      const auto elapsed = static_cast<long double>(now_ns - *t0_) * realtime_->factor;
-      const auto by_clock = static_cast<common::step_index>(elapsed / realtime_->step_ns);
-      const auto target = std::min({min_done + policy_.window(), policy_.last_step(), by_clock});
+      const auto by_clock = due_by(now_ns);
+      const auto by_chain = std::min(min_done + policy_.window(), policy_.last_step());
+      const auto target = std::min(by_chain, by_clock);
+      // Caught up with the sources: the clock, not the chain, holds the next grant back.
+      if (clocked() && first_timed_ < 0 && by_clock < by_chain) first_timed_ = granted_ + 1;
       if (target > granted_) next = target;
     }
   } else {
@@ -538,17 +596,23 @@ void coordinator::grant_if_due() {
 }
 
 bool coordinator::idle_wait(std::chrono::nanoseconds timeout) {
-  if (realtime_ && t0_ && running_ && granted_ < policy_.last_step()) {
+  if (realtime_ && timed_ >= 0 && clock_known() && running_ && granted_ < policy_.last_step()) {
     const auto next = due(granted_ + 1);
     const auto now = monotonic_ns();
     if (in_flight_.empty()) {
       // Everything granted is done: nothing is expected until the next step's time, so sleep to
-      // it on the absolute clock (bounded, for the watchdog).
-      const auto until = std::min<common::time_ns>(next, now + timeout.count());
+      // it on the absolute clock (bounded, for the watchdog); with spin_ns, to that much before
+      // it, then spin (a wake-up from sleep is late by the machine's timer latency).
+      const auto until =
+          std::min<common::time_ns>(next - realtime_->spin_ns, now + timeout.count());
       timespec ts{static_cast<time_t>(until / common::ns_per_second),
                   static_cast<long>(until % common::ns_per_second)};
-      while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-      }
+      if (until > now)
+        while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+        }
+      if (realtime_->spin_ns > 0 && until == next - realtime_->spin_ns)
+        while (monotonic_ns() < next) {
+        }
       return true;  // a clock tick is progress
     }
     timeout = std::min<std::chrono::nanoseconds>(

@@ -68,6 +68,9 @@ std::string encode_run_setup(const distributed_setup& d) {
                                            : config::LATE_INPUT_WAIT);
   rt.set_input_timeout_ns(r.input_timeout_ns);
   rt.set_max_garbled(r.max_garbled);
+  rt.set_input_margin_ns(r.input_margin_ns);
+  rt.set_rt_priority(r.rt_priority);
+  rt.set_spin_ns(r.spin_ns);
   for (const auto& c : d.contacts) {
     auto& out = *m.add_contacts();
     out.set_name(c.name);
@@ -149,6 +152,9 @@ distributed_setup decode_run_setup(const std::string& text, const std::string& w
                                                   : late_input::wait;
   r.input_timeout_ns = rt.input_timeout_ns();
   r.max_garbled = rt.max_garbled();
+  r.input_margin_ns = rt.input_margin_ns();
+  r.rt_priority = rt.rt_priority();
+  r.spin_ns = rt.spin_ns();
   for (const auto& c : m.contacts()) d.contacts.push_back({c.name(), c.x_m(), c.y_m()});
   d.body_points.assign(m.body_points().begin(), m.body_points().end());
   d.coupled_mass_kg = m.coupled_mass_kg();

@@ -18,6 +18,7 @@
 #include "busride/sensors/live_input.hpp"
 #include "busride/sensors/sample_history.hpp"
 #include "busride/sensors/sensor_channels.hpp"
+#include "busride/sensors/source_clock.hpp"
 #include "busride/sensors/step_resampler.hpp"
 #include "run_summary.pb.h"
 
@@ -84,6 +85,8 @@ class live_sensor {
     wheel_.run = rt_.run();
     rt_.start([&] { return readers_matched(); }, [&] { return first_sample(give_up); },
               [&] { publish_probe(); }, runtime::grant_policy(d_.grant_window, steps));
+    // The run's clock is the sources' (issue 25): step k is granted once sample k is in.
+    send_clock();
 
     for (common::step_index k = 0; k <= steps; ++k) {
       rt_.wait([&] { return rt_.granted() >= k; }, "the grant of step " + std::to_string(k));
@@ -94,11 +97,23 @@ class live_sensor {
       step_latency_.add(published - granted_at);
       input_age_.add(published - newest_arrival_);
       rt_.completed(k);
+      // Now and then, and at once when samples came earlier than the clock said (a source
+      // running ahead waits only the margin).
+      if (k % clock_every == 0 || clock_.offset_ns() < clock_sent_ - clock_resend_ns) send_clock();
     }
     rt_.finish(summary_text());
   }
 
  private:
+  static constexpr common::step_index clock_every = 100;
+  static constexpr common::time_ns clock_resend_ns = 20'000;
+
+  void send_clock() {
+    if (clock_.empty()) return;
+    clock_sent_ = clock_.offset_ns();
+    rt_.report_clock(clock_sent_, clock_.drift_ppm());
+  }
+
   // Road: the measured profile is what the leading contacts see; a contact further back sees it
   // (x_front − x) / speed later, as the road component samples one profile at every contact.
   // The measured profile is what the leading contacts see; a contact further back sees it
@@ -234,7 +249,9 @@ class live_sensor {
 
   void push(const sample_line& s) {
     newest_arrival_ = s.arrival;
-    ++samples_;
+    if (samples_++ == 0) first_time_ = s.time;
+    // Device time on the step grid (t = 0 at the first sample), against the arrival.
+    clock_.add(s.time - first_time_, s.arrival);
     if (spec_.kind == "road") {
       auto value = [&](int i) { return i < 0 ? 0.0 : s.values[static_cast<std::size_t>(i)]; };
       picked_ = {value(road_.left), value(road_.right), value(road_.left_rate),
@@ -400,6 +417,7 @@ class live_sensor {
     s.set_held_steps(held_);
     s.set_measured_rate_hz(status.measured_rate_hz);
     s.set_resampled(resampler_.resampled() || history_.interpolated());
+    s.set_drift_ppm(clock_.drift_ppm());
     for (const auto& pr : status.problems) s.add_problems(pr.where.to_string() + ": " + pr.reason);
     std::string text;
     google::protobuf::TextFormat::Printer printer;
@@ -430,6 +448,9 @@ class live_sensor {
   std::vector<double> scale_;  // body: per point, 1 / cos(tilt)
   step_resampler resampler_;
   common::time_ns newest_arrival_ = 0;
+  common::time_ns first_time_ = 0;
+  source_clock clock_;
+  common::time_ns clock_sent_ = 0;
   std::int64_t samples_ = 0, late_ = 0, held_ = 0, problems_seen_ = 0;
   std::size_t reported_ = 0;
   runtime::step_latency step_latency_, input_age_;

@@ -31,6 +31,7 @@
 #include "busride/common/time.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/grant_policy.hpp"
+#include "busride/runtime/realtime.hpp"
 #include "busride/runtime/realtime_stats.hpp"
 #include "busride/runtime/step_inbox.hpp"
 #include "busride/runtime/step_latency.hpp"
@@ -85,11 +86,21 @@ inline constexpr common::step_index lead_grant_stride = 16;
 // touch costs (discretisations, the first sample on every path): t0 is set so that step 1 is due
 // when step 0 has completed. A step completed later than its deadline plus the
 // tolerance is an overrun: counted (soft) or the end of the run (hard).
+//
+// With live sources (issue 25) the clock is theirs instead: each one reports when its sample at
+// device time t arrives (step_status::clock, component_runtime::report_clock), and step k is
+// granted once every source's sample k·h has arrived, plus `margin_ns`. Step 0 goes at once; the
+// steps granted before the run has caught up with its sources (it starts behind them: they send
+// while it gets ready) are warm-up, not timed: the lateness counts from the first step granted
+// on the sources' time.
 struct realtime_pacing {
   double factor = 0;  // > 0: on; 0: as fast as the components go
   common::time_ns step_ns = 0;
   bool hard = false;
   common::time_ns tolerance_ns = 0;
+  std::vector<std::string> clocked_by;  // live sources whose clocks pace the run (factor 1)
+  common::time_ns margin_ns = 2'000'000;
+  common::time_ns spin_ns = 0;  // > 0: busy-wait the last spin_ns before each grant
 };
 
 struct timeouts {
@@ -212,6 +223,9 @@ class component_runtime {
   // they feed, which reads the grant itself, so a strict step starts there (one hop less) while
   // nothing stateful runs ahead of the grant. Not for anything paced by a device or the clock.
   void set_lead(common::step_index steps);  // a source with pacing.leads: >= 2 · stride
+  // A live source's clock (see realtime_pacing): its sample at device time t arrives at
+  // offset_ns + t·(1 + drift_ppm·1e-6) on CLOCK_MONOTONIC.
+  void report_clock(common::time_ns offset_ns, double drift_ppm);
   // Step k is published: report it when the policy says so.
   void completed(common::step_index k);
   // Reports its step work latency (from a wait() that let a step go on to its completed(): the
@@ -287,6 +301,8 @@ class coordinator {
   // Steps completed later than deadline + tolerance, and the worst lateness (ns; negative: every
   // step completed before its deadline). Only with set_realtime().
   std::int64_t overruns() const { return stats_ ? stats_->overruns() : 0; }
+  // Steps after step 0 granted before the run caught up with its live sources (not timed).
+  common::step_index warm_up_steps() const { return warm_up_; }
   // Lateness histogram, overrun bursts and 1 s window factors; only with set_realtime().
   const realtime_stats* realtime_figures() const { return stats_ ? &*stats_ : nullptr; }
   common::time_ns max_lateness_ns() const { return max_lateness_ns_; }
@@ -327,13 +343,20 @@ class coordinator {
     std::string message;
     std::string work;
     std::int64_t pid = 0;
+    // A live source's clock (realtime_pacing::clocked_by), once reported.
+    bool clocked = false;
+    std::optional<std::pair<common::time_ns, double>> clock;  // offset, drift (fraction)
   };
   void pump(std::chrono::nanoseconds timeout);
   void grant_if_due();
   [[noreturn]] void throw_stalled(const std::string& what) const;  // run_failure with status
   int leading_sources() const;  // members that read the lead-grant topic
-  // Realtime: when step k may be granted (CLOCK_MONOTONIC ns); requires t0_ set.
+  // Realtime: when step k may be granted (CLOCK_MONOTONIC ns); requires clock_known().
   common::time_ns due(common::step_index k) const;
+  // The newest step due at `now_ns` (-1: none); requires clock_known().
+  common::step_index due_by(common::time_ns now_ns) const;
+  bool clocked() const { return realtime_ && !realtime_->clocked_by.empty(); }
+  bool clock_known() const;
   // Blocks until data arrives or `timeout` passes; in real time not past the next grant's time.
   bool idle_wait(std::chrono::nanoseconds timeout);
 
@@ -363,7 +386,9 @@ class coordinator {
   std::optional<realtime_pacing> realtime_;
   std::optional<common::time_ns> t0_;
   std::optional<realtime_stats> stats_;
-  common::step_index timed_ = -1;  // the last step whose lateness was taken
+  common::step_index timed_ = -1;        // the last step whose lateness was taken (or skipped)
+  common::step_index first_timed_ = -1;  // clocked: the first step granted on the sources' time
+  common::step_index warm_up_ = 0;
   common::time_ns max_lateness_ns_ = std::numeric_limits<common::time_ns>::min();
 };
 

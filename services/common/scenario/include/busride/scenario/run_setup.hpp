@@ -51,6 +51,11 @@ struct realtime_setup {
   late_input late = late_input::wait;
   time_ns input_timeout_ns = 5 * ns_per_second;  // silence of a live source that ends the run
   std::int64_t max_garbled = -1;                 // >= 0: more garbled lines end the run
+  // Live sources (issue 25): step k is granted when each source's sample k has arrived (on the
+  // source's clock, followed for drift) plus this margin.
+  time_ns input_margin_ns = 2'000'000;
+  int rt_priority = 0;  // > 0: SCHED_FIFO at this priority, memory locked (runtime/realtime.hpp)
+  time_ns spin_ns = 0;  // > 0: the orchestrator busy-waits the last spin_ns before each grant
 };
 
 // A tyre contact of the vehicle, relative to its CG (as vehicle::tyre_contact places it).
