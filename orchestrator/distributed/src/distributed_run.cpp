@@ -254,6 +254,11 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
       w.set_count(count);
       double peak_kib = 0;
       if (work >> peak_kib) part.set_peak_rss_mb(peak_kib / 1024.0);
+      long long allocs = 0, counted = 0;
+      if (work >> allocs >> counted && counted >= 0) {
+        part.set_step_allocations(static_cast<std::uint64_t>(allocs));
+        part.set_steps_counted(static_cast<std::uint64_t>(counted));
+      }
     }
   }
 }

@@ -2,7 +2,9 @@
 // real-time run. Behaviour only (never how fast): the figures must agree with each other.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "test_run_helpers.hpp"
 
@@ -72,6 +74,41 @@ TEST(RealtimeRun, SummaryHasTheRealTimeFactorOfEachSecondWindow) {
   const double hi = s.at("realtime_factor_window_max").get<double>();
   EXPECT_GT(lo, 0);
   EXPECT_LE(lo, hi);
+}
+
+// Every process kind reports the heap allocations on its steps after warm-up (the runtime's
+// counter): road, vehicle, occupant, evaluator, a floor sensor and a device sink, each over the
+// steps 1000 .. last. (Issue 25 wants 0 there; the DDS take path still allocates per sample —
+// docs/realtime-stalls.md names the stacks — so this checks the counting, not yet the zero.)
+TEST(RealtimeRun, EveryProcessKindReportsItsAllocationsPerStepAfterWarmUp) {
+  const auto dir = fresh_dir("rt-allocs");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--timeseries",
+                 "--out", (dir / "model").string()},
+                dir, log),
+            0)
+      << log;
+  ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--realtime",
+                 "--floor-from-csv", (dir / "model" / "timeseries.csv").string(), "--floor-seat",
+                 "row3", "--output-to", "body:row3=file:" + (dir / "body.csv").string(), "--out",
+                 (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const auto steps = std::stoll(s.at("steps").get<std::string>());
+  std::set<std::string> kinds;
+  for (const auto& c : s.at("components")) {
+    const auto kind = c.at("kind").get<std::string>();
+    kinds.insert(kind);
+    EXPECT_EQ(std::stoll(c.at("steps_counted").get<std::string>()), steps - 999) << c.dump();
+    const auto allocs = std::stoll(c.at("step_allocations").get<std::string>());
+    EXPECT_GE(allocs, 0);
+    std::printf("%-24s %lld allocations over %lld steps after warm-up\n",
+                c.at("component").get<std::string>().c_str(), allocs, steps - 999);
+  }
+  for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
+    EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
 }
 
 }  // namespace

@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+
+#include "busride/runtime/alloc_counter.hpp"
 
 #include "busride/runtime/listener_stepper.hpp"
 
@@ -64,6 +67,9 @@ component_runtime::component_runtime(dds::participant& p, std::string id, std::s
   else
     granted_ = std::numeric_limits<common::step_index>::max();  // its inputs pace it
   grant_synced_ = !pacing_.reads_grants;
+  const char* trap = std::getenv("BUSRIDE_ALLOC_TRAP");
+  alloc_trap_ = trap && std::atoi(trap) > 0;
+  if (alloc_trap_) set_alloc_traps(std::atoi(trap));
   announce("starting");
 }
 
@@ -202,9 +208,15 @@ void component_runtime::pump(std::chrono::nanoseconds timeout) {
   }
 }
 
+void component_runtime::step_path_begins() {
+  alloc_base_ = thread_allocations();
+  if (alloc_trap_ && last_reported_ >= alloc_warm_up_steps) arm_alloc_trap(true);
+}
+
 void component_runtime::wait(const std::function<bool()>& pred, const std::string& what) {
   auto idle_deadline = clock::now() + timeouts_.idle;
   for (;;) {
+    step_path_begins();
     pump(max_block);
     for (auto& d : drains_) d();
     if (pred()) {
@@ -232,6 +244,7 @@ void component_runtime::throw_idle(const std::string& what) const {
 }
 
 bool component_runtime::poll(const std::function<bool()>& pred) {
+  step_path_begins();
   pump(std::chrono::nanoseconds(0));
   for (auto& d : drains_) d();
   if (!pred()) return false;
@@ -259,6 +272,7 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
   listener_stepper stepper(
       p_,
       [&](bool) {
+        step_path_begins();
         pump(std::chrono::nanoseconds(0));
         for (auto& d : drains_) d();
         while (next <= last && ready(next)) {
@@ -285,6 +299,12 @@ void component_runtime::completed(common::step_index k) {
   if (!policy_) return;
   if (woke_ != clock::time_point{})
     work_.add(std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - woke_).count());
+  if (k >= alloc_warm_up_steps) {
+    step_allocs_ += thread_allocations() - alloc_base_;
+    ++steps_counted_;
+  }
+  arm_alloc_trap(false);
+  alloc_base_ = thread_allocations();  // the next step of the same wake-up starts here
   // A component that bounds the grant reports as the policy says; one whose progress follows
   // from a component downstream reports only now and then (status, failure messages).
   const bool due = pacing_.slack == 0
@@ -295,13 +315,18 @@ void component_runtime::completed(common::step_index k) {
 }
 
 void component_runtime::finish(const std::string& message) {
-  char work[96];
+  char work[160];
   // With the process's peak resident memory (KiB): a run's memory must not grow with its length.
   rusage usage{};
   const long peak_kib = ::getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
-  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld", work_.quantile_us(0.5),
+  // Then the heap allocations on its steps after warm-up and how many steps that was (-1 -1:
+  // not counted in this build).
+  const bool counted = alloc_counting();
+  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld %lld %lld", work_.quantile_us(0.5),
                 work_.quantile_us(0.99), work_.max_us(),
-                static_cast<unsigned long long>(work_.count()), peak_kib);
+                static_cast<unsigned long long>(work_.count()), peak_kib,
+                counted ? static_cast<long long>(step_allocs_) : -1LL,
+                counted ? static_cast<long long>(steps_counted_) : -1LL);
   report(last_reported_, dds::step_status::work, work);
   report(policy_ ? policy_->last_step() : last_reported_, dds::step_status::finished, message);
   announce("finished");

@@ -233,6 +233,11 @@ class component_runtime {
   // orchestrator), and waits for the shutdown grant.
   void finish(const std::string& message = {});
   const step_latency& work() const { return work_; }
+  // Heap allocations on the stepping thread from the start of a step's wake-up to its
+  // completed(), summed over the steps after the first alloc_warm_up_steps (alloc_counter.hpp).
+  static constexpr common::step_index alloc_warm_up_steps = 1000;
+  std::uint64_t step_allocations() const { return step_allocs_; }
+  std::uint64_t steps_counted() const { return steps_counted_; }
   // Best effort: reports the failure and announces "failed".
   void fail(const std::string& message);
 
@@ -276,7 +281,11 @@ class component_runtime {
   common::step_index last_reported_ = -1;
   step_latency work_;
   std::chrono::steady_clock::time_point woke_{};  // when the last wait() returned
-  bool started_ = false;  // the first grant of the run arrived (on either topic)
+  void step_path_begins();                        // the thread's allocation count from here
+  std::uint64_t alloc_base_ = 0;
+  std::uint64_t step_allocs_ = 0, steps_counted_ = 0;
+  bool alloc_trap_ = false;  // BUSRIDE_ALLOC_TRAP
+  bool started_ = false;     // the first grant of the run arrived (on either topic)
   bool shutdown_ = false;
   bool orchestrator_seen_ = false;
 };
