@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "realtime_rig.hpp"
 #include "test_run_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -109,6 +110,35 @@ TEST(RealtimeRun, EveryProcessKindReportsItsAllocationsPerStepAfterWarmUp) {
   }
   for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
     EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
+}
+
+// The closed loop of a rig (issue 25): a device sends a floor sample per 1 ms into the run's
+// sensor, a listener reads the occupant's answer for the same seat back; every step is answered,
+// exactly once (how fast is the benchmark's business).
+TEST(RealtimeRun, TheClosedLoopAnswersEveryStep) {
+  const auto dir = fresh_dir("rt-loop");
+  const int base = 44000 + static_cast<int>(::getpid() % 1000) * 2;
+  const std::int64_t steps = 1500;
+  closed_loop_rig rig(base, base + 1, steps);
+  const auto ch = start(
+      {"run", "--seats", "row3", "--duration-s", "1.5", "--realtime", "--sensor",
+       "floor:row3=udp:127.0.0.1:" + std::to_string(base), "--output-to",
+       "body:row3=udp:127.0.0.1:" + std::to_string(base + 1), "--out", (dir / "out").string()},
+      dir / "log.txt");
+  for (int i = 0; i < 2000 && slurp(ch.log).find("waiting for the header") == std::string::npos;
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  rig.start_device();
+  rig.wait_device();
+  const int rc = wait_for(ch, std::chrono::seconds(60));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last datagrams
+  rig.stop_listening();
+  ASSERT_EQ(rc, 0) << slurp(ch.log);
+  std::int64_t missing = 0, doubled = 0;
+  for (const int n : rig.answers()) missing += n == 0, doubled += n > 1;
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(doubled, 0);
+  EXPECT_EQ(rig.latencies().size(), static_cast<std::size_t>(steps + 1));
 }
 
 }  // namespace
