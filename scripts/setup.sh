@@ -31,6 +31,7 @@ packages=(
 test_packages=(
   clang  # scripts/fuzz.sh: libFuzzer and its sanitizers
   socat nftables  # serial-device and lossy-network tests
+  rt-tests  # cyclictest: the machine's wake-up latency beside bench_realtime's probe
   slurm-wlm munge python3-yaml  # tests/deploy
   chromium  # the report test renders report.html
 )

@@ -9,7 +9,7 @@ foreach(src ${BUSRIDE_BENCH_SOURCES})
   busride_warnings(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
   target_link_libraries(${name} PRIVATE busride_orchestration busride_dds busride_evaluator)
-  target_link_libraries(${name} PRIVATE benchmark::benchmark Threads::Threads)
+  target_link_libraries(${name} PRIVATE benchmark::benchmark Threads::Threads nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}"
     BUSRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()
