@@ -220,6 +220,10 @@ runner setup(CLI::App& app) {
               "--realtime", "FACTOR must be a positive number, got '" + c->realtime.front() + "'");
       }
     }
+    if (rt.factor > 0 && rt.factor != 1.0 && !o.setup.sensors.empty())
+      throw common::input_error("--realtime " + c->realtime.front(),
+                                "a run with live sensors (--sensor) goes at the sources' own "
+                                "pace: FACTOR must be 1");
     rt.hard = c->deadline == "hard";
     if (!(c->tolerance_ms >= 0) || !std::isfinite(c->tolerance_ms))
       throw common::input_error("--deadline-tolerance-ms", "must be a non-negative number");

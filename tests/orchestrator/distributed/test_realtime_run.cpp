@@ -141,4 +141,43 @@ TEST(RealtimeRun, TheClosedLoopAnswersEveryStep) {
   EXPECT_EQ(rig.latencies().size(), static_cast<std::size_t>(steps + 1));
 }
 
+// Bad values of the real-time options are usage errors naming the option; live sensors go at
+// their own pace, so a FACTOR other than 1 is refused with them.
+TEST(RealtimeRun, BadRealTimeOptionsAreNamed) {
+  const auto dir = fresh_dir("rt-options");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--rt-priority", "100"}, "--rt-priority"},
+      {{"--input-margin-ms", "-1"}, "--input-margin-ms"},
+      {{"--spin-us", "-5"}, "--spin-us"},
+      {{"--realtime", "2", "--sensor", "floor:row3=udp:127.0.0.1:9"}, "FACTOR must be 1"},
+  };
+  for (const auto& [extra, message] : cases) {
+    std::vector<std::string> args{
+        "run", "--seats", "row3", "--duration-s", "0.1", "--out", (dir / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::string log;
+    EXPECT_EQ(run(args, dir, log), 2) << log;
+    EXPECT_NE(log.find(message), std::string::npos) << log;
+  }
+}
+
+// --rt-priority: every process of the run on SCHED_FIFO with its memory locked; where the
+// privilege is missing the run stops with a message naming it.
+TEST(RealtimeRun, RtPriorityRunsOrNamesTheMissingPrivilege) {
+  const auto dir = fresh_dir("rt-prio");
+  std::string log;
+  const int rc = run({"run", "--seats", "row3", "--duration-s", "0.3", "--realtime",
+                      "--rt-priority", "10", "--spin-us", "50", "--out", (dir / "out").string()},
+                     dir, log);
+  if (rc != 0) {
+    EXPECT_NE(log.find("--rt-priority 10: "), std::string::npos) << log;
+    EXPECT_TRUE(log.find("CAP_SYS_NICE") != std::string::npos ||
+                log.find("CAP_IPC_LOCK") != std::string::npos)
+        << log;
+  } else {
+    EXPECT_NE(slurp(dir / "out" / "summary.json").find("\"status\": \"complete\""),
+              std::string::npos);
+  }
+}
+
 }  // namespace

@@ -95,7 +95,10 @@ class live_sensor {
       publish(k);
       const auto published = monotonic_now();
       step_latency_.add(published - granted_at);
-      input_age_.add(published - newest_arrival_);
+      // Input age from the first step at which nothing newer was waiting: before, the run was
+      // catching up with a device that started first (the run's warm-up steps, not timed).
+      if (!caught_up_) caught_up_ = !input_->has_sample();
+      if (caught_up_) input_age_.add(published - newest_arrival_);
       rt_.completed(k);
       // Now and then, and at once when samples came earlier than the clock said (a source
       // running ahead waits only the margin).
@@ -449,6 +452,7 @@ class live_sensor {
   step_resampler resampler_;
   common::time_ns newest_arrival_ = 0;
   common::time_ns first_time_ = 0;
+  bool caught_up_ = false;
   source_clock clock_;
   common::time_ns clock_sent_ = 0;
   std::int64_t samples_ = 0, late_ = 0, held_ = 0, problems_seen_ = 0;
