@@ -201,7 +201,12 @@ int main(int argc, char** argv) {
       const pid_t socat = ::fork();
       if (socat == 0) {
         const std::string l = "pty,raw,echo=0,link=" + a, r = "pty,raw,echo=0,link=" + b;
-        ::execlp("socat", "socat", l.c_str(), r.c_str(), static_cast<char*>(nullptr));
+        // The pty pair stands in for a cable: under --rt-priority it must not starve either.
+        if (prio)
+          ::execlp("chrt", "chrt", "-f", "60", "socat", l.c_str(), r.c_str(),
+                   static_cast<char*>(nullptr));
+        else
+          ::execlp("socat", "socat", l.c_str(), r.c_str(), static_cast<char*>(nullptr));
         ::_exit(127);
       }
       for (int i = 0; i < 200 && ::access(b.c_str(), F_OK) != 0; ++i)

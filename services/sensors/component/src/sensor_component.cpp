@@ -95,9 +95,12 @@ class live_sensor {
       publish(k);
       const auto published = monotonic_now();
       step_latency_.add(published - granted_at);
-      // Input age from the first step at which nothing newer was waiting: before, the run was
-      // catching up with a device that started first (the run's warm-up steps, not timed).
-      if (!caught_up_) caught_up_ = !input_->has_sample();
+      // Input age from the first step granted on the source's time (within the margin and a
+      // step of its sample's arrival): before, the run was catching up with a device that
+      // started first (the run's warm-up steps, not timed).
+      if (!caught_up_ && !clock_.empty())
+        caught_up_ = granted_at - clock_.arrival_of(common::step_time(k, d_.s.step_ns)) <=
+                     realtime_.input_margin_ns + d_.s.step_ns;
       if (caught_up_) input_age_.add(published - newest_arrival_);
       rt_.completed(k);
       // Now and then, and at once when samples came earlier than the clock said (a source
