@@ -39,6 +39,9 @@ struct run_cli {
   std::string late_input = "wait";
   double input_timeout_s = 5.0;
   std::int64_t max_garbled = -1;
+  double input_margin_ms = 2.0;
+  int rt_priority = 0;
+  double spin_us = 0;
   bool side_by_side = false;
   std::vector<std::string> body_channels, body_tilts;
 };
@@ -148,6 +151,16 @@ runner setup(CLI::App& app) {
                "mape, r)");
   app.add_option("--max-garbled", c->max_garbled,
                  "more garbled lines than this from one source end the run (default: no limit)");
+  app.add_option("--input-margin-ms", c->input_margin_ms,
+                 "live sources: step k is granted when each source's sample k has arrived (on "
+                 "its own clock, drift followed) plus this margin")
+      ->capture_default_str();
+  app.add_option("--rt-priority", c->rt_priority,
+                 "run every process's stepping and DDS threads under SCHED_FIFO at this priority "
+                 "(1-99) with its memory locked (needs CAP_SYS_NICE and CAP_IPC_LOCK or root)");
+  app.add_option("--spin-us", c->spin_us,
+                 "with --realtime: busy-wait the last S microseconds before each grant instead "
+                 "of sleeping (takes a core)");
   return [c, realtime] {
     orchestration::run_options o;
     o.setup.s = scenario_from_cli(c->scenario);
@@ -214,6 +227,10 @@ runner setup(CLI::App& app) {
               "--realtime", "FACTOR must be a positive number, got '" + c->realtime.front() + "'");
       }
     }
+    if (rt.factor > 0 && rt.factor != 1.0 && !o.setup.sensors.empty())
+      throw common::input_error("--realtime " + c->realtime.front(),
+                                "a run with live sensors (--sensor) goes at the sources' own "
+                                "pace: FACTOR must be 1");
     rt.hard = c->deadline == "hard";
     if (!(c->tolerance_ms >= 0) || !std::isfinite(c->tolerance_ms))
       throw common::input_error("--deadline-tolerance-ms", "must be a non-negative number");
@@ -225,6 +242,17 @@ runner setup(CLI::App& app) {
                                 "must be a positive number of seconds (at most 86400)");
     rt.input_timeout_ns = common::seconds_to_ns(c->input_timeout_s);
     rt.max_garbled = c->max_garbled;
+    if (!(c->input_margin_ms >= 0) || !std::isfinite(c->input_margin_ms) ||
+        c->input_margin_ms > 10000)
+      throw common::input_error("--input-margin-ms", "must be 0 to 10000 milliseconds");
+    rt.input_margin_ns = static_cast<common::time_ns>(c->input_margin_ms * 1e6 + 0.5);
+    if (c->rt_priority < 0 || c->rt_priority > 99)
+      throw common::input_error(
+          "--rt-priority", "must be 1 to 99 (SCHED_FIFO), got " + std::to_string(c->rt_priority));
+    rt.rt_priority = c->rt_priority;
+    if (!(c->spin_us >= 0) || !std::isfinite(c->spin_us) || c->spin_us > 1e6)
+      throw common::input_error("--spin-us", "must be 0 to 1000000 microseconds");
+    rt.spin_ns = static_cast<common::time_ns>(c->spin_us * 1e3 + 0.5);
     if (c->max_garbled < -1) throw common::input_error("--max-garbled", "must be 0 or more");
     o.default_vendor = dds::parse_vendor(c->vendor);
     for (const auto& [kind, text] : c->vendor_override)
@@ -269,13 +297,27 @@ runner setup(CLI::App& app) {
     if (o.setup.realtime.factor > 0)
       spdlog::info("real time x{}: {} overruns (tolerance {} ms), worst lateness {:.3f} ms",
                    o.setup.realtime.factor, r.overruns, c->tolerance_ms, summary.max_lateness_ms());
+    if (o.setup.realtime.factor > 0 && summary.overrun_bursts_size() > 0) {
+      // The longest burst (then the latest of those): what a rig sees as one stall.
+      const config::OverrunBurst* worst = nullptr;
+      for (const auto& b : summary.overrun_bursts())
+        if (!worst || b.steps() > worst->steps() ||
+            (b.steps() == worst->steps() && b.worst_lateness_ms() > worst->worst_lateness_ms()))
+          worst = &b;
+      spdlog::info(
+          "worst overrun burst: {} steps from step {}, worst lateness {:.3f} ms ({} bursts; "
+          "1 s windows at x{:.3f} to x{:.3f} real time)",
+          worst->steps(), worst->first_step(), worst->worst_lateness_ms(),
+          summary.overrun_bursts_size(), summary.realtime_factor_window_min(),
+          summary.realtime_factor_window_max());
+    }
     for (const auto& s : summary.sensors())
       spdlog::info(
           "{}: {} lines ({} garbled, {} dropped) at {:.1f} Hz, {} late, {} held, input age "
-          "p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+          "p50 {:.0f} us p99 {:.0f} us max {:.0f} us, drift {:.1f} ppm",
           s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
           s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
-          s.input_age().p99_us(), s.input_age().max_us());
+          s.input_age().p99_us(), s.input_age().max_us(), s.drift_ppm());
     return exit_ok;
   };
 }

@@ -22,3 +22,6 @@ add_dependencies(test_run_lossy busride)
 # Co-located stages (`busride run --colocate`, issue 25) against separate processes.
 busride_test(test_run_colocate DDS SOURCES test_run_colocate.cpp)
 add_dependencies(test_run_colocate busride)
+# A real-time loop a rig can close (issue 25): summary figures, input age, the closed loop.
+busride_test(test_realtime_run DDS REAL_TIME SOURCES test_realtime_run.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_realtime_run busride)
