@@ -5,7 +5,8 @@
 // (cyclictest's method; compare with `cyclictest -m -p 80 -i 1000`, rt-tests).
 //
 // Cases, each without and with --rt-priority 50: every process on Fast DDS, on Cyclone, and mixed
-// (Fast DDS, the vehicle on Cyclone), one-way and two-way (front passenger + row 3); the floor
+// (Fast DDS, the vehicle on Cyclone), one-way and two-way (front passenger + row 3), and every
+// stage co-located in one process (--colocate) on either vendor; the floor
 // sensor at row 3 fed by `busride emulate-device` over UDP (one line per datagram) and over a
 // pty pair at 921600 baud, with its input age; and the closed loop of a rig: a device sending a
 // floor sample per 1 ms into --sensor floor:row3=udp and a listener on --output-to
@@ -180,6 +181,19 @@ int main(int argc, char** argv) {
             run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling", coupling,
                                       "--dds", v[0], "--dds-vehicle", v[1], "--out", out}),
                 out + ".log");
+        print_row(label, probe.stop(), out, rc);
+      }
+    // Every stage in one process (--colocate): the grant goes orchestrator → host → orchestrator.
+    for (const char* vendor : {"fast", "cyclone"})
+      for (const char* coupling : {"one-way", "two-way"}) {
+        const std::string label = std::string(vendor) + " " + coupling + " colocated" + tag;
+        if (!wanted(label)) continue;
+        const auto out = dir + "/case";
+        wakeup_probe probe;
+        const int rc = run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling",
+                                                 coupling, "--dds", vendor, "--colocate",
+                                                 "road,vehicle,occupant,evaluator", "--out", out}),
+                           out + ".log");
         print_row(label, probe.stop(), out, rc);
       }
     const auto sensor_case = with(with(road, rt), {"--seats", "row3", "--dds", "cyclone"});
