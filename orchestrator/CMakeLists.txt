@@ -23,6 +23,9 @@ target_link_libraries(busride_orchestration PUBLIC
   busride_sensors_stage busride_component_host busride_evaluator_component
   busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt)
 
+# FMU export (its own libraries: the FMU's runtime links no orchestration, no DDS, no protobuf).
+add_subdirectory(fmu)
+
 # The `busride` command-line tool. Each subcommand lives in cli/cmd_<name>.cpp and registers
 # itself (see cli/command.hpp), so adding a subcommand needs no edit of main.cpp.
 file(GLOB BUSRIDE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -30,7 +33,7 @@ add_executable(busride ${BUSRIDE_CLI_SOURCES})
 busride_warnings(busride)
 target_include_directories(busride PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(busride PRIVATE BUSRIDE_CONFIG_DIR="${BUSRIDE_CONFIG_DIR}")
-target_link_libraries(busride PRIVATE busride_orchestration
+target_link_libraries(busride PRIVATE busride_orchestration busride_fmu_export
   busride_road_component busride_vehicle_component busride_occupant_component
   busride_evaluator_component busride_sensors_component
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads)

@@ -1,0 +1,7 @@
+# The exported FMUs (issue 26) under a master of the tests' own (dlopen + the FMI 2.0 C API).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_FMU_LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(TEST_FMU_TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+busride_test(test_fmu_export SOURCES test_fmu_export.cpp test_fmu_reimport.cpp
+  LIBS busride_fmu_export PkgConfig::TEST_FMU_LIBZIP PkgConfig::TEST_FMU_TINYXML2 ${CMAKE_DL_LIBS})
+target_include_directories(test_fmu_export PRIVATE ${BUSRIDE_SOURCE_DIR}/services/occupant/include)
