@@ -19,8 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 using busride::common::scenario;
 
-scenario test_scenario() {
+scenario test_scenario(bool two_way = false) {
   scenario s;
+  if (two_way) s.coupling_mode = busride::common::coupling::two_way;
   s.id = "fmu-test";
   s.seats = {"front_passenger", "row3"};
   s.speed_kmh = 36.0;
@@ -44,20 +45,22 @@ struct cleanup : ::testing::Environment {
 const auto* const registered = ::testing::AddGlobalTestEnvironment(new cleanup);
 
 // Each kind exported once, unpacked and loaded once.
-const master::fmu& exported(const std::string& kind) {
+const master::fmu& exported(const std::string& kind, bool two_way = false) {
   static std::map<std::string, std::unique_ptr<master::fmu>> loaded;
-  auto& f = loaded[kind];
+  const auto name = kind + (two_way ? "-two-way" : "");
+  auto& f = loaded[name];
   if (!f) {
-    const auto file = work() / (kind + ".fmu");
-    busride::fmu::export_fmu(test_scenario(), kind, file);
-    f = std::make_unique<master::fmu>(file, work() / kind);
+    const auto file = work() / (name + ".fmu");
+    busride::fmu::export_fmu(test_scenario(two_way), kind, file);
+    f = std::make_unique<master::fmu>(file, work() / name);
   }
   return *f;
 }
 
-const busride::orchestration::timeseries& reference() {
-  static const auto series = busride::orchestration::run_in_process(test_scenario());
-  return series;
+const busride::orchestration::timeseries& reference(bool two_way = false) {
+  static const auto one_way = busride::orchestration::run_in_process(test_scenario(false));
+  static const auto both_ways = busride::orchestration::run_in_process(test_scenario(true));
+  return two_way ? both_ways : one_way;
 }
 
 // max |a − b| over the column's peak |b|.
@@ -72,17 +75,15 @@ double relative_error(const std::vector<double>& a, const std::vector<double>& b
 
 constexpr double h = 1e-3;
 
-TEST(fmu_export, chain_fmu_reproduces_simulate) {
-  const auto& f = exported("chain");
-  const auto& ref = reference();
-  master::instance in(f);
-  ASSERT_NE(in.c, nullptr);
+double run_chain(bool two_way, master::instance& in) {
+  const auto& f = in.f;
+  const auto& ref = reference(two_way);
   in.initialize();
   const auto vrs = master::vrs_of(f, ref.names);  // every simulate column by the same name
   std::vector<std::vector<double>> got(ref.columns());
   for (std::size_t k = 0; k < ref.rows(); ++k) {
     if (k > 0) {
-      ASSERT_EQ(in.step(static_cast<double>(k - 1) * h, h), fmi2OK);
+      EXPECT_EQ(in.step(static_cast<double>(k - 1) * h, h), fmi2OK);
     }
     const auto y = in.get(vrs);
     for (std::size_t c = 0; c < y.size(); ++c) got[c].push_back(y[c]);
@@ -93,7 +94,17 @@ TEST(fmu_export, chain_fmu_reproduces_simulate) {
     EXPECT_LE(e, 1e-12) << ref.names[c];
     worst = std::max(worst, e);
   }
-  std::printf("chain FMU vs simulate: worst column error / peak %.3g\n", worst);
+  return worst;
+}
+
+TEST(fmu_export, chain_fmu_reproduces_simulate) {
+  const auto& f = exported("chain");
+  master::instance in(f);
+  ASSERT_NE(in.c, nullptr);
+  const double worst = run_chain(false, in);
+  master::instance two_way(exported("chain", true), "two-way");
+  std::printf("chain FMU vs simulate: worst column error / peak %.3g one-way, %.3g two-way\n",
+              worst, run_chain(true, two_way));
   // The running a_w and VDV at the end are the run's ISO 2631-1 figures.
   busride::orchestration::timeseries_collector sink;
   const auto metrics = busride::orchestration::run_in_process(test_scenario(), sink,
@@ -110,11 +121,12 @@ TEST(fmu_export, chain_fmu_reproduces_simulate) {
 
 // The README's master: road → vehicle → one occupant per seat at h; each input set to its value
 // at t_k and (first_order) its derivative to (u(t_k+1) − u(t_k)) / h from the upstream output
-// for t_k+1. Returns the simulate columns it reproduces.
-std::map<std::string, std::vector<double>> run_separate(bool first_order) {
-  const auto s = test_scenario();
+// for t_k+1. Returns the simulate columns it reproduces. Two-way: the seat forces at t_k go into
+// the vehicle, held over the step.
+std::map<std::string, std::vector<double>> run_separate(bool first_order, bool two_way = false) {
+  const auto s = test_scenario(two_way);
   const auto& road_f = exported("road");
-  const auto& vehicle_f = exported("vehicle");
+  const auto& vehicle_f = exported("vehicle", two_way);
   const auto& occupant_f = exported("occupant");
   master::instance road(road_f, "road"), vehicle(vehicle_f, "vehicle");
   std::vector<std::unique_ptr<master::instance>> seats;
@@ -131,6 +143,11 @@ std::map<std::string, std::vector<double>> run_separate(bool first_order) {
   const auto body_names = occupant_f.with_causality("output");
   const auto body_vr = master::vrs_of(occupant_f, body_names);
   const auto floor_in = master::vrs_of(occupant_f, {"floor.acc_z", "floor.vel_z", "floor.z"});
+  std::vector<std::string> force_names;
+  for (const auto& seat : s.seats) force_names.push_back(seat + ".seat.force_z");
+  const auto force_in = two_way ? master::vrs_of(vehicle_f, force_names) : std::vector<unsigned>{};
+  const auto force_out = occupant_f.vr("seat.force_z");
+  std::vector<double> forces(s.seats.size(), 0.0);
   auto floor_of = [&](const std::vector<double>& y, std::size_t seat) {
     return std::vector<double>{y[5 * seat + 2], y[5 * seat + 1], y[5 * seat]};
   };
@@ -161,6 +178,7 @@ std::map<std::string, std::vector<double>> run_separate(bool first_order) {
     seats[i]->set(floor_in, floor_of(y, i));
     seats[i]->exit();
     record(y, i, seats[i]->get(body_vr));
+    forces[i] = seats[i]->get({force_out})[0];
   }
   for (busride::common::step_index k = 0; k < s.steps(); ++k) {
     const double t = static_cast<double>(k) * h;
@@ -168,6 +186,7 @@ std::map<std::string, std::vector<double>> run_separate(bool first_order) {
     const auto u_next = road.get(road_vr);
     vehicle.set(wheel_vr, u);
     vehicle.set_derivatives(wheel_vr, slope(u, u_next));
+    if (two_way) vehicle.set(force_in, forces);
     EXPECT_EQ(vehicle.step(t, h), fmi2OK);
     const auto y_next = vehicle.get(floor_vr);
     for (std::size_t i = 0; i < seats.size(); ++i) {
@@ -175,6 +194,7 @@ std::map<std::string, std::vector<double>> run_separate(bool first_order) {
       seats[i]->set_derivatives(floor_in, slope(floor_of(y, i), floor_of(y_next, i)));
       EXPECT_EQ(seats[i]->step(t, h), fmi2OK);
       record(y_next, i, seats[i]->get(body_vr));
+      forces[i] = seats[i]->get({force_out})[0];
     }
     u = u_next;
     y = y_next;
@@ -182,11 +202,18 @@ std::map<std::string, std::vector<double>> run_separate(bool first_order) {
   return columns;
 }
 
-double worst_against_simulate(const std::map<std::string, std::vector<double>>& columns) {
-  double worst = 0;
+// The worst column's error over its peak, and its name.
+std::pair<double, std::string> worst_column(
+    const std::map<std::string, std::vector<double>>& columns, bool two_way = false) {
+  std::pair<double, std::string> worst{0.0, ""};
   for (const auto& [name, values] : columns)
-    worst = std::max(worst, relative_error(values, reference().column(name)));
+    worst = std::max(worst, {relative_error(values, reference(two_way).column(name)), name});
   return worst;
+}
+
+double worst_against_simulate(const std::map<std::string, std::vector<double>>& columns,
+                              bool two_way = false) {
+  return worst_column(columns, two_way).first;
 }
 
 TEST(fmu_export, road_vehicle_occupant_fmus_reproduce_simulate_with_first_order_hold) {
@@ -195,12 +222,20 @@ TEST(fmu_export, road_vehicle_occupant_fmus_reproduce_simulate_with_first_order_
   for (const auto& [name, values] : columns)
     EXPECT_LE(relative_error(values, reference().column(name)), 1e-9) << name;
   const double foh = worst_against_simulate(columns);
-  const double zoh = worst_against_simulate(run_separate(false));
+  const auto zoh_columns = run_separate(false);
+  const auto [zoh, zoh_name] = worst_column(zoh_columns);
   std::printf(
       "road+vehicle+occupant FMUs vs simulate, worst column error / peak: first-order "
-      "hold %.3g, zero-order hold %.3g\n",
-      foh, zoh);
+      "hold %.3g, zero-order hold %.3g (%s; head.acc_z %.3g)\n",
+      foh, zoh, zoh_name.c_str(),
+      relative_error(zoh_columns.at("row3.head.acc_z"), reference().column("row3.head.acc_z")));
   EXPECT_GT(zoh, 1e-3);  // holding the inputs over the step is a different (cruder) coupling
+  // Two-way: the vehicle's seat-force inputs.
+  const double two_way = worst_against_simulate(run_separate(true, true), true);
+  EXPECT_LE(two_way, 1e-9);
+  // ... where the seat forces matter: one-way differs.
+  EXPECT_GT(worst_against_simulate(columns, true), 1e-6);
+  std::printf("two-way, first-order hold: %.3g\n", two_way);
 }
 
 TEST(fmu_export, state_round_trip_reruns_the_same_outputs) {
@@ -438,6 +473,32 @@ TEST(fmu_export, model_descriptions_follow_the_fmi2_rules) {
   EXPECT_NO_THROW(exported("vehicle").vr("front_passenger.floor.acc_y"));
   EXPECT_NO_THROW(exported("chain").vr("row3.head.vdv"));
   EXPECT_NO_THROW(exported("occupant").vr("total_mass_kg"));
+}
+
+// The README's example master (docs/examples/fmu_master.c) on the chain FMU prints simulate's
+// columns.
+TEST(fmu_export, the_readme_example_master_runs_the_chain_fmu) {
+  const auto& f = exported("chain");
+  const auto& ref = reference();
+  const std::vector<std::string> columns{"row3.head.acc_z", "front_passenger.floor.acc_x"};
+  std::string command = std::string(BUSRIDE_FMU_EXAMPLE_MASTER) + " '" + f.dir.string() + "' " +
+                        std::to_string(busride::common::to_seconds(test_scenario().duration_ns)) +
+                        " 0.001";
+  for (const auto& c : columns) command += " " + std::to_string(f.vr(c));
+  FILE* p = ::popen(command.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::size_t row = 0;
+  char line[4096];
+  while (std::fgets(line, sizeof line, p)) {
+    double t = 0, a = 0, b = 0;
+    ASSERT_EQ(std::sscanf(line, "%lf,%lf,%lf", &t, &a, &b), 3) << line;
+    ASSERT_LT(row, ref.rows());
+    EXPECT_EQ(a, ref.at(row, static_cast<std::size_t>(ref.column_index(columns[0])))) << row;
+    EXPECT_EQ(b, ref.at(row, static_cast<std::size_t>(ref.column_index(columns[1])))) << row;
+    ++row;
+  }
+  EXPECT_EQ(::pclose(p), 0);
+  EXPECT_EQ(row, ref.rows());
 }
 
 TEST(fmu_export, the_library_needs_no_protobuf_dds_or_busride_library) {

@@ -186,35 +186,32 @@ void slave::reset() {
 }
 
 namespace {
-const variable& checked(const std::vector<variable>& vars, std::size_t vr, const char* what) {
+const variable& checked(const std::vector<variable>& vars, std::size_t vr) {
   if (vr >= vars.size())
-    throw std::invalid_argument(std::string(what) + ": no variable has value reference " +
-                                std::to_string(vr) + " (0 to " + std::to_string(vars.size() - 1) +
-                                ")");
+    throw std::invalid_argument("no variable has value reference " + std::to_string(vr) +
+                                " (0 to " + std::to_string(vars.size() - 1) + ")");
   return vars[vr];
 }
 }  // namespace
 
 void slave::set(std::size_t vr, double value) {
-  const auto& v = checked(variables_, vr, "fmi2SetReal");
+  const auto& v = checked(variables_, vr);
   if (v.kind != causality::input)
-    throw std::invalid_argument("fmi2SetReal: '" + v.name + "' is an " +
+    throw std::invalid_argument("'" + v.name + "' is an " +
                                 (v.kind == causality::output ? "output" : "constant") +
                                 ", not an input");
   if (!std::isfinite(value))
-    throw std::invalid_argument("fmi2SetReal: '" + v.name + "' = " + std::to_string(value) +
+    throw std::invalid_argument("'" + v.name + "' = " + std::to_string(value) +
                                 " is not a finite number");
   u_[vr] = value;
   stale_ = true;
 }
 
 void slave::set_derivative(std::size_t vr, double value) {
-  const auto& v = checked(variables_, vr, "fmi2SetRealInputDerivatives");
-  if (v.kind != causality::input)
-    throw std::invalid_argument("fmi2SetRealInputDerivatives: '" + v.name + "' is not an input");
+  const auto& v = checked(variables_, vr);
+  if (v.kind != causality::input) throw std::invalid_argument("'" + v.name + "' is not an input");
   if (!std::isfinite(value))
-    throw std::invalid_argument("fmi2SetRealInputDerivatives: the derivative of '" + v.name +
-                                "' is not a finite number");
+    throw std::invalid_argument("the derivative of '" + v.name + "' is not a finite number");
   du_[vr] = value;
 }
 
@@ -260,16 +257,16 @@ void slave::do_step(common::time_ns t, common::time_ns h) {
   if (!initialized_) throw std::logic_error("fmi2DoStep before initialization");
   if (t != t_)
     throw std::invalid_argument(
-        "fmi2DoStep at t = " + std::to_string(common::to_seconds(t)) +
+        "at t = " + std::to_string(common::to_seconds(t)) +
         " s, but the FMU is at t = " + std::to_string(common::to_seconds(t_)) + " s");
-  if (h <= 0) throw std::invalid_argument("fmi2DoStep: the step size must be positive");
+  if (h <= 0) throw std::invalid_argument("the step size must be positive");
   if (kind_ == "road" || kind_ == "chain") {
     const auto last = static_cast<common::time_ns>(data_.matrix("road.table").rows() - 1) * step_;
     if (t_ + h > last)
-      throw std::invalid_argument(
-          "fmi2DoStep to t = " + std::to_string(common::to_seconds(t_ + h)) +
-          " s: the road baked into this FMU ends at " + std::to_string(common::to_seconds(last)) +
-          " s (export it with a longer --duration-s)");
+      throw std::invalid_argument("to t = " + std::to_string(common::to_seconds(t_ + h)) +
+                                  " s: the road baked into this FMU ends at " +
+                                  std::to_string(common::to_seconds(last)) +
+                                  " s (export it with a longer --duration-s)");
   }
   record r{h, {}, {}};
   for (std::size_t i = 0; i < variables_.size(); ++i)
@@ -280,7 +277,7 @@ void slave::do_step(common::time_ns t, common::time_ns h) {
   if (chain_) {
     // The chain rates at its sample rate: it steps the scenario's step, h / step times.
     if (h % step_ != 0)
-      throw std::invalid_argument("fmi2DoStep: the chain FMU steps whole multiples of its step " +
+      throw std::invalid_argument("the chain FMU steps whole multiples of its step " +
                                   std::to_string(common::to_seconds(step_)) +
                                   " s (h = " + std::to_string(common::to_seconds(h)) + " s)");
     for (common::time_ns k = 0; k < h / step_; ++k) chain_->do_step(t_ + k * step_, step_);
@@ -308,7 +305,7 @@ void slave::refresh() {
 }
 
 double slave::get(std::size_t vr) {
-  const auto& v = checked(variables_, vr, "fmi2GetReal");
+  const auto& v = checked(variables_, vr);
   if (v.kind != causality::output) return u_[vr];
   if (!initialized_) initialize(t0_);
   refresh();
