@@ -14,3 +14,4 @@ target_compile_options(fmu_example_master PRIVATE -Wall -Wextra)
 add_dependencies(test_fmu_export fmu_example_master)
 target_compile_definitions(test_fmu_export PRIVATE
   BUSRIDE_FMU_EXAMPLE_MASTER="$<TARGET_FILE:fmu_example_master>")
+add_dependencies(test_fmu_export busride)

@@ -4,6 +4,7 @@
 // save and restore, two instances, fmi2Error on bad calls, and modelDescription.xml against the
 // rules of the FMI 2.0 standard.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -484,7 +485,10 @@ TEST(fmu_export, the_readme_example_master_runs_the_chain_fmu) {
   std::string command = std::string(BUSRIDE_FMU_EXAMPLE_MASTER) + " '" + f.dir.string() + "' " +
                         std::to_string(busride::common::to_seconds(test_scenario().duration_ns)) +
                         " 0.001";
-  for (const auto& c : columns) command += " " + std::to_string(f.vr(c));
+  for (const auto& c : columns) {
+    command += ' ';
+    command += std::to_string(f.vr(c));
+  }
   FILE* p = ::popen(command.c_str(), "r");
   ASSERT_NE(p, nullptr);
   std::size_t row = 0;
@@ -499,6 +503,38 @@ TEST(fmu_export, the_readme_example_master_runs_the_chain_fmu) {
   }
   EXPECT_EQ(::pclose(p), 0);
   EXPECT_EQ(row, ref.rows());
+}
+
+// Runs a shell command; returns its exit status and what it printed.
+std::pair<int, std::string> shell(const std::string& command) {
+  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? ::pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(fmu_export, the_command_writes_an_fmu_and_names_bad_input) {
+  const std::string busride = BUSRIDE_BINARY_DIR "/orchestrator/busride";
+  const auto file = work() / "cli-vehicle.fmu";
+  const auto [ok, said] = shell(
+      busride + " export-fmu vehicle --seats row3 --duration-s 0.1 --out '" + file.string() + "'");
+  ASSERT_EQ(ok, 0) << said;
+  EXPECT_NE(said.find("busride_vehicle, 8 inputs, 5 outputs"), std::string::npos) << said;
+  const master::fmu f(file, work() / "cli-vehicle");
+  EXPECT_NO_THROW(f.vr("row3.floor.acc_z"));
+  master::instance in(f);
+  in.initialize();
+  EXPECT_EQ(in.step(0, 0.05), fmi2OK);
+  const auto [bad_kind, why] = shell(busride + " export-fmu wheel --out x.fmu");
+  EXPECT_EQ(bad_kind, 2);
+  EXPECT_NE(why.find("unknown kind 'wheel'"), std::string::npos) << why;
+  const auto [bad_seat, seat_why] = shell(busride + " export-fmu chain --seats nowhere --out '" +
+                                          (work() / "x.fmu").string() + "'");
+  EXPECT_EQ(bad_seat, 2);
+  EXPECT_NE(seat_why.find("unknown seat 'nowhere'"), std::string::npos) << seat_why;
+  EXPECT_FALSE(fs::exists(work() / "x.fmu"));
 }
 
 TEST(fmu_export, the_library_needs_no_protobuf_dds_or_busride_library) {
