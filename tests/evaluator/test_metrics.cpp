@@ -206,3 +206,27 @@ TEST(Metrics, BadSignalsAreRejected) {
   EXPECT_EQ(m.crest_factor, 0.0);
   EXPECT_EQ(m.a_w, 0.0);
 }
+
+// save() / restore() mid-signal: an accumulator restored into a fresh one continues as the
+// original does (every figure equal), and a state of another length is refused.
+TEST(Metrics, AccumulatorSavedAndRestoredContinuesAsTheOriginal) {
+  const double fs = 1000.0;
+  ev::channel_accumulator original(fs, ev::weighting::wk);
+  for (int i = 0; i < 1500; ++i) original.add(std::sin(0.031 * i) + 0.2 * std::cos(0.7 * i));
+  ev::channel_accumulator copy(fs, ev::weighting::wk);
+  copy.restore(original.save());
+  for (int i = 1500; i < 2500; ++i) {
+    const double a = std::sin(0.031 * i) + 0.2 * std::cos(0.7 * i);
+    original.add(a);
+    copy.add(a);
+  }
+  const auto x = original.result(), y = copy.result();
+  EXPECT_EQ(x.a_w, y.a_w);
+  EXPECT_EQ(x.vdv, y.vdv);
+  EXPECT_EQ(x.mtvv, y.mtvv);
+  EXPECT_EQ(x.peak, y.peak);
+  EXPECT_EQ(original.samples(), copy.samples());
+  EXPECT_GT(x.mtvv, 0.0);
+  ev::channel_accumulator other_rate(500.0, ev::weighting::wk);
+  EXPECT_THROW(other_rate.restore(original.save()), std::invalid_argument);
+}

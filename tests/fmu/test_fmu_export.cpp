@@ -294,6 +294,55 @@ TEST(fmu_export, state_round_trip_reruns_the_same_outputs) {
   EXPECT_EQ(in.get(vrs), fresh.get(vrs));
 }
 
+// An FMU with inputs: the inputs, their derivatives and the outputs' feedthrough come back with
+// the state; its size does not grow with the steps.
+TEST(fmu_export, vehicle_state_round_trip_with_inputs) {
+  const auto& f = exported("vehicle");
+  master::instance in(f);
+  in.initialize();
+  const auto wheel = master::vrs_of(f, f.with_causality("input"));
+  const auto floor = master::vrs_of(f, f.with_causality("output"));
+  auto drive = [&](int k) {
+    std::vector<double> u, du;
+    for (std::size_t i = 0; i < wheel.size(); ++i) {
+      u.push_back(0.01 * std::sin(0.02 * k + static_cast<double>(i)));
+      du.push_back(0.2 * std::cos(0.02 * k + static_cast<double>(i)));
+    }
+    EXPECT_EQ(in.set(wheel, u), fmi2OK);
+    EXPECT_EQ(in.set_derivatives(wheel, du), fmi2OK);
+  };
+  auto state_size = [&] {
+    fmi2FMUstate s = nullptr;
+    size_t size = 0;
+    EXPECT_EQ(f.fn<fmi2GetFMUstateTYPE>("fmi2GetFMUstate")(in.c, &s), fmi2OK);
+    f.fn<fmi2SerializedFMUstateSizeTYPE>("fmi2SerializedFMUstateSize")(in.c, s, &size);
+    f.fn<fmi2FreeFMUstateTYPE>("fmi2FreeFMUstate")(in.c, &s);
+    return size;
+  };
+  for (int k = 0; k < 50; ++k) {
+    drive(k);
+    ASSERT_EQ(in.step(k * h, h), fmi2OK);
+  }
+  const auto size_at_50 = state_size();
+  drive(50);  // set, not yet stepped: part of the state
+  fmi2FMUstate state = nullptr;
+  ASSERT_EQ(f.fn<fmi2GetFMUstateTYPE>("fmi2GetFMUstate")(in.c, &state), fmi2OK);
+  auto run = [&] {
+    std::vector<double> out = in.get(floor);  // the feedthrough of the inputs set
+    for (int k = 50; k < 80; ++k) {
+      if (k > 50) drive(k);
+      EXPECT_EQ(in.step(k * h, h), fmi2OK);
+      for (double v : in.get(floor)) out.push_back(v);
+    }
+    return out;
+  };
+  const auto first = run();
+  EXPECT_EQ(state_size(), size_at_50);
+  ASSERT_EQ(f.fn<fmi2SetFMUstateTYPE>("fmi2SetFMUstate")(in.c, state), fmi2OK);
+  EXPECT_EQ(run(), first);
+  f.fn<fmi2FreeFMUstateTYPE>("fmi2FreeFMUstate")(in.c, &state);
+}
+
 // A floor input ramping at a constant rate: what each step gives the occupant.
 std::vector<double> occupant_run(master::instance& in, const master::fmu& f, double rate, int steps,
                                  double step) {

@@ -40,6 +40,21 @@ void require_finite(const Eigen::VectorXd& u, const char* what) {
 
 }  // namespace
 
+void state_reader::need(std::size_t n) const {
+  if (bytes.size() - at < n) throw std::invalid_argument("the FMU state is truncated");
+}
+
+namespace {
+void put_vector(state_writer& out, const Eigen::VectorXd& x) {
+  out.put_all(std::span<const double>(x.data(), static_cast<std::size_t>(x.size())));
+}
+Eigen::VectorXd get_vector(state_reader& in, Eigen::Index size) {
+  Eigen::VectorXd x(size);
+  in.get_all(std::span<double>(x.data(), static_cast<std::size_t>(size)));
+  return x;
+}
+}  // namespace
+
 linear_block::linear_block(const linear::second_order_system& sys, linear::output_map out,
                            linear::integrator method, common::time_ns step)
     : ss_(linear::to_state_space(sys)), out_(std::move(out)), method_(method), step_(step) {
@@ -114,6 +129,13 @@ void table_road_stage::initialize(common::time_ns t0, std::span<const st::input_
 void table_road_stage::do_step(common::time_ns t, common::time_ns h,
                                std::span<const st::input_values>) {
   sample_at(t + h);
+}
+
+void table_road_stage::save(state_writer& out) const {
+  out.put_all(std::span<const double>(now_));
+}
+void table_road_stage::restore(state_reader& in) {
+  in.get_all(std::span<double>(now_));
 }
 
 linear_vehicle_stage::linear_vehicle_stage(const model_data& d)
@@ -199,6 +221,17 @@ std::span<const double> linear_vehicle_stage::output(std::size_t port) const {
   return {x.data(), static_cast<std::size_t>(x.size())};
 }
 
+// The state x and the published floor (restored into the scenario step's discretisation: both
+// steppers take the state as it is, CVODE re-initialised every step).
+void linear_vehicle_stage::save(state_writer& out) const {
+  put_vector(out, block_.state());
+  out.put_all(std::span<const double>(floor_));
+}
+void linear_vehicle_stage::restore(state_reader& in) {
+  block_.reset(get_vector(in, block_.state().size()));
+  in.get_all(std::span<double>(floor_));
+}
+
 linear_occupant_stage::linear_occupant_stage(const model_data& d,
                                              const std::vector<std::string>& seats)
     : points_(d.names("points").size()) {
@@ -257,6 +290,17 @@ void linear_occupant_stage::respond(std::span<const double> floor) {
     publish(i, seats_[i].respond(acceleration(floor, i)));
 }
 
+void linear_occupant_stage::save(state_writer& out) const {
+  for (const auto& seat : seats_) put_vector(out, seat.state());
+  out.put_all(std::span<const double>(body_));
+  out.put_all(std::span<const double>(force_));
+}
+void linear_occupant_stage::restore(state_reader& in) {
+  for (auto& seat : seats_) seat.reset(get_vector(in, seat.state().size()));
+  in.get_all(std::span<double>(body_));
+  in.get_all(std::span<double>(force_));
+}
+
 running_rating_stage::running_rating_stage(const std::vector<std::string>& seats,
                                            const std::vector<std::string>& points, double fs_hz)
     : seats_(seats.size()), points_(points.size()), fs_hz_(fs_hz) {
@@ -289,6 +333,31 @@ void running_rating_stage::initialize(common::time_ns, std::span<const st::input
 void running_rating_stage::do_step(common::time_ns, common::time_ns,
                                    std::span<const st::input_values> in) {
   record(in[0].end);
+}
+
+}  // namespace busride::fmu
+
+namespace busride::fmu {
+
+void running_rating_stage::save(state_writer& out) const {
+  out.put(static_cast<std::uint64_t>(channels_.size()));
+  for (const auto& c : channels_) {
+    const auto s = c.save();
+    out.put_all(std::span<const long double>(s));
+  }
+  out.put_all(std::span<const double>(figures_));
+}
+
+void running_rating_stage::restore(state_reader& in) {
+  if (in.get<std::uint64_t>() != seats_ * points_)
+    throw std::invalid_argument("the FMU state holds another rating");
+  channels_.clear();
+  for (std::size_t i = 0; i < seats_ * points_; ++i) {
+    channels_.emplace_back(fs_hz_, evaluator::weighting::wk);
+    const auto size = channels_.back().save().size();
+    channels_.back().restore(in.get_vector<long double>(size));
+  }
+  in.get_all(std::span<double>(figures_));
 }
 
 }  // namespace busride::fmu

@@ -166,6 +166,10 @@ void slave::build() {
                                                             1e9 / static_cast<double>(step_)));
     chain_ = std::make_unique<stage::stage_chain>(std::move(stages));
   }
+  stages_.clear();
+  if (single_) stages_.push_back(dynamic_cast<fmu_stage*>(single_.get()));
+  for (std::size_t i = 0; chain_ && i < chain_->size(); ++i)
+    stages_.push_back(dynamic_cast<fmu_stage*>(&chain_->at(i)));
   begin_.clear();
   end_.clear();
   if (single_)
@@ -179,10 +183,8 @@ void slave::reset() {
   u_.assign(variables_.size(), 0.0);
   du_.assign(variables_.size(), 0.0);
   for (std::size_t i = 0; i < variables_.size(); ++i) u_[i] = variables_[i].start;
-  initialized_ = stale_ = false;
+  initialized_ = stale_ = stepped_ = false;
   t0_ = t_ = 0;
-  log_.clear();
-  u0_.clear();
 }
 
 namespace {
@@ -245,12 +247,8 @@ void slave::initialize(common::time_ns t0) {
     for (const auto& b : begin_) in.push_back({b, b});
     single_->initialize(t0, in);
   }
-  u0_.clear();
-  for (std::size_t i = 0; i < variables_.size(); ++i)
-    if (variables_[i].kind == causality::input) u0_.push_back(u_[i]);
-  log_.clear();
   initialized_ = true;
-  stale_ = false;
+  stale_ = stepped_ = false;
 }
 
 void slave::do_step(common::time_ns t, common::time_ns h) {
@@ -268,12 +266,6 @@ void slave::do_step(common::time_ns t, common::time_ns h) {
                                   std::to_string(common::to_seconds(last)) +
                                   " s (export it with a longer --duration-s)");
   }
-  record r{h, {}, {}};
-  for (std::size_t i = 0; i < variables_.size(); ++i)
-    if (variables_[i].kind == causality::input) {
-      r.u.push_back(u_[i]);
-      r.du.push_back(du_[i]);
-    }
   if (chain_) {
     // The chain rates at its sample rate: it steps the scenario's step, h / step times.
     if (h % step_ != 0)
@@ -286,14 +278,14 @@ void slave::do_step(common::time_ns t, common::time_ns h) {
   }
   t_ += h;
   stale_ = false;
-  log_.push_back(std::move(r));
+  stepped_ = true;
 }
 
 void slave::refresh() {
   if (!stale_ || !initialized_) return;
   stale_ = false;
   // Before the first step the outputs follow the inputs by initializing again.
-  if (log_.empty()) return initialize(t0_);
+  if (!stepped_) return initialize(t0_);
   for (std::size_t i = 0; i < variables_.size(); ++i)
     if (variables_[i].kind == causality::input)
       end_[variables_[i].port][variables_[i].index] = u_[i];
@@ -314,104 +306,54 @@ double slave::get(std::size_t vr) {
 }
 
 namespace {
-
-constexpr char state_magic[] = "busride-fmu-state 1";
-
-template <class T>
-void put(std::string& out, const T& v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-void put_values(std::string& out, const std::vector<double>& v) {
-  put(out, static_cast<std::uint64_t>(v.size()));
-  out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
-}
-
-struct reader {
-  const std::string& in;
-  std::size_t at = 0;
-  template <class T>
-  T get() {
-    T v;
-    need(sizeof v);
-    std::memcpy(&v, in.data() + at, sizeof v);
-    at += sizeof v;
-    return v;
-  }
-  std::vector<double> values(std::size_t expected) {
-    const auto n = get<std::uint64_t>();
-    if (n != expected) throw std::invalid_argument("the FMU state holds another model's inputs");
-    std::vector<double> v(n);
-    need(n * sizeof(double));
-    std::memcpy(v.data(), in.data() + at, n * sizeof(double));
-    at += n * sizeof(double);
-    return v;
-  }
-  void need(std::size_t n) const {
-    if (in.size() - at < n) throw std::invalid_argument("the FMU state is truncated");
-  }
-};
-
+constexpr char state_magic[] = "busride-fmu-state 2";
 }  // namespace
 
 std::string slave::save() const {
-  std::string out(state_magic, sizeof state_magic);
-  put(out, data_hash_);
-  put(out, static_cast<std::uint8_t>(initialized_));
-  put(out, static_cast<std::uint8_t>(stale_));
-  put(out, t0_);
-  put_values(out, u0_);
-  put(out, static_cast<std::uint64_t>(log_.size()));
-  for (const auto& r : log_) {
-    put(out, r.h);
-    put_values(out, r.u);
-    put_values(out, r.du);
-  }
-  put_values(out, u_);
-  put_values(out, du_);
-  return out;
+  state_writer out;
+  out.bytes.assign(state_magic, sizeof state_magic);
+  out.put(data_hash_);
+  out.put(static_cast<std::uint8_t>(initialized_));
+  out.put(static_cast<std::uint8_t>(stale_));
+  out.put(static_cast<std::uint8_t>(stepped_));
+  out.put(t0_);
+  out.put(t_);
+  out.put_all(std::span<const double>(u_));
+  out.put_all(std::span<const double>(du_));
+  if (initialized_)
+    for (const auto* s : stages_) s->save(out);
+  return std::move(out.bytes);
 }
 
-void slave::restore(const std::string& bytes) {
-  reader in{bytes};
+void slave::apply(const std::string& bytes) {
+  state_reader in{bytes};
   in.need(sizeof state_magic);
   if (std::memcmp(bytes.data(), state_magic, sizeof state_magic) != 0)
     throw std::invalid_argument("not a busride FMU state");
   in.at = sizeof state_magic;
   if (in.get<std::uint64_t>() != data_hash_)
     throw std::invalid_argument("the FMU state belongs to another model");
-  const bool was_initialized = in.get<std::uint8_t>() != 0;
-  const bool was_stale = in.get<std::uint8_t>() != 0;
-  const auto t0 = in.get<common::time_ns>();
-  const auto u0 = in.values(was_initialized ? inputs_ : 0);
-  const auto steps = in.get<std::uint64_t>();
-  std::vector<record> log;
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    record r{in.get<common::time_ns>(), {}, {}};
-    r.u = in.values(inputs_);
-    r.du = in.values(inputs_);
-    log.push_back(std::move(r));
+  initialized_ = in.get<std::uint8_t>() != 0;
+  stale_ = in.get<std::uint8_t>() != 0;
+  stepped_ = in.get<std::uint8_t>() != 0;
+  t0_ = in.get<common::time_ns>();
+  t_ = in.get<common::time_ns>();
+  in.get_all(std::span<double>(u_));
+  in.get_all(std::span<double>(du_));
+  if (initialized_)
+    for (auto* s : stages_) s->restore(in);
+  if (in.at != bytes.size()) throw std::invalid_argument("the FMU state has bytes left over");
+}
+
+// All or nothing: bytes that fail half-way leave the state as it was.
+void slave::restore(const std::string& bytes) {
+  const auto before = save();
+  try {
+    apply(bytes);
+  } catch (...) {
+    apply(before);
+    throw;
   }
-  const auto u = in.values(variables_.size());
-  const auto du = in.values(variables_.size());
-  // Replayed on fresh stages: the same calls give the same numbers.
-  reset();
-  if (was_initialized) {
-    auto put_inputs = [&](const std::vector<double>& values, std::vector<double>& into) {
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < variables_.size(); ++i)
-        if (variables_[i].kind == causality::input) into[i] = values[k++];
-    };
-    put_inputs(u0, u_);
-    initialize(t0);
-    for (const auto& r : log) {
-      put_inputs(r.u, u_);
-      put_inputs(r.du, du_);
-      do_step(t_, r.h);
-    }
-  }
-  u_ = u;
-  du_ = du;
-  stale_ = was_initialized && was_stale;
 }
 
 }  // namespace busride::fmu

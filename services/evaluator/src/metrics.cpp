@@ -167,6 +167,44 @@ void channel_accumulator::add(double acc) {
   mtvv_exponential_ = std::max(mtvv_exponential_, std::sqrt(exp_mean_square_));
 }
 
+// count, the sums, peak, running maxima, then the filter's memory and the window's ring.
+std::vector<long double> channel_accumulator::save() const {
+  std::vector<long double> s{static_cast<long double>(count_),
+                             raw_sum2_,
+                             sum2_,
+                             sum4_,
+                             peak_,
+                             prefix_,
+                             mtvv_,
+                             exp_mean_square_,
+                             mtvv_exponential_};
+  if (filter_) s.insert(s.end(), filter_->memory().begin(), filter_->memory().end());
+  s.insert(s.end(), prefix_ring_.begin(), prefix_ring_.end());
+  return s;
+}
+
+void channel_accumulator::restore(std::span<const long double> s) {
+  const std::size_t memory = filter_ ? filter_->memory().size() : 0;
+  if (s.size() != 9 + memory + prefix_ring_.size())
+    throw std::invalid_argument("a channel state of " + std::to_string(s.size()) +
+                                " values, this channel's has " +
+                                std::to_string(9 + memory + prefix_ring_.size()));
+  count_ = static_cast<std::size_t>(s[0]);
+  raw_sum2_ = s[1];
+  sum2_ = s[2];
+  sum4_ = s[3];
+  peak_ = static_cast<double>(s[4]);
+  prefix_ = s[5];
+  mtvv_ = static_cast<double>(s[6]);
+  exp_mean_square_ = static_cast<double>(s[7]);
+  mtvv_exponential_ = static_cast<double>(s[8]);
+  if (filter_) {
+    std::vector<double> m(s.begin() + 9, s.begin() + 9 + static_cast<std::ptrdiff_t>(memory));
+    filter_->set_memory(m);
+  }
+  std::copy(s.begin() + 9 + static_cast<std::ptrdiff_t>(memory), s.end(), prefix_ring_.begin());
+}
+
 double channel_accumulator::unweighted_rms() const {
   if (count_ == 0) return 0.0;
   return std::sqrt(static_cast<double>(raw_sum2_ / count_));

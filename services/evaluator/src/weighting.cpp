@@ -185,6 +185,13 @@ void weighting_filter::filter(std::span<const double> in, std::span<double> out)
   for (std::size_t i = 0; i < in.size(); ++i) out[i] = process(in[i]);
 }
 
+void weighting_filter::set_memory(std::span<const double> memory) {
+  if (memory.size() != state_.size())
+    throw std::invalid_argument("weighting filter memory of " + std::to_string(memory.size()) +
+                                " values, the filter has " + std::to_string(state_.size()));
+  std::copy(memory.begin(), memory.end(), state_.begin());
+}
+
 void weighting_filter::reset() {
   std::fill(state_.begin(), state_.end(), 0.0);
 }

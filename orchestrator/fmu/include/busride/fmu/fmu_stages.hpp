@@ -6,10 +6,13 @@
 // scenario's step. Unlike those stages they take any step h: the linear systems are discretised
 // for each step length met (exact discretisation holds for a first-order-hold input of any
 // length), and the road is a table on the scenario's step grid, interpolated linearly between.
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "busride/evaluator/metrics.hpp"
@@ -18,6 +21,57 @@
 #include "busride/stage/stage.hpp"
 
 namespace busride::fmu {
+
+// A saved FMU state as bytes: values in this machine's layout (an FMU state is restored by the
+// same FMU library), arrays with their length.
+struct state_writer {
+  std::string bytes;
+  template <class T>
+  void put(const T& v) {
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>
+  void put_all(std::span<const T> v) {
+    put(static_cast<std::uint64_t>(v.size()));
+    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+};
+// Reads what state_writer wrote; throws std::invalid_argument for bytes that end early or hold
+// an array of another length than the one it fills.
+struct state_reader {
+  std::string_view bytes;
+  std::size_t at = 0;
+  void need(std::size_t n) const;
+  template <class T>
+  T get() {
+    T v;
+    need(sizeof v);
+    std::memcpy(&v, bytes.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  }
+  template <class T>
+  void get_all(std::span<T> into) {
+    if (get<std::uint64_t>() != into.size())
+      throw std::invalid_argument("the FMU state holds another model's values");
+    need(into.size() * sizeof(T));
+    std::memcpy(into.data(), bytes.data() + at, into.size() * sizeof(T));
+    at += into.size() * sizeof(T);
+  }
+  template <class T>
+  std::vector<T> get_vector(std::size_t size) {
+    std::vector<T> v(size);
+    get_all(std::span<T>(v));
+    return v;
+  }
+};
+
+// A stage whose state an FMU saves and restores (fmi2GetFMUstate, fmi2SerializeFMUstate).
+class fmu_stage : public ::busride::stage::stage {
+ public:
+  virtual void save(state_writer& out) const = 0;
+  virtual void restore(state_reader& in) = 0;
+};
 
 // A linear system M q̈ + C q̇ + K q = G u with its read-out y = C x + D u, stepped with the
 // first-order hold over steps of any length (a stepper per length, the state carried over).
@@ -43,7 +97,7 @@ class linear_block {
 };
 
 // The road as a table of wheel_input on the step grid (rows t = k·step from 0).
-class table_road_stage final : public ::busride::stage::stage {
+class table_road_stage final : public fmu_stage {
  public:
   explicit table_road_stage(const model_data& d);
   std::string_view kind() const override { return "road"; }
@@ -51,6 +105,9 @@ class table_road_stage final : public ::busride::stage::stage {
   void do_step(common::time_ns t, common::time_ns h,
                std::span<const ::busride::stage::input_values>) override;
   std::span<const double> output(std::size_t) const override { return now_; }
+
+  void save(state_writer& out) const override;
+  void restore(state_reader& in) override;
 
  private:
   void sample_at(common::time_ns t);
@@ -60,7 +117,7 @@ class table_road_stage final : public ::busride::stage::stage {
 };
 
 // vehicle_stage's ports and arithmetic on the resolved system.
-class linear_vehicle_stage final : public ::busride::stage::stage {
+class linear_vehicle_stage final : public fmu_stage {
  public:
   explicit linear_vehicle_stage(const model_data& d);
   std::string_view kind() const override { return "vehicle"; }
@@ -71,6 +128,9 @@ class linear_vehicle_stage final : public ::busride::stage::stage {
   // The floor motion with the inputs u (at the last time stepped to) replaced: the direct
   // feedthrough an FMU output shows after fmi2SetReal of an input.
   void respond(std::span<const double> wheel_input, std::span<const double> forces);
+
+  void save(state_writer& out) const override;
+  void restore(state_reader& in) override;
 
  private:
   Eigen::VectorXd input(const Eigen::VectorXd& wheel, const Eigen::VectorXd& forces) const;
@@ -83,7 +143,7 @@ class linear_vehicle_stage final : public ::busride::stage::stage {
 };
 
 // occupant_stage's ports and arithmetic (floor acceleration input, relative coordinates).
-class linear_occupant_stage final : public ::busride::stage::stage {
+class linear_occupant_stage final : public fmu_stage {
  public:
   // `seats`: the seats it serves (one block each).
   linear_occupant_stage(const model_data& d, const std::vector<std::string>& seats);
@@ -97,6 +157,9 @@ class linear_occupant_stage final : public ::busride::stage::stage {
   // As linear_vehicle_stage::respond: the outputs with the floor input at the last time replaced.
   void respond(std::span<const double> floor);
 
+  void save(state_writer& out) const override;
+  void restore(state_reader& in) override;
+
  private:
   void publish(std::size_t seat, const Eigen::VectorXd& y);
   std::vector<linear_block> seats_;
@@ -106,7 +169,7 @@ class linear_occupant_stage final : public ::busride::stage::stage {
 
 // The running ISO 2631-1 figures (Wk, vertical) of every seat's body points over the samples so
 // far: output "rating" per seat, signals <point>.a_w and <point>.vdv.
-class running_rating_stage final : public ::busride::stage::stage {
+class running_rating_stage final : public fmu_stage {
  public:
   running_rating_stage(const std::vector<std::string>& seats,
                        const std::vector<std::string>& points, double fs_hz);
@@ -115,6 +178,9 @@ class running_rating_stage final : public ::busride::stage::stage {
   void do_step(common::time_ns t, common::time_ns h,
                std::span<const ::busride::stage::input_values> in) override;
   std::span<const double> output(std::size_t) const override { return figures_; }
+
+  void save(state_writer& out) const override;
+  void restore(state_reader& in) override;
 
  private:
   void record(std::span<const double> body);

@@ -8,8 +8,8 @@
 //             seat.force_z; the constant total_mass_kg (the variables busride's importer reads).
 //   chain:    road → vehicle → occupants → rating as a stage_chain; outputs the columns of
 //             `busride simulate`, then <seat>.<point>.a_w and .vdv so far.
-// A state is the run since initialization (the inputs and step of every doStep): restoring one
-// replays it on fresh stages, exactly, whatever the stages hold (filters, discretisations).
+// A state is the time, the inputs and every stage's state (linear systems' x, the rating's sums,
+// filter memory and window, the outputs): its size does not grow with the steps taken.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -19,6 +19,8 @@
 #include "busride/stage/stage_chain.hpp"
 
 namespace busride::fmu {
+
+class fmu_stage;
 
 enum class causality { input, output, local };
 
@@ -67,6 +69,7 @@ class slave {
 
  private:
   void build();
+  void apply(const std::string& bytes);
   void step_stages(common::time_ns h);
   void refresh();
   std::string kind_;
@@ -77,16 +80,11 @@ class slave {
   std::size_t inputs_ = 0;
   std::unique_ptr<stage::stage> single_;          // road, vehicle, occupant
   std::unique_ptr<stage::stage_chain> chain_;     // chain
+  std::vector<fmu_stage*> stages_;                // single_ or the chain's, in step order
   std::vector<std::vector<double>> begin_, end_;  // per input port of single_
   std::vector<double> u_, du_;                    // per input
-  bool initialized_ = false, stale_ = false;
+  bool initialized_ = false, stale_ = false, stepped_ = false;
   common::time_ns t0_ = 0, t_ = 0;
-  struct record {
-    common::time_ns h;
-    std::vector<double> u, du;
-  };
-  std::vector<double> u0_;
-  std::vector<record> log_;
 };
 
 }  // namespace busride::fmu

@@ -80,6 +80,11 @@ class channel_accumulator {
   double unweighted_rms() const;
   // Throws std::invalid_argument when no sample was added.
   channel_metrics result() const;
+  // What add() has accumulated (sums, filter memory, running window), and back: an exported
+  // FMU saves and restores a running rating. restore() takes what save() gave for an accumulator
+  // of the same rate, weighting and options; throws std::invalid_argument for another length.
+  std::vector<long double> save() const;
+  void restore(std::span<const long double> state);
 
  private:
   double fs_hz_;

@@ -75,6 +75,10 @@ class weighting_filter {
   weighting kind() const { return kind_; }
   double sample_rate_hz() const { return fs_; }
   const std::vector<biquad>& sections() const { return sections_; }
+  // The sections' memory (two values each), and back (throws std::invalid_argument for another
+  // length): a filter saved and restored mid-signal.
+  std::span<const double> memory() const { return state_; }
+  void set_memory(std::span<const double> memory);
 
  private:
   weighting kind_;
