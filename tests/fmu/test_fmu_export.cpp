@@ -263,6 +263,7 @@ TEST(fmu_export, state_round_trip_reruns_the_same_outputs) {
   size_t size = 0;
   ASSERT_EQ(f.fn<fmi2SerializedFMUstateSizeTYPE>("fmi2SerializedFMUstateSize")(in.c, state, &size),
             fmi2OK);
+  std::printf("chain FMU state: %zu bytes\n", size);
   std::vector<fmi2Byte> bytes(size);
   ASSERT_EQ(
       f.fn<fmi2SerializeFMUstateTYPE>("fmi2SerializeFMUstate")(in.c, state, bytes.data(), size),
@@ -324,6 +325,7 @@ TEST(fmu_export, vehicle_state_round_trip_with_inputs) {
     ASSERT_EQ(in.step(k * h, h), fmi2OK);
   }
   const auto size_at_50 = state_size();
+  std::printf("vehicle FMU state: %zu bytes\n", size_at_50);
   drive(50);  // set, not yet stepped: part of the state
   fmi2FMUstate state = nullptr;
   ASSERT_EQ(f.fn<fmi2GetFMUstateTYPE>("fmi2GetFMUstate")(in.c, &state), fmi2OK);
