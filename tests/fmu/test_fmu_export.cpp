@@ -427,15 +427,48 @@ TEST(fmu_export, bad_calls_answer_fmi2Error_with_a_logged_message) {
                "first order");
   // A rejected call leaves the FMU as it was: it steps on.
   EXPECT_EQ(in.step(0, h), fmi2OK);
-  // The chain steps whole multiples of its step and ends with its road.
+  // The chain ends with its road.
   const auto& chain = exported("chain");
   master::instance c(chain, "chain");
   c.initialize();
-  EXPECT_EQ(c.step(0, 1.5e-3), fmi2Error);
   EXPECT_EQ(c.step(0, 1.0), fmi2Error);
-  ASSERT_GE(c.log.size(), 2u);
+  ASSERT_GE(c.log.size(), 1u);
   EXPECT_NE(c.log.back().find("--duration-s"), std::string::npos) << c.log.back();
   EXPECT_EQ(c.step(0, 2e-3), fmi2OK);
+}
+
+// The chain at h = 2.5 ms (not a multiple of its 1 ms step: subdivided at its grid, where it
+// rates) against the chain at 1 ms, every 5 ms: the floor (the road linear between its samples,
+// the vehicle's hold exact for it) to rounding; the occupants, fed the floor at the half-steps
+// too, and their ratings close.
+TEST(fmu_export, chain_takes_a_step_that_is_not_a_multiple_of_its_own) {
+  const auto& f = exported("chain");
+  const auto names = f.with_causality("output");
+  const auto vrs = master::vrs_of(f, names);
+  master::instance fine(f, "fine"), coarse(f, "coarse");
+  fine.initialize();
+  coarse.initialize();
+  std::vector<double> peak(vrs.size(), 0.0), worst(vrs.size(), 0.0);
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_EQ(fine.step(k * 1e-3, 1e-3), fmi2OK);
+    const auto y = fine.get(vrs);
+    for (std::size_t i = 0; i < y.size(); ++i) peak[i] = std::max(peak[i], std::abs(y[i]));
+    if ((k + 1) % 5 != 0) continue;
+    ASSERT_EQ(coarse.step((k - 4) * 1e-3, 2.5e-3), fmi2OK);
+    ASSERT_EQ(coarse.step((k - 4) * 1e-3 + 2.5e-3, 2.5e-3), fmi2OK);
+    const auto z = coarse.get(vrs);
+    for (std::size_t i = 0; i < y.size(); ++i) worst[i] = std::max(worst[i], std::abs(z[i] - y[i]));
+  }
+  double floor = 0, rest = 0;
+  for (std::size_t i = 0; i < vrs.size(); ++i) {
+    const bool is_floor = names[i].find(".floor.") != std::string::npos;
+    const double e = worst[i] / peak[i];
+    EXPECT_LE(e, is_floor ? 1e-12 : 1e-3) << names[i];
+    auto& bound = is_floor ? floor : rest;
+    bound = std::max(bound, e);
+  }
+  std::printf("chain FMU at 2.5 ms against 1 ms, error / peak: floor %.3g, body and ratings %.3g\n",
+              floor, rest);
 }
 
 // FMI 2.0 section 2.2.7 (table of causality × variability, initial), 2.2.8 (ModelStructure).

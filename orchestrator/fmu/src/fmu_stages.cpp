@@ -302,8 +302,12 @@ void linear_occupant_stage::restore(state_reader& in) {
 }
 
 running_rating_stage::running_rating_stage(const std::vector<std::string>& seats,
-                                           const std::vector<std::string>& points, double fs_hz)
-    : seats_(seats.size()), points_(points.size()), fs_hz_(fs_hz) {
+                                           const std::vector<std::string>& points,
+                                           common::time_ns step)
+    : seats_(seats.size()),
+      points_(points.size()),
+      step_(step),
+      fs_hz_(1e9 / static_cast<double>(step)) {
   inputs_.push_back({std::string(st::topic::body_response), true, seats, points, st::hold::sample});
   std::vector<std::string> signals;
   for (const auto& p : points) {
@@ -330,9 +334,9 @@ void running_rating_stage::initialize(common::time_ns, std::span<const st::input
   record(in[0].end);
 }
 
-void running_rating_stage::do_step(common::time_ns, common::time_ns,
+void running_rating_stage::do_step(common::time_ns t, common::time_ns h,
                                    std::span<const st::input_values> in) {
-  record(in[0].end);
+  if ((t + h) % step_ == 0) record(in[0].end);
 }
 
 }  // namespace busride::fmu

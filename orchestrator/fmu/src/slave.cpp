@@ -1,5 +1,6 @@
 #include "busride/fmu/slave.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -162,8 +163,7 @@ void slave::build() {
     stages.push_back(std::make_unique<table_road_stage>(data_));
     stages.push_back(std::make_unique<linear_vehicle_stage>(data_));
     stages.push_back(std::make_unique<linear_occupant_stage>(data_, seats));
-    stages.push_back(std::make_unique<running_rating_stage>(seats, data_.names("points"),
-                                                            1e9 / static_cast<double>(step_)));
+    stages.push_back(std::make_unique<running_rating_stage>(seats, data_.names("points"), step_));
     chain_ = std::make_unique<stage::stage_chain>(std::move(stages));
   }
   stages_.clear();
@@ -267,12 +267,13 @@ void slave::do_step(common::time_ns t, common::time_ns h) {
                                   " s (export it with a longer --duration-s)");
   }
   if (chain_) {
-    // The chain rates at its sample rate: it steps the scenario's step, h / step times.
-    if (h % step_ != 0)
-      throw std::invalid_argument("the chain FMU steps whole multiples of its step " +
-                                  std::to_string(common::to_seconds(step_)) +
-                                  " s (h = " + std::to_string(common::to_seconds(h)) + " s)");
-    for (common::time_ns k = 0; k < h / step_; ++k) chain_->do_step(t_ + k * step_, step_);
+    // Subdivided at the scenario's step grid, where the rating samples: a multiple of the step
+    // steps exactly as simulate does; any other h ends with a part of a step.
+    for (common::time_ns at = t_, end = t_ + h; at < end;) {
+      const auto next = std::min(end, (at / step_ + 1) * step_);
+      chain_->do_step(at, next - at);
+      at = next;
+    }
   } else {
     step_stages(h);
   }

@@ -168,11 +168,12 @@ class linear_occupant_stage final : public fmu_stage {
 };
 
 // The running ISO 2631-1 figures (Wk, vertical) of every seat's body points over the samples so
-// far: output "rating" per seat, signals <point>.a_w and <point>.vdv.
+// far: output "rating" per seat, signals <point>.a_w and <point>.vdv. It samples at t = k·step
+// only (a step that ends between leaves the figures as they were).
 class running_rating_stage final : public fmu_stage {
  public:
   running_rating_stage(const std::vector<std::string>& seats,
-                       const std::vector<std::string>& points, double fs_hz);
+                       const std::vector<std::string>& points, common::time_ns step);
   std::string_view kind() const override { return "rating"; }
   void initialize(common::time_ns t0, std::span<const ::busride::stage::input_values> in) override;
   void do_step(common::time_ns t, common::time_ns h,
@@ -185,6 +186,7 @@ class running_rating_stage final : public fmu_stage {
  private:
   void record(std::span<const double> body);
   std::size_t seats_, points_;
+  common::time_ns step_;
   double fs_hz_;
   std::vector<evaluator::channel_accumulator> channels_;
   std::vector<double> figures_;
