@@ -345,6 +345,37 @@ TEST(fmu_export, vehicle_state_round_trip_with_inputs) {
   f.fn<fmi2FreeFMUstateTYPE>("fmi2FreeFMUstate")(in.c, &state);
 }
 
+// Two-way, a seat force acts on the floor at once: modelDescription says the floor acceleration
+// depends on it, and an output read after fmi2SetReal shows it (in initialization mode and after
+// a step).
+TEST(fmu_export, outputs_follow_the_inputs_they_depend_on) {
+  const auto& f = exported("vehicle", true);
+  const auto force = f.vr("row3.seat.force_z");
+  const auto acc = f.vr("row3.floor.acc_z");
+  const auto* outputs = f.description.FirstChildElement("fmiModelDescription")
+                            ->FirstChildElement("ModelStructure")
+                            ->FirstChildElement("Outputs");
+  std::string deps;
+  for (const auto* u = outputs->FirstChildElement("Unknown"); u;
+       u = u->NextSiblingElement("Unknown"))
+    if (u->UnsignedAttribute("index") == acc + 1) deps = u->Attribute("dependencies");
+  EXPECT_NE((" " + deps + " ").find(" " + std::to_string(force + 1) + " "), std::string::npos)
+      << deps;
+  master::instance in(f);
+  ASSERT_EQ(in.setup(), fmi2OK);
+  ASSERT_EQ(in.enter(), fmi2OK);
+  const double at_rest = in.get({acc})[0];
+  ASSERT_EQ(in.set({force}, {-700.0}), fmi2OK);
+  const double pushed = in.get({acc})[0];
+  EXPECT_NE(pushed, at_rest);
+  ASSERT_EQ(in.exit(), fmi2OK);
+  EXPECT_EQ(in.get({acc})[0], pushed);
+  ASSERT_EQ(in.step(0, h), fmi2OK);
+  const double stepped = in.get({acc})[0];
+  ASSERT_EQ(in.set({force}, {0.0}), fmi2OK);
+  EXPECT_NE(in.get({acc})[0], stepped);
+}
+
 // A floor input ramping at a constant rate: what each step gives the occupant.
 std::vector<double> occupant_run(master::instance& in, const master::fmu& f, double rate, int steps,
                                  double step) {

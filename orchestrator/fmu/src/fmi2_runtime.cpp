@@ -202,6 +202,8 @@ BUSRIDE_FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean,
 BUSRIDE_FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
   return guarded(c, "fmi2EnterInitializationMode", [&](instance& i) {
     if (!i.allowed("fmi2EnterInitializationMode", {mode::instantiated})) return fmi2Error;
+    // The outputs at the start time are known from now on (again after each fmi2SetReal).
+    i.model->initialize(to_ns(i.start_time));
     i.m = mode::initialization;
     return fmi2OK;
   });
@@ -212,6 +214,11 @@ BUSRIDE_FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     if (!i.allowed("fmi2ExitInitializationMode", {mode::initialization})) return fmi2Error;
     i.model->initialize(to_ns(i.start_time));
     i.m = mode::step_complete;
+    i.log(fmi2OK, "logAll",
+          "initialized at t = " + std::to_string(i.start_time) + " s: a busride " +
+              i.model->kind() + " FMU of " + std::to_string(i.model->variables().size()) +
+              " variables, step " + std::to_string(busride::common::to_seconds(i.model->step())) +
+              " s");
     return fmi2OK;
   });
 }
@@ -306,6 +313,7 @@ BUSRIDE_FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real 
     const auto h_ns = to_ns(h);
     if (h_ns <= 0) throw std::invalid_argument("communicationStepSize below 1 ns");
     i.model->do_step(t_ns, h_ns);
+    if (i.logging) i.log(fmi2OK, "logAll", "stepped to t = " + std::to_string(t + h) + " s");
     return fmi2OK;
   });
 }

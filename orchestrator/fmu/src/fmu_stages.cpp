@@ -192,7 +192,14 @@ void linear_vehicle_stage::initialize(common::time_ns, std::span<const st::input
   assign(u_k_, in[0].begin);
   require_finite(u_k_, "vehicle FMU road input");
   block_.reset(Eigen::VectorXd::Zero(block_.state().size()));
-  publish(block_.respond(input(u_k_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mounts_)))));
+  // The seat forces at t0: none in a chain (the occupants step after the vehicle), the inputs
+  // set in an FMU.
+  Eigen::VectorXd f0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mounts_));
+  if (two_way_ && in.size() > 1 && in[1].begin.size() == mounts_) {
+    assign(f0, in[1].begin);
+    require_finite(f0, "vehicle FMU seat force input");
+  }
+  publish(block_.respond(input(u_k_, f0)));
 }
 
 void linear_vehicle_stage::do_step(common::time_ns, common::time_ns h,
