@@ -232,12 +232,12 @@ void slave::step_stages(common::time_ns h) {
 }
 
 void slave::initialize(common::time_ns t0) {
+  if (kind_ == "chain" && t0 % step_ != 0)
+    throw std::invalid_argument("the chain FMU starts on its step grid (a multiple of " +
+                                std::to_string(common::to_seconds(step_)) + " s)");
   build();
   t0_ = t_ = t0;
   if (chain_) {
-    if (t0 % step_ != 0)
-      throw std::invalid_argument("the chain FMU starts on its step grid (a multiple of " +
-                                  std::to_string(common::to_seconds(step_)) + " s)");
     chain_->initialize(t0);
   } else {
     for (std::size_t i = 0; i < variables_.size(); ++i)
