@@ -15,3 +15,5 @@ add_dependencies(test_fmu_export fmu_example_master)
 target_compile_definitions(test_fmu_export PRIVATE
   BUSRIDE_FMU_EXAMPLE_MASTER="$<TARGET_FILE:fmu_example_master>")
 add_dependencies(test_fmu_export busride)
+# The FMU's model alone (no orchestration: also in scripts/sanitize.sh).
+busride_test(test_fmu_slave SOURCES test_fmu_slave.cpp LIBS busride_fmu_slave)
