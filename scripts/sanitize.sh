@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the stage chain, an exported FMU's model (test_fmu_slave), the physics (the FE body's CalculiX decks, matrix parsing and direct solution
-# included), evaluator and in-process chain test suites, the parsing of batched DDS samples
+# Builds the stage chain, an exported FMU's model (test_fmu_slave), the physics (the FE body's
+# CalculiX decks, matrix parsing and direct solution included), evaluator and in-process chain
+# test suites, the parsing of batched DDS samples
 # (several steps and seats per sample), the grant logic, the CPU placement and the stepping on
 # DDS receive threads (listener_stepper, in one process) with AddressSanitizer and
 # UndefinedBehaviorSanitizer and runs them. (The DDS process tests run in the main suite; the
