@@ -32,6 +32,7 @@ void on_term(int) {
 
 long read_count = 0, forged_count = 0;
 int most_matched = 0;
+bool matches_own = true;  // dds::matches_own_participant of the vendor
 
 // What a forger changes: every number it can see.
 void falsify(std::vector<double>& v) {
@@ -72,8 +73,8 @@ struct tap {
   tap(dds::participant& p, const char* topic, dds::qos_kind q)
       : in(p.create_reader<T>(topic, q)), out(p.create_writer<T>(topic, q)) {}
   void pump(const dds::participant& p, const std::string& run, bool forge) {
-    // Its own reader of the topic is matched too (same participant): only others count.
-    most_matched = std::max(most_matched, out.matched() - 1);
+    // Its own reader of the topic may be matched too (same participant): only others count.
+    most_matched = std::max(most_matched, out.matched() - (matches_own ? 1 : 0));
     T s;
     std::string sender;
     while (in.take_one(s, &sender)) {
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
     if (!credentials.empty()) options.security = dds::credentials_of(credentials, identity);
     auto p =
         dds::make_participant(dds::parse_vendor(vendor), domain, identity + "@" + run, options);
+    matches_own = dds::matches_own_participant(dds::parse_vendor(vendor));
     using dds::qos_kind;
     tap<dds::wheel_input> t1(*p, dds::topic::wheel_input, qos_kind::data);
     tap<dds::floor_motion> t2(*p, dds::topic::floor_motion, qos_kind::data);

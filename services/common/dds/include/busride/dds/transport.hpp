@@ -40,6 +40,10 @@ enum class vendor { fast, cyclone };
 // "fast" / "fastdds" / "fast-dds" and "cyclone" / "cyclonedds"; anything else throws
 // common::input_error naming the accepted values.
 vendor parse_vendor(const std::string& text);
+// Whether a writer counts a reader of its own participant among its matches: Fast DDS 2.9
+// matches and delivers locally; the Cyclone backend's readers ignore their own participant
+// (ignorelocal, for co-located stages).
+inline bool matches_own_participant(vendor v) { return v == vendor::fast; }
 const char* to_string(vendor v);
 
 // QoS families, identical on both vendors:
