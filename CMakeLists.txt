@@ -39,6 +39,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)  # the JSON the busride commands print
+find_package(NLopt CONFIG REQUIRED)  # busride optimize and calibrate (libnlopt-cxx-dev)
 # SUNDIALS 6.4 (Debian 12) ships CMake config files.
 find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 

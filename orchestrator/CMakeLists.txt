@@ -4,9 +4,10 @@
 #   distributed/  the distributed run: spawn or connect to the components, coordinate, collect
 #   farm/         studies, sweeps, shards, merge, results files
 #   report/       the HTML report of a sweep
+#   optim/        design parameters by path, `busride optimize` and `busride calibrate` (NLopt)
 # They form one library, busride_orchestration (the farm writes the report, the report reads
 # the farm's results).
-set(BUSRIDE_ORCHESTRATION_GROUPS chain distributed farm report)
+set(BUSRIDE_ORCHESTRATION_GROUPS chain distributed farm report optim)
 set(BUSRIDE_ORCHESTRATION_SOURCES "")
 foreach(group ${BUSRIDE_ORCHESTRATION_GROUPS})
   file(GLOB group_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/src/*.cpp)
@@ -21,7 +22,7 @@ target_compile_definitions(busride_orchestration PRIVATE BUSRIDE_CONFIG_DIR="${B
 target_link_libraries(busride_orchestration PUBLIC
   busride_road_stage busride_vehicle_stage busride_occupant_stage busride_evaluator_stage
   busride_sensors_stage busride_component_host busride_evaluator_component
-  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt)
+  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt ${NLOPT_LIBRARIES})
 
 # The `busride` command-line tool. Each subcommand lives in cli/cmd_<name>.cpp and registers
 # itself (see cli/command.hpp), so adding a subcommand needs no edit of main.cpp.

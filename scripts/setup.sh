@@ -21,6 +21,7 @@ packages=(
   libeigen3-dev libsundials-dev libprotobuf-dev protobuf-compiler
   libcli11-dev libspdlog-dev libfmt-dev libzip-dev libtinyxml2-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev  # configured always: one build folder for both jobs
+  libnlopt-cxx-dev  # busride optimize and calibrate (issue 28)
   libsuitesparse-dev  # UMFPACK: the direct solution of CalculiX's matrices (issue 15)
   libfastrtps-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools

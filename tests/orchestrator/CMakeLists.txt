@@ -1,5 +1,5 @@
 # Orchestration, grouped as orchestrator/ is: the in-process chain, the distributed run, the
-# farm (studies, sweeps, results) and the report.
-foreach(dir chain distributed farm report)
+# farm (studies, sweeps, results), the report and optimisation.
+foreach(dir chain distributed farm report optim)
   add_subdirectory(${dir})
 endforeach()

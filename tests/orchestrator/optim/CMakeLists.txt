@@ -1,0 +1,9 @@
+# Design parameters by path, `busride optimize` and `busride calibrate` (issue 28).
+foreach(name parameters optimize)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.cpp)
+    busride_test(test_optim_${name} SOURCES test_${name}.cpp ../farm/test_util.cpp
+      LIBS busride_orchestration)
+    target_include_directories(test_optim_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../farm)
+    add_dependencies(test_optim_${name} busride)
+  endif()
+endforeach()
