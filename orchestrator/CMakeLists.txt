@@ -22,7 +22,8 @@ target_compile_definitions(busride_orchestration PRIVATE BUSRIDE_CONFIG_DIR="${B
 target_link_libraries(busride_orchestration PUBLIC
   busride_road_stage busride_vehicle_stage busride_occupant_stage busride_evaluator_stage
   busride_sensors_stage busride_component_host busride_evaluator_component
-  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt ${NLOPT_LIBRARIES})
+  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt
+  nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})
 
 # The `busride` command-line tool. Each subcommand lives in cli/cmd_<name>.cpp and registers
 # itself (see cli/command.hpp), so adding a subcommand needs no edit of main.cpp.
