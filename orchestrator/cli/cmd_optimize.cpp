@@ -190,7 +190,8 @@ runner setup(CLI::App& app) {
 const registration reg{
     "optimize", "search seat and suspension parameters that minimise an objective (NLopt)", setup,
     "busride optimize " BUSRIDE_CONFIG_DIR
-    "/studies/seat-design.textproto --max-evals 3 --out optimize-example"};
+    "/studies/seat-design.textproto --constraint 'modes.body_max_hz<=2.5' --max-evals 2 "
+    "--out optimize-example"};
 
 }  // namespace
 }  // namespace busride::cli
