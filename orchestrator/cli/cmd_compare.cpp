@@ -15,6 +15,7 @@
 #include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
+#include "cli/pair_json.hpp"
 
 namespace busride::cli {
 namespace {
@@ -123,30 +124,7 @@ int run_compare(const compare_args& a) {
       }
     for (const auto& note : notes) spdlog::warn("{} / {}: {}", r->name, m->name, note);
     if (a.json) {
-      json_pairs.push_back(
-          {{"reference", r->name},
-           {"model", m->name},
-           {"offset_s", num(c.offset_s)},
-           {"rate_hz", num(c.rate_hz)},
-           {"samples", c.samples},
-           {"mae", num(e.mae)},
-           {"mse", num(e.mse)},
-           {"rmse", num(e.rmse)},
-           {"mape", num(e.mape_percent)},
-           {"mape_definition",
-            "denominator the reference, samples with |reference| > 5 % of its peak"},
-           {"mape_floor", num(e.mape_floor)},
-           {"mape_study", num(c.mape_study_percent)},
-           {"mape_study_definition",
-            "the source study's eq. 4.9: denominator the model, every sample"},
-           {"r", num(e.correlation)},
-           {"r2", num(c.r2)},
-           {"weighting", ev::to_string(c.w)},
-           {"reference_a_w", num(c.reference_a_w)},
-           {"model_a_w", num(c.model_a_w)},
-           {"reference_vdv", num(c.reference_vdv)},
-           {"model_vdv", num(c.model_vdv)},
-           {"notes", notes}});
+      json_pairs.push_back(pair_json(r->name, m->name, c, notes));
     } else {
       const char* g = "{:.4g}";
       out << fmt::format(

@@ -1,5 +1,5 @@
 # Design parameters by path, `busride optimize` and `busride calibrate` (issue 28).
-foreach(name parameters optimize)
+foreach(name parameters optimize calibrate)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.cpp)
     busride_test(test_optim_${name} SOURCES test_${name}.cpp ../farm/test_util.cpp
       LIBS busride_orchestration)
