@@ -269,6 +269,7 @@ int run_calibrate(const calibrate_args& a) {
         best_cmp[i].errors.correlation, best_cmp[i].r2);
   try {
     std::vector<orch::gnuplot_plot> plots;
+    fs::create_directories(out / "plots");
     const auto start_model = f.simulate(start);
     for (std::size_t i = 0; i < f.pairs.size(); ++i) {
       const auto& r = channel(ref, f.pairs[i].first, "--map");

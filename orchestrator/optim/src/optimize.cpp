@@ -183,8 +183,9 @@ void write_report(const fs::path& dir, const design_space& space, const optimize
   std::vector<gnuplot_plot> list;
   list.push_back({"convergence.png", "objective of every evaluation and the best feasible so far",
                   "set title 'convergence'\nset xlabel 'evaluation'\nset ylabel " +
-                      gnuplot_quote(o.objective) +
-                      "\nset datafile missing 'nan'\nplot 'convergence.dat' u 1:2 w p pt 7 "
+                      gnuplot_quote(o.objective) + "\nset datafile missing 'nan'\nplot " +
+                      gnuplot_quote((plots / "convergence.dat").string()) +
+                      " u 1:2 w p pt 7 "
                       "t 'evaluation', '' u 1:3 w l lw 2 t 'best feasible'\n"});
   for (std::size_t k = 0; k < space.size(); ++k) {
     std::string dat;
@@ -195,8 +196,9 @@ void write_report(const fs::path& dir, const design_space& space, const optimize
     list.push_back({name + ".png", p.path.text,
                     "set title " + gnuplot_quote(p.path.text) +
                         "\nset xlabel 'evaluation'\nset ylabel 'value'\n" +
-                        fmt::format("set yrange [{:g}:{:g}]\n", p.lo, p.hi) + "plot '" + name +
-                        ".dat' u 1:2 w lp pt 7 t ''\n"});
+                        fmt::format("set yrange [{:g}:{:g}]\n", p.lo, p.hi) + "plot " +
+                        gnuplot_quote((plots / (name + ".dat")).string()) +
+                        " u 1:2 w lp pt 7 t ''\n"});
   }
   std::string images;
   try {
