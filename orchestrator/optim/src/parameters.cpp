@@ -505,25 +505,57 @@ study design_space::materialise(const std::vector<double>& x, const fs::path& di
 
 void design_space::write_configs(const std::vector<double>& x, const fs::path& dir) const {
   const auto st = materialise(x, dir);
-  // A study of explicit scenarios: the exact cells that ran, naming the written files.
+  // The written files by absolute path: a study's sweeps pass their config paths to the runs as
+  // written, so a path relative to the study file would be read relative to the working folder.
+  const auto relative = [](const std::string& ref) { return ref; };
+  const bool road_parameters =
+      std::any_of(parameters_.begin(), parameters_.end(),
+                  [](const auto& p) { return p.path.root == config_root::road; });
   config::Study cfg;
-  cfg.set_name(study_.name + "-optimised");
-  cfg.set_description("The scenarios of study '" + study_.name +
-                      "' with the optimised configs of this folder (busride optimize).");
-  const auto canonical_dir = fs::absolute(dir).lexically_normal();
-  const auto relative = [&](const std::string& ref) {
-    const fs::path p(ref);
-    if (p.is_absolute() && p.parent_path().lexically_normal() == canonical_dir)
-      return p.filename().string();
-    return ref;
-  };
-  for (const auto& cell : st.scenarios) {
-    auto c = common::to_config(cell.spec);
-    c.set_vehicle(relative(c.vehicle()));
-    c.set_seat_layout(relative(c.seat_layout()));
-    c.set_occupant(relative(c.occupant()));
-    *cfg.add_scenarios() = c;
+  if (!road_parameters && !study_.source.empty()) {
+    // The study as written, its sweeps naming the written files: the same grid, points and
+    // report. Relative paths of the original are made absolute (this file lives elsewhere).
+    cfg = study_.config;
+    cfg.clear_optimization();
+    const fs::path base = fs::absolute(study_.source).parent_path();
+    const auto moved = [&](const std::string& ref) {
+      return looks_like_path(ref) && fs::path(ref).is_relative() && fs::exists(base / ref)
+                 ? (base / ref).string()
+                 : ref;
+    };
+    for (auto& sw : *cfg.mutable_sweeps()) {
+      const auto cell = std::find_if(st.scenarios.begin(), st.scenarios.end(),
+                                     [&](const auto& c) { return c.sweep == sw.name(); });
+      if (cell == st.scenarios.end()) continue;
+      sw.set_vehicle(relative(cell->spec.vehicle));
+      sw.set_seat_layout(relative(cell->spec.seat_layout));
+      sw.set_occupant(relative(cell->spec.occupant));
+      for (auto& r : *sw.mutable_roads())
+        if (!r.preset().empty()) r.set_preset(moved(r.preset()));
+    }
+    cfg.clear_scenarios();
+    for (const auto& cell : st.scenarios)
+      if (cell.sweep == "scenarios") {
+        auto c = common::to_config(cell.spec);
+        c.set_vehicle(relative(c.vehicle()));
+        c.set_seat_layout(relative(c.seat_layout()));
+        c.set_occupant(relative(c.occupant()));
+        *cfg.add_scenarios() = c;
+      }
+  } else {
+    // A study of explicit scenarios: the exact cells that ran, naming the written files.
+    cfg.set_name(study_.name);
+    for (const auto& cell : st.scenarios) {
+      auto c = common::to_config(cell.spec);
+      c.set_vehicle(relative(c.vehicle()));
+      c.set_seat_layout(relative(c.seat_layout()));
+      c.set_occupant(relative(c.occupant()));
+      *cfg.add_scenarios() = c;
+    }
   }
+  cfg.set_name(study_.name + "-optimised");
+  cfg.set_description("Study '" + study_.name +
+                      "' with the optimised configs of this folder (busride optimize).");
   write_file_atomically(dir / "study.textproto",
                         "# Written by busride optimize: the optimised design.\n" + to_text(cfg));
 }

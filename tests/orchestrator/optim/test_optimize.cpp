@@ -135,7 +135,15 @@ TEST(optimize, finds_the_optimum_of_a_grid_and_holds_the_constraint) {
   EXPECT_NEAR(b.x[1], (*best)[1], 2700.0 / (steps - 1) * 1.01);
   // The start is the shipped design, and best/ holds a study that loads.
   EXPECT_EQ(r.evaluations.front().x, (std::vector<double>{7000, 900}));
-  EXPECT_NO_THROW((void)orch::load_study(o.out / "best/study.textproto"));
+  // best/ holds a study that a sweep runs, and it gives the reported optimum again.
+  const auto best_study = orch::load_study(o.out / "best/study.textproto");
+  orch::sweep_options so;
+  so.out = f.tmp.path / "best-sweep";
+  so.report = false;
+  const auto again = orch::run_sweep(best_study, *executor, so);
+  ASSERT_EQ(again.failed, 0u);
+  const orch::expression head("mean(head.a_w)", "t");
+  EXPECT_DOUBLE_EQ(head.evaluate({&again.results, {}}), b.objective);
   EXPECT_TRUE(fs::exists(o.out / "summary.json"));
 }
 
