@@ -362,7 +362,7 @@ const registration reg{
       return [a] { return run_calibrate(*a); };
     },
     "busride simulate --seats row3 --duration-s 2 --out m.csv && busride calibrate m.csv --map "
-    "row3.seat.acc_z=row3.seat.acc_z --vary occupant.links[seat].damping_n_s_per_m=500:1500 "
+    "row3.seat.acc_z=row3.seat.acc_z --vary 'occupant.links[seat].damping_n_s_per_m=500:1500' "
     "--seats row3 --duration-s 2 --out fit"};
 
 }  // namespace
