@@ -7,3 +7,8 @@ foreach(name parameters optimize calibrate)
     add_dependencies(test_optim_${name} busride)
   endif()
 endforeach()
+# The same evaluations through the DDS executor (component processes per scenario).
+busride_test(test_optim_optimize_dds DDS SOURCES test_optimize_dds.cpp ../farm/test_util.cpp
+  LIBS busride_orchestration)
+target_include_directories(test_optim_optimize_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../farm)
+add_dependencies(test_optim_optimize_dds busride)
