@@ -17,6 +17,7 @@
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/comparison.hpp"
 #include "busride/farm/results.hpp"
+#include "busride/farm/sweep.hpp"
 #include "busride/optim/parameters.hpp"
 #include "busride/report/gnuplot.hpp"
 #include "cli/command.hpp"
@@ -40,6 +41,7 @@ struct calibrate_args {
   std::string align = "none";
   double max_lag_s = 2.0;
   int max_evals = 200;
+  std::string floor_csv, floor_seat;
   std::string out;
   bool json = false;
 };
@@ -65,12 +67,30 @@ struct fit_state {
   fs::path work;
   int evaluations = 0;
 
+  std::unique_ptr<orch::scenario_executor> replay;  // --floor-from-csv: `busride run` over DDS
+
   ev::acceleration_table simulate(const std::vector<double>& x) {
     ++evaluations;
-    const auto st = space.materialise(x, work / "configs");
-    orch::csv_sink sink(work / "model.csv");
-    orch::run_in_process(st.scenarios.at(0).spec, sink);
-    return ev::read_acceleration_csv((work / "model.csv").string());
+    auto st = space.materialise(x, work / "configs");
+    if (!replay) {
+      orch::csv_sink sink(work / "model.csv");
+      orch::run_in_process(st.scenarios.at(0).spec, sink);
+      return ev::read_acceleration_csv((work / "model.csv").string());
+    }
+    // The recorded floor replayed at one seat: only the distributed run has the sensor reader.
+    st.scenarios.at(0).keep_timeseries = true;
+    const fs::path dir = work / "run";
+    fs::remove_all(dir);
+    orch::sweep_options so;
+    so.out = dir;
+    so.report = false;
+    so.retries = 1;
+    const auto r = orch::run_sweep(st, *replay, so);
+    if (r.failed)
+      throw std::runtime_error("busride run with --floor-from-csv failed: " +
+                               (r.failures.empty() ? std::string("?") : r.failures[0]));
+    return ev::read_acceleration_csv(
+        (orch::results_layout{dir}.scenario(st.scenarios[0].spec.id) / "timeseries.csv").string());
   }
   ev::compare_options options(const ev::channel_column& r) const {
     ev::compare_options o;
@@ -138,7 +158,7 @@ int run_calibrate(const calibrate_args& a) {
   const orch::design_space space(st, params);
   const std::size_t n = space.size();
 
-  fit_state f{a, space, ref, {}, fs::path(a.out) / "work"};
+  fit_state f{a, space, ref, {}, fs::path(a.out) / "work", 0, nullptr};
   for (const auto& m : a.maps) {
     const auto eq = m.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
@@ -149,6 +169,17 @@ int run_calibrate(const calibrate_args& a) {
   if (f.pairs.empty())
     throw input_error("--map", "pair at least one column: --map REF_COL=MODEL_COL");
   fs::create_directories(f.work);
+  if (a.floor_csv.empty() != a.floor_seat.empty())
+    throw input_error("--floor-from-csv/--floor-seat", "give both or neither");
+  if (!a.floor_csv.empty()) {
+    if (!fs::exists(a.floor_csv))
+      throw input_error("--floor-from-csv", "no such file " + a.floor_csv);
+    orch::dds_executor_options d;
+    d.busride = fs::canonical("/proc/self/exe");
+    d.extra_arguments = {"--floor-from-csv", fs::absolute(a.floor_csv).string(), "--floor-seat",
+                         a.floor_seat};
+    f.replay = orch::make_dds_executor(d);
+  }
 
   const auto to_x = [&](const std::vector<double>& u) {
     std::vector<double> x(n);
@@ -356,6 +387,10 @@ const registration reg{
       sub.add_option("--max-evals", a->max_evals, "evaluations of the fit at most")
           ->check(CLI::Range(1, 100000))
           ->capture_default_str();
+      sub.add_option("--floor-from-csv", a->floor_csv,
+                     "replay this recorded floor acceleration at --floor-seat instead of the "
+                     "vehicle (each evaluation a `busride run` over loopback DDS)");
+      sub.add_option("--floor-seat", a->floor_seat, "seat whose floor comes from --floor-from-csv");
       sub.add_option("--out", a->out, "output folder: calibration.json, best/, report.html")
           ->required();
       sub.add_flag("--json", a->json, "print one JSON object");

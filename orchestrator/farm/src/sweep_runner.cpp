@@ -12,14 +12,14 @@
 #include <set>
 #include <thread>
 
+#include "busride/chain/chain.hpp"
 #include "busride/common/error.hpp"
 #include "busride/common/process.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/dds/transport.hpp"
-#include "busride/chain/chain.hpp"
-#include "busride/report/report.hpp"
 #include "busride/farm/scenario_text.hpp"
 #include "busride/farm/sweep.hpp"
+#include "busride/report/report.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
 namespace busride::orchestration {
@@ -133,6 +133,7 @@ class dds_executor final : public scenario_executor {
     }
     if (timeseries) args.push_back("--timeseries");
     if (options_.secure) args.push_back("--secure");
+    args.insert(args.end(), options_.extra_arguments.begin(), options_.extra_arguments.end());
     if (options_.grant_window > 0 && cell.spec.coupling_mode == coupling::one_way) {
       args.push_back("--grant-window");
       args.push_back(std::to_string(options_.grant_window));

@@ -11,4 +11,5 @@ endforeach()
 busride_test(test_optim_optimize_dds DDS SOURCES test_optimize_dds.cpp ../farm/test_util.cpp
   LIBS busride_orchestration)
 target_include_directories(test_optim_optimize_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../farm)
+target_link_libraries(test_optim_optimize_dds PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_optim_optimize_dds busride)

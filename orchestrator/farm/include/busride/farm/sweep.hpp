@@ -62,6 +62,8 @@ struct dds_executor_options {
   // Environment of the children on top of this process's: by default the loopback-only
   // profiles of configs/dds (CYCLONEDDS_URI, FASTRTPS/FASTDDS_DEFAULT_PROFILES_FILE).
   std::vector<std::pair<std::string, std::string>> environment;
+  // Further options of every `busride run` (e.g. calibrate's --floor-from-csv REC --floor-seat S).
+  std::vector<std::string> extra_arguments;
 };
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options);
 // The loopback-only profile variables for child processes.
