@@ -94,6 +94,70 @@ TEST(EvaluatorStage, RatesTheThreeAxisFloorWithWdWkAndTheVectorSums) {
   EXPECT_GT(health, comfort * 1.05);  // the x/y factors matter for this record
 }
 
+const metric_row& find_row(const std::vector<metric_row>& rows, const std::string& seat,
+                           const std::string& point, const std::string& metric) {
+  for (const auto& r : rows)
+    if (r.seat == seat && r.point == point && r.metric == metric) return r;
+  throw std::logic_error("no row " + seat + "." + point + "." + metric);
+}
+
+// A rigid seat moves with the floor: the seat point's acceleration is the floor's, so SEAT is
+// 100 % (both ratios, the same weighted signal over and under the fraction) and nothing travels.
+TEST(EvaluatorStage, ARigidSeatGivesSeat100PercentAndNoTravel) {
+  const double fs = 1000.0;
+  evaluator_stage stage({"row3"}, {"seat", "head"}, fs, {"row3"});
+  for (int k = 0; k < 10 * 1000; ++k) {
+    const double t = k / fs;
+    const double z = 0.7 * std::sin(2 * std::numbers::pi * 4.0 * t) + 0.2 * std::sin(11.0 * t);
+    stage.record(0, 0, z);
+    stage.record(0, 1, 1.3 * z);
+    stage.record_floor(0, 0.1, -0.1, z);
+  }
+  const auto rows = stage.rate();
+  const auto& surface = seat_surface_metrics();
+  // Added after the seat's floor rows; the rows before are those of a stage without a seat
+  // surface (body points, then floor).
+  ASSERT_EQ(rows.size(), 2 * body_point_metrics().size() + floor_metrics().size() + surface.size());
+  for (std::size_t q = 0; q < surface.size(); ++q) {
+    const auto& r = rows[rows.size() - surface.size() + q];
+    EXPECT_EQ(r.point, "seat");
+    EXPECT_EQ(r.metric, surface[q].name);
+  }
+  EXPECT_DOUBLE_EQ(find_row(rows, "row3", "seat", "seat_pct").value, 100.0);
+  EXPECT_DOUBLE_EQ(find_row(rows, "row3", "seat", "seat_vdv_pct").value, 100.0);
+  EXPECT_EQ(find_row(rows, "row3", "seat", "travel_peak_m").value, 0.0);
+  EXPECT_EQ(find_row(rows, "row3", "seat", "travel_rms_m").value, 0.0);
+}
+
+// A seat that halves the floor's motion rates SEAT = 50 %; its travel d(t) = A (1 − cos ωt) (at
+// rest at t = 0) has the peak 2A and, over whole periods, the r.m.s. A·√1.5.
+TEST(EvaluatorStage, SeatRatiosAndTravelFollowTheClosedForm) {
+  const double fs = 1000.0, f = 2.0, amp = 0.01, w = 2 * std::numbers::pi * f;
+  evaluator_stage stage({"s"}, {"seat"}, fs, {"s"});
+  const int n = 10 * 1000;  // 20 whole periods
+  for (int k = 0; k < n; ++k) {
+    const double t = k / fs;
+    const double floor_z = 3.0 * std::sin(2 * std::numbers::pi * 5.0 * t);
+    // Half of the floor's motion, plus the relative acceleration of the travel above.
+    stage.record(0, 0, 0.5 * floor_z);
+    stage.record_floor(0, 0, 0, floor_z);
+  }
+  auto rows = stage.rate();
+  EXPECT_NEAR(find_row(rows, "s", "seat", "seat_pct").value, 50.0, 1e-9);
+  EXPECT_NEAR(find_row(rows, "s", "seat", "seat_vdv_pct").value, 50.0, 1e-9);
+
+  evaluator_stage travel({"s"}, {"seat"}, fs, {"s"});
+  for (int k = 0; k < n; ++k) {
+    const double t = k / fs;
+    travel.record(0, 0, amp * w * w * std::cos(w * t));
+    travel.record_floor(0, 0, 0, 0.0);
+  }
+  rows = travel.rate();
+  // Trapezoidal integration: relative error about (ωh)²/12 = 1.3e-5 here.
+  EXPECT_NEAR(find_row(rows, "s", "seat", "travel_peak_m").value, 2 * amp, 2e-4 * amp);
+  EXPECT_NEAR(find_row(rows, "s", "seat", "travel_rms_m").value, amp * std::sqrt(1.5), 2e-4 * amp);
+}
+
 TEST(EvaluatorStage, ANonFiniteFloorSampleNamesTheSeatAndAxis) {
   evaluator_stage stage({"row3"}, {"head"}, 1000.0, {"row3"});
   try {

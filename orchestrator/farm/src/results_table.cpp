@@ -181,7 +181,9 @@ config::Results collect_results(const study& st, const results_layout& layout,
     r->set_occupant(cell.spec.occupant);
     for (const auto& m : read_metrics_csv(layout.scenario(cell.spec.id) / "metrics.csv")) {
       const auto& point = m.point;  // the model's name (the report shows the study's beside it)
+      // The floor and the seat surface's own figures are kept whatever points the study lists.
       if (point != evaluator::floor_point &&
+          !(point == evaluator::seat_point && evaluator::is_seat_surface_metric(m.metric)) &&
           std::find(cell.points.begin(), cell.points.end(), point) == cell.points.end())
         continue;
       auto* v = r->add_metrics();

@@ -9,10 +9,6 @@
 namespace busride::evaluator {
 namespace {
 
-struct biquad {
-  double b0, b1, b2, a1, a2;
-};
-
 void run(const biquad& q, std::vector<double>& x) {
   double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
   // Start at rest on the first sample (no step transient from zero).
@@ -30,8 +26,7 @@ void run(const biquad& q, std::vector<double>& x) {
 
 }  // namespace
 
-std::vector<double> butterworth_lowpass(std::span<const double> x, double fs_hz, double cutoff_hz,
-                                        bool zero_phase) {
+std::vector<biquad> butterworth_lowpass_sections(double fs_hz, double cutoff_hz) {
   if (!(cutoff_hz > 0) || !(cutoff_hz < fs_hz / 2))
     throw std::invalid_argument("low-pass cutoff must lie between 0 and half the sample rate (" +
                                 std::to_string(fs_hz / 2) + " Hz), got " +
@@ -45,6 +40,12 @@ std::vector<double> butterworth_lowpass(std::span<const double> x, double fs_hz,
     const double b0 = k * k * norm;
     stages.push_back({b0, 2 * b0, b0, 2 * (k * k - 1) * norm, (1 - k / q + k * k) * norm});
   }
+  return stages;
+}
+
+std::vector<double> butterworth_lowpass(std::span<const double> x, double fs_hz, double cutoff_hz,
+                                        bool zero_phase) {
+  const auto stages = butterworth_lowpass_sections(fs_hz, cutoff_hz);
   std::vector<double> y(x.begin(), x.end());
   for (const auto& s : stages) run(s, y);
   if (zero_phase) {

@@ -1,5 +1,6 @@
 #include "busride/evaluator/evaluator_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -25,6 +26,58 @@ const std::vector<metric_def>& floor_metrics() {
                                            {"a_v_comfort", "m/s^2"},
                                            {"a_v_health", "m/s^2"}};
   return all;
+}
+
+const std::vector<metric_def>& seat_surface_metrics() {
+  static const std::vector<metric_def> all{
+      {"seat_pct", "%"}, {"seat_vdv_pct", "%"}, {"travel_rms_m", "m"}, {"travel_peak_m", "m"}};
+  return all;
+}
+
+bool is_seat_surface_metric(std::string_view metric) {
+  const auto& defs = seat_surface_metrics();
+  return std::any_of(defs.begin(), defs.end(),
+                     [&](const metric_def& d) { return d.name == metric; });
+}
+
+seat_surface_rating::seat_surface_rating(double fs_hz)
+    : h_(1.0 / fs_hz), seat_(fs_hz, weighting::wk), floor_(fs_hz, weighting::wk) {}
+
+void seat_surface_rating::add(double seat_z, double, double, double floor_z) {
+  seat_.add(seat_z);
+  floor_.add(floor_z);
+  // Newmark's average acceleration (trapezoidal) integration of the relative motion.
+  const double a = seat_z - floor_z;
+  if (count_ > 0) {
+    const double v = v_ + 0.5 * h_ * (a_rel_ + a);
+    d_ += 0.5 * h_ * (v_ + v);
+    v_ = v;
+  }
+  a_rel_ = a;
+  ++count_;
+  travel_sum2_ += static_cast<long double>(d_) * d_;
+  travel_peak_ = std::max(travel_peak_, std::abs(d_));
+}
+
+std::vector<metric_row> seat_surface_rating::rate(const std::string& seat) const {
+  const auto s = seat_.result(), f = floor_.result();
+  // A floor that does not move gives no ratio: 0 rather than a division by zero.
+  const double seat_pct = f.a_w > 0 ? 100.0 * s.a_w / f.a_w : 0.0;
+  const double seat_vdv_pct = f.vdv > 0 ? 100.0 * s.vdv / f.vdv : 0.0;
+  const double travel_rms =
+      count_ > 0 ? std::sqrt(static_cast<double>(travel_sum2_ / count_)) : 0.0;
+  const double values[] = {seat_pct, seat_vdv_pct, travel_rms, travel_peak_};
+  const auto& defs = seat_surface_metrics();
+  if (defs.size() != std::size(values))
+    throw std::logic_error("seat_surface_metrics() and seat_surface_rating::rate() disagree");
+  std::vector<metric_row> rows;
+  for (std::size_t q = 0; q < defs.size(); ++q) {
+    if (!std::isfinite(values[q]))
+      throw std::runtime_error("seat '" + seat + "' seat surface: " + defs[q].name +
+                               " is not finite: the motion is beyond any rating");
+    rows.push_back({seat, seat_point, defs[q].name, values[q], defs[q].unit});
+  }
+  return rows;
 }
 
 floor_rating::floor_rating(double fs_hz)
@@ -113,6 +166,17 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
     for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
       channels_.emplace_back(fs_hz_, weighting::wk);
     for (std::size_t i = 0; i < floor_seats_.size(); ++i) floors_.emplace_back(fs_hz_);
+    const auto p = std::find(points_.begin(), points_.end(), seat_point);
+    if (p != points_.end()) seat_point_index_ = static_cast<std::size_t>(p - points_.begin());
+    last_seat_acc_.assign(seats_.size(), 0.0);
+    surfaces_.resize(floor_seats_.size());
+    surface_body_seat_.assign(floor_seats_.size(), 0);
+    for (std::size_t f = 0; f < floor_seats_.size() && seat_point_index_; ++f) {
+      const auto s = std::find(seats_.begin(), seats_.end(), floor_seats_[f]);
+      if (s == seats_.end()) continue;
+      surface_body_seat_[f] = static_cast<std::size_t>(s - seats_.begin());
+      surfaces_[f].emplace(fs_hz_);
+    }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error("cannot rate body points sampled at " + std::to_string(fs_hz_) +
                              " Hz: " + e.what());
@@ -143,6 +207,7 @@ void evaluator_stage::do_step(common::time_ns, common::time_ns,
 void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps2) {
   try {
     channels_[seat * points_.size() + point].add(acc_mps2);
+    if (seat_point_index_ && point == *seat_point_index_) last_seat_acc_[seat] = acc_mps2;
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(seats_[seat] + "." + points_[point] + ": " + e.what());
   }
@@ -151,6 +216,9 @@ void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps
 void evaluator_stage::record_floor(std::size_t seat, double acc_x, double acc_y, double acc_z) {
   try {
     floors_[seat].add(acc_x, acc_y, acc_z);
+    // The seat point of this step was recorded before its floor (record_all, the component).
+    if (surfaces_[seat])
+      surfaces_[seat]->add(last_seat_acc_[surface_body_seat_[seat]], acc_x, acc_y, acc_z);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(floor_seats_[seat] + ": " + e.what());
   }
@@ -169,6 +237,10 @@ std::vector<metric_row> evaluator_stage::rate() const {
       throw std::runtime_error(floor_seats_[i] + ".floor: " + e.what());
     }
     rows.insert(rows.end(), rated.begin(), rated.end());
+    if (surfaces_[i]) {
+      const auto surface = surfaces_[i]->rate(floor_seats_[i]);
+      rows.insert(rows.end(), surface.begin(), surface.end());
+    }
     floor_done[i] = true;
   };
   for (std::size_t i = 0; i < seats_.size(); ++i) {

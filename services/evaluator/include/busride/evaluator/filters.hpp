@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "busride/evaluator/weighting.hpp"
+
 namespace busride::evaluator {
 
 // 4th-order Butterworth low-pass at cutoff_hz (−3 dB), digital by the bilinear transform with
@@ -14,6 +16,9 @@ namespace busride::evaluator {
 // std::invalid_argument unless 0 < cutoff_hz < fs_hz / 2.
 std::vector<double> butterworth_lowpass(std::span<const double> x, double fs_hz, double cutoff_hz,
                                         bool zero_phase = false);
+
+// The two biquads of that low-pass (direct form, a0 = 1), for a filter run sample by sample.
+std::vector<biquad> butterworth_lowpass_sections(double fs_hz, double cutoff_hz);
 
 // Centred moving average over `window` samples (odd, ≥ 1); near the ends the window shrinks to
 // what is there. Throws std::invalid_argument for an even or zero window.

@@ -4,6 +4,7 @@
 // on the run's length (each channel is accumulated as it arrives, see channel_accumulator). The
 // same figures, in the same order and units, come from the in-process path (rate_body_point) and
 // the evaluator process (evaluator/component). No DDS.
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -52,6 +53,37 @@ class floor_rating {
   channel_accumulator x_, y_, z_;
 };
 
+// The seat surface of one seat, where the occupant model has its seat (point "seat") and its
+// floor is rated: ISO 10326-1 SEAT values and the seat's travel, reported on point "seat" after
+// that seat's floor rows, in the order of seat_surface_metrics().
+//   seat_pct      100 · a_w(seat z, Wk) / a_w(floor z, Wk)
+//   seat_vdv_pct  100 · VDV(seat z, Wk) / VDV(floor z, Wk)
+//   travel_rms_m, travel_peak_m   the seat point's displacement relative to the floor: the
+//       relative acceleration a_seat − a_floor integrated twice by the trapezoidal rule from rest
+//       (the occupant model starts at rest relative to the floor); r.m.s. and max |·|.
+const std::vector<metric_def>& seat_surface_metrics();
+inline constexpr const char* seat_point = "seat";
+// True for a metric the seat surface adds on point "seat" (kept in a study's results whatever
+// body points it lists).
+bool is_seat_surface_metric(std::string_view metric);
+
+class seat_surface_rating {
+ public:
+  // Throws std::invalid_argument for a sample rate the weightings do not support.
+  explicit seat_surface_rating(double fs_hz);
+  // The seat point's vertical acceleration and the floor's three axes at one step.
+  void add(double seat_z, double floor_x, double floor_y, double floor_z);
+  std::vector<metric_row> rate(const std::string& seat) const;
+  double travel_peak_m() const { return travel_peak_; }
+
+ private:
+  double h_;
+  channel_accumulator seat_, floor_;
+  std::size_t count_ = 0;
+  double a_rel_ = 0, v_ = 0, d_ = 0, travel_peak_ = 0;
+  long double travel_sum2_ = 0;
+};
+
 // Model against measurement at one body point (a body sensor beside the model): mae, mse, rmse
 // (statistics.hpp compare_series), mape (denominator: the measurement, samples above 5 % of its
 // peak) and Pearson r — mape and r only where defined. Throws std::invalid_argument for series of
@@ -93,6 +125,12 @@ class evaluator_stage final : public ::busride::stage::stage {
   std::vector<channel_accumulator> channels_;  // seat-major, point-minor
   std::vector<std::string> floor_seats_;
   std::vector<floor_rating> floors_;
+  // Per floor seat: its seat surface (empty where the model has no seat point or the seat has
+  // no body channels here), fed from the seat point's last recorded acceleration.
+  std::vector<std::optional<seat_surface_rating>> surfaces_;
+  std::vector<std::size_t> surface_body_seat_;  // index into seats_ per floor seat
+  std::vector<double> last_seat_acc_;           // per seat of seats_
+  std::optional<std::size_t> seat_point_index_;
 };
 
 }  // namespace busride::evaluator
