@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -14,6 +15,7 @@
 #include "busride/common/error.hpp"
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/shock.hpp"
 #include "busride/evaluator/weighting.hpp"
 #include "busride/evaluator/workplace_limits.hpp"
 #include "cli/command.hpp"
@@ -31,6 +33,8 @@ struct evaluate_args {
   std::vector<std::string> weightings;
   std::optional<double> exposure_h;
   bool json = false;
+  bool shock = false;
+  ev::shock_options shock_options;
 };
 
 struct evaluated_channel {
@@ -88,6 +92,43 @@ std::string vector_key(const std::string& name, char axis) {
   std::string key = name;
   key[pos] = '*';
   return key;
+}
+
+// One seat-surface triple rated per ISO 2631-5 (--shock).
+struct shock_triple {
+  std::string key;
+  const ev::channel_column* axis[3];
+  ev::shock_result result;
+};
+
+// The seat-surface triples of a table: `<seat>.seat.acc_z` with `<seat>.floor.acc_x` and
+// `.acc_y` (a simulated seat: z from the model, x and y from the floor, the seat being rigid in
+// x and y), and otherwise every x/y/z group of channels that differ only in the axis letter.
+std::vector<shock_triple> seat_surface_triples(const ev::acceleration_table& table) {
+  std::vector<shock_triple> out;
+  std::vector<std::string> taken;  // group keys a simulated seat replaces
+  for (const auto& c : table.channels) {
+    const std::string suffix = ".seat.acc_z";
+    if (c.name.size() <= suffix.size() ||
+        c.name.compare(c.name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string seat = c.name.substr(0, c.name.size() - suffix.size());
+    const auto* x = table.find(seat + ".floor.acc_x");
+    const auto* y = table.find(seat + ".floor.acc_y");
+    if (!x || !y) continue;
+    out.push_back({seat + ".seat", {x, y, &c}, {}});
+    taken.push_back(seat + ".floor.acc_*");
+  }
+  std::map<std::string, std::array<const ev::channel_column*, 3>> groups;
+  for (const auto& c : table.channels) {
+    if (c.axis != 'x' && c.axis != 'y' && c.axis != 'z') continue;
+    const std::string key = vector_key(c.name, c.axis);
+    if (key.empty() || std::find(taken.begin(), taken.end(), key) != taken.end()) continue;
+    groups[key][c.axis - 'x'] = &c;
+  }
+  for (const auto& [key, g] : groups)
+    if (g[0] && g[1] && g[2]) out.push_back({key, {g[0], g[1], g[2]}, {}});
+  return out;
 }
 
 std::map<std::string, ev::weighting> parse_overrides(const evaluate_args& a,
@@ -215,6 +256,39 @@ int run_evaluate(const evaluate_args& a) {
       worst_vdv = &r;
   }
 
+  // ISO 2631-5:2004 of every seat-surface triple; t_d is the daily exposure (8 h unless given).
+  std::vector<shock_triple> shocks;
+  ev::shock_options shock_opt = a.shock_options;
+  if (a.shock) {
+    if (a.exposure_h) shock_opt.daily_exposure_h = *a.exposure_h;
+    try {
+      ev::check(shock_opt);
+    } catch (const std::invalid_argument& e) {
+      throw input_error("--shock", e.what());
+    }
+    if (table.fs_hz < ev::shock_rate_hz)
+      throw input_error(location(a.file, table.first_data_line + 1, 1),
+                        fmt::format("--shock: sample rate {:.6g} Hz is below the 160 Hz ISO "
+                                    "2631-5 resamples to",
+                                    table.fs_hz));
+    shocks = seat_surface_triples(table);
+    if (shocks.empty())
+      throw input_error(location(a.file, table.header_line, 0),
+                        "--shock: no seat-surface triple in the header (x, y and z channels "
+                        "that differ only in the axis letter, or <seat>.seat.acc_z with "
+                        "<seat>.floor.acc_x and acc_y)");
+    for (auto& t : shocks) {
+      ev::shock_accumulator acc(table.fs_hz, shock_opt);
+      for (std::size_t i = 0; i < table.samples; ++i)
+        acc.add(t.axis[0]->samples[i], t.axis[1]->samples[i], t.axis[2]->samples[i]);
+      try {
+        t.result = acc.result();
+      } catch (const std::invalid_argument& e) {
+        throw input_error("--shock", e.what());
+      }
+    }
+  }
+
   std::ostringstream out;
   if (a.json) {
     json channels = json::object();
@@ -274,6 +348,22 @@ int run_evaluate(const evaluate_args& a) {
                                    {"vdv_channel", worst_vdv->column->name},
                                    {"eu_vdv", ev::to_string(ev4.eu_vdv)}};
     }
+    if (a.shock) {
+      json shock = json::object();
+      for (const auto& t : shocks) {
+        json o = {{"channels", {t.axis[0]->name, t.axis[1]->name, t.axis[2]->name}}};
+        const auto values = ev::shock_values(t.result);
+        const auto& defs = ev::shock_metrics();
+        for (std::size_t q = 0; q < defs.size(); ++q) o[defs[q].name] = num(values[q]);
+        shock[t.key] = std::move(o);
+      }
+      doc["shock"] = std::move(shock);
+      doc["shock_exposure"] = {{"method", "ISO 2631-5:2004 Annex A"},
+                               {"daily_exposure_h", num(shock_opt.daily_exposure_h)},
+                               {"start_age_years", num(shock_opt.start_age_years)},
+                               {"exposure_years", shock_opt.exposure_years},
+                               {"days_per_year", num(shock_opt.days_per_year)}};
+    }
     out << json_line(doc);
   } else {
     out << fmt::format("{}: {} samples at {:.6g} Hz ({:.6g} s), layout {}\n", a.file, table.samples,
@@ -302,6 +392,13 @@ int run_evaluate(const evaluate_args& a) {
           worst_vdv->column->name, ev::to_string(e4.eu_vdv), e8.caution_lower, e8.caution_upper,
           ev::to_string(e8.health_caution));
     }
+    for (const auto& t : shocks)
+      out << fmt::format(
+          "ISO 2631-5 {:<17} D_x {:.4g}, D_y {:.4g}, D_z {:.4g} m/s2; daily ({:.3g} h) D_zd "
+          "{:.4g} m/s2, S_ed {:.4g} MPa, R {:.3g} (age {:g}, {} years, {:g} days a year)\n",
+          t.key, t.result.d_x, t.result.d_y, t.result.d_z, shock_opt.daily_exposure_h,
+          t.result.d_zd, t.result.s_ed, t.result.r, shock_opt.start_age_years,
+          shock_opt.exposure_years, shock_opt.days_per_year);
     for (const auto& s : table.skipped)
       out << fmt::format("skipped column {} '{}': {}\n", s.column, s.name, s.reason);
   }
@@ -319,6 +416,18 @@ const registration reg{
       sub.add_option("--exposure-h", args->exposure_h,
                      "daily exposure in hours: A(8), VDV exposure, health caution zone");
       sub.add_flag("--json", args->json, "print one JSON object instead of a table");
+      sub.add_flag("--shock", args->shock,
+                   "ISO 2631-5:2004 spinal doses of every seat-surface triple (x, y, z): D_k, "
+                   "daily D_zd (t_d: --exposure-h, else 8 h), S_ed, R");
+      sub.add_option("--shock-age-years", args->shock_options.start_age_years,
+                     "ISO 2631-5 R: age b at the start of exposure")
+          ->capture_default_str();
+      sub.add_option("--shock-exposure-years", args->shock_options.exposure_years,
+                     "ISO 2631-5 R: years of exposure n")
+          ->capture_default_str();
+      sub.add_option("--shock-days-per-year", args->shock_options.days_per_year,
+                     "ISO 2631-5 R: exposure days per year N")
+          ->capture_default_str();
       return [args] { return run_evaluate(*args); };
     },
     "busride simulate --seats row3 --duration-s 2 --out h.csv && busride evaluate h.csv"};

@@ -9,9 +9,10 @@ add_library(busride_evaluator STATIC
   src/comparison.cpp
   src/regression.cpp
   src/filters.cpp
-  src/workplace_limits.cpp)
+  src/workplace_limits.cpp
+  src/shock.cpp)
 target_include_directories(busride_evaluator PUBLIC include)
-target_link_libraries(busride_evaluator PUBLIC busride_common PRIVATE Eigen3::Eigen)
+target_link_libraries(busride_evaluator PUBLIC busride_common PRIVATE busride_linear Eigen3::Eigen)
 busride_warnings(busride_evaluator)
 
 # The evaluator names the body points as the occupant model does: the orchestrator ships them.

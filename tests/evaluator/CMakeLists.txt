@@ -1,7 +1,7 @@
 busride_test(evaluator_tests
   SOURCES test_weighting.cpp test_metrics.cpp test_spectral_statistics.cpp test_acceleration_csv.cpp
           test_evaluator_stage.cpp test_comparison.cpp test_regression.cpp test_filters.cpp
-          test_workplace_limits.cpp
+          test_workplace_limits.cpp test_shock.cpp
   LIBS busride_evaluator busride_evaluator_stage
   LABELS evaluator)
 # Runs the built `busride` binary: make sure it is built first.

@@ -13,6 +13,7 @@
 
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/shock.hpp"
 #include "busride/evaluator/weighting.hpp"
 
 namespace fs = std::filesystem;
@@ -198,6 +199,37 @@ TEST(CliEvaluate, WeightingOverrideAndExposure) {
   // A(8) of the unweighted z (k = 1): 0.7071·sqrt(4/8) = 0.5.
   EXPECT_NEAR(json_number(r.out, "floor_z", "a8"), 0.5, 1e-4);
   EXPECT_NE(r.out.find("\"exposure\":{\"hours\":4"), std::string::npos);
+}
+
+// --shock: the JSON's `shock` object per seat-surface triple carries what the method gives for
+// the same samples (ISO 2631-5:2004, shock.hpp); t_d from --exposure-h.
+TEST(CliEvaluate, ShockGivesTheSpinalDosesOfEachSeatSurfaceTriple) {
+  const auto file = write("shock.csv", steady_record(1000, 5));
+  const auto r = run(file.string() + " --shock --exposure-h 2 --shock-exposure-years 10 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto table = ev::read_acceleration_csv(file.string());
+  ev::shock_options o;
+  o.daily_exposure_h = 2;
+  o.exposure_years = 10;
+  ev::shock_accumulator acc(table.fs_hz, o);
+  for (std::size_t i = 0; i < table.samples; ++i)
+    acc.add(table.find("floor_x")->samples[i], table.find("floor_y")->samples[i],
+            table.find("floor_z")->samples[i]);
+  const auto expected = ev::shock_values(acc.result());
+  const auto& defs = ev::shock_metrics();
+  for (std::size_t q = 0; q < defs.size(); ++q)
+    EXPECT_EQ(json_number(r.out, "floor_\\*", defs[q].name), expected[q]) << defs[q].name << r.out;
+  EXPECT_GT(expected[2], 0.5);  // D_z of a 1 m/s² sine is not nothing
+  const auto text = run(file.string() + " --shock");
+  EXPECT_NE(text.out.find("ISO 2631-5 floor_*"), std::string::npos) << text.out;
+  std::string z_only = "time,acc_z\n";
+  for (int i = 0; i < 1000; ++i) z_only += std::to_string(i / 1000.0) + ",1\n";
+  const auto alone = run(write("z_only.csv", z_only).string() + " --shock");
+  EXPECT_EQ(alone.code, 2);
+  EXPECT_NE(alone.err.find("--shock: no seat-surface triple"), std::string::npos) << alone.err;
+  const auto old = run(file.string() + " --shock --shock-age-years 90");
+  EXPECT_EQ(old.code, 2);
+  EXPECT_NE(old.err.find("ultimate strength"), std::string::npos) << old.err;
 }
 
 TEST(CliEvaluate, TableOutputAndSkippedColumns) {

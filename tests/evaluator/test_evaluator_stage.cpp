@@ -117,11 +117,14 @@ TEST(EvaluatorStage, ARigidSeatGivesSeat100PercentAndNoTravel) {
   const auto& surface = seat_surface_metrics();
   // Added after the seat's floor rows; the rows before are those of a stage without a seat
   // surface (body points, then floor).
-  ASSERT_EQ(rows.size(), 2 * body_point_metrics().size() + floor_metrics().size() + surface.size());
-  for (std::size_t q = 0; q < surface.size(); ++q) {
-    const auto& r = rows[rows.size() - surface.size() + q];
+  const auto& shock = shock_metrics();
+  ASSERT_EQ(rows.size(), 2 * body_point_metrics().size() + floor_metrics().size() + surface.size() +
+                             shock.size());
+  const auto first = rows.size() - surface.size() - shock.size();
+  for (std::size_t q = 0; q < surface.size() + shock.size(); ++q) {
+    const auto& r = rows[first + q];
+    EXPECT_EQ(r.metric, q < surface.size() ? surface[q].name : shock[q - surface.size()].name);
     EXPECT_EQ(r.point, "seat");
-    EXPECT_EQ(r.metric, surface[q].name);
   }
   EXPECT_DOUBLE_EQ(find_row(rows, "row3", "seat", "seat_pct").value, 100.0);
   EXPECT_DOUBLE_EQ(find_row(rows, "row3", "seat", "seat_vdv_pct").value, 100.0);

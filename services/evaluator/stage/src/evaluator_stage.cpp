@@ -40,12 +40,16 @@ bool is_seat_surface_metric(std::string_view metric) {
                      [&](const metric_def& d) { return d.name == metric; });
 }
 
-seat_surface_rating::seat_surface_rating(double fs_hz)
-    : h_(1.0 / fs_hz), seat_(fs_hz, weighting::wk), floor_(fs_hz, weighting::wk) {}
+seat_surface_rating::seat_surface_rating(double fs_hz, const shock_options& shock)
+    : h_(1.0 / fs_hz),
+      seat_(fs_hz, weighting::wk),
+      floor_(fs_hz, weighting::wk),
+      shock_(fs_hz, shock) {}
 
-void seat_surface_rating::add(double seat_z, double, double, double floor_z) {
+void seat_surface_rating::add(double seat_z, double floor_x, double floor_y, double floor_z) {
   seat_.add(seat_z);
   floor_.add(floor_z);
+  shock_.add(floor_x, floor_y, seat_z);
   // Newmark's average acceleration (trapezoidal) integration of the relative motion.
   const double a = seat_z - floor_z;
   if (count_ > 0) {
@@ -76,6 +80,20 @@ std::vector<metric_row> seat_surface_rating::rate(const std::string& seat) const
       throw std::runtime_error("seat '" + seat + "' seat surface: " + defs[q].name +
                                " is not finite: the motion is beyond any rating");
     rows.push_back({seat, seat_point, defs[q].name, values[q], defs[q].unit});
+  }
+  shock_result shock;
+  try {
+    shock = shock_.result();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("seat '" + seat + "' seat surface: " + e.what());
+  }
+  const auto shock_rows = shock_values(shock);
+  const auto& shock_defs = shock_metrics();
+  for (std::size_t q = 0; q < shock_defs.size(); ++q) {
+    if (!std::isfinite(shock_rows[q]))
+      throw std::runtime_error("seat '" + seat + "' seat surface: " + shock_defs[q].name +
+                               " is not finite: the motion is beyond any rating");
+    rows.push_back({seat, seat_point, shock_defs[q].name, shock_rows[q], shock_defs[q].unit});
   }
   return rows;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "busride/evaluator/metrics.hpp"
+#include "busride/evaluator/shock.hpp"
 #include "busride/stage/stage.hpp"
 
 namespace busride::evaluator {
@@ -61,6 +62,8 @@ class floor_rating {
 //   travel_rms_m, travel_peak_m   the seat point's displacement relative to the floor: the
 //       relative acceleration a_seat − a_floor integrated twice by the trapezoidal rule from rest
 //       (the occupant model starts at rest relative to the floor); r.m.s. and max |·|.
+// then the ISO 2631-5:2004 figures of shock_metrics() (shock.hpp) of the seat surface: z from the
+// seat point, x and y from the floor (the seat is rigid in x and y).
 const std::vector<metric_def>& seat_surface_metrics();
 inline constexpr const char* seat_point = "seat";
 // True for a metric the seat surface adds on point "seat" (kept in a study's results whatever
@@ -70,7 +73,7 @@ bool is_seat_surface_metric(std::string_view metric);
 class seat_surface_rating {
  public:
   // Throws std::invalid_argument for a sample rate the weightings do not support.
-  explicit seat_surface_rating(double fs_hz);
+  explicit seat_surface_rating(double fs_hz, const shock_options& shock = {});
   // The seat point's vertical acceleration and the floor's three axes at one step.
   void add(double seat_z, double floor_x, double floor_y, double floor_z);
   std::vector<metric_row> rate(const std::string& seat) const;
@@ -79,6 +82,7 @@ class seat_surface_rating {
  private:
   double h_;
   channel_accumulator seat_, floor_;
+  shock_accumulator shock_;
   std::size_t count_ = 0;
   double a_rel_ = 0, v_ = 0, d_ = 0, travel_peak_ = 0;
   long double travel_sum2_ = 0;
