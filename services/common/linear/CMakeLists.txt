@@ -2,6 +2,7 @@
 add_library(busride_linear STATIC
   src/linear_system.cpp
   src/exact_stepper.cpp
+  src/end_stop_stepper.cpp
   src/cvode_stepper.cpp)
 target_include_directories(busride_linear PUBLIC include)
 target_link_libraries(busride_linear

@@ -1,1 +1,1 @@
-busride_test(test_linear SOURCES test_linear_system.cpp test_linear_steppers.cpp LIBS busride_linear)
+busride_test(test_linear SOURCES test_linear_system.cpp test_linear_steppers.cpp test_end_stop.cpp LIBS busride_linear)

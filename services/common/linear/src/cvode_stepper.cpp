@@ -7,8 +7,10 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -43,8 +45,9 @@ std::string flag_name(int flag) {
 
 class cvode_stepper final : public stepper {
  public:
-  cvode_stepper(const state_space& ss, common::time_ns step, const cvode_options& options)
-      : a_(ss.a), b_(ss.b), step_(step), h_(common::to_seconds(step)) {
+  cvode_stepper(const state_space& ss, common::time_ns step, const cvode_options& options,
+                std::optional<end_stop> stop = std::nullopt)
+      : a_(ss.a), b_(ss.b), stop_(std::move(stop)), step_(step), h_(common::to_seconds(step)) {
     detail::check_state_space(ss, step, "cvode stepper");
     if (!(options.relative_tolerance > 0.0) || !(options.absolute_tolerance > 0.0) ||
         options.max_steps <= 0)
@@ -73,6 +76,8 @@ class cvode_stepper final : public stepper {
     check(CVodeSetLinearSolver(mem_.get(), solver_.get(), jacobian_.get()), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem_.get(), &cvode_stepper::jacobian), "CVodeSetJacFn");
     check(CVodeSetMaxNumSteps(mem_.get(), options.max_steps), "CVodeSetMaxNumSteps");
+    // The end stop's kinks r = ±limit are roots: the integration stops there and restarts.
+    if (stop_) check(CVodeRootInit(mem_.get(), 2, &cvode_stepper::kinks), "CVodeRootInit");
   }
 
   void reset(const Eigen::VectorXd& x0) override {
@@ -90,8 +95,14 @@ class cvode_stepper final : public stepper {
     check(CVodeReInit(mem_.get(), 0.0, y_.get()), "CVodeReInit");
     check(CVodeSetStopTime(mem_.get(), h_), "CVodeSetStopTime");
     sunrealtype reached = 0.0;
-    const int flag = CVode(mem_.get(), h_, y_.get(), &reached, CV_NORMAL);
-    check(flag, "CVode");
+    for (int restarts = 0;; ++restarts) {
+      const int flag = CVode(mem_.get(), h_, y_.get(), &reached, CV_NORMAL);
+      check(flag, "CVode");
+      if (flag != CV_ROOT_RETURN || reached >= h_) break;
+      if (restarts > 1000) throw std::runtime_error("cvode stepper: the end stop chatters");
+      // A fresh start on the kink: BDF's history from the other side would straddle it.
+      check(CVodeReInit(mem_.get(), reached, y_.get()), "CVodeReInit");
+    }
     x_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_.get()), a_.rows());
   }
 
@@ -115,16 +126,38 @@ class cvode_stepper final : public stepper {
     Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), n);
     Eigen::Map<Eigen::VectorXd> dx(N_VGetArrayPointer(ydot), n);
     dx.noalias() = self->a_ * x;
-    dx.noalias() += self->b_ * (self->u_begin_ + t * self->u_slope_);
+    const Eigen::VectorXd u = self->u_begin_ + t * self->u_slope_;
+    dx.noalias() += self->b_ * u;
+    if (self->stop_) dx += self->stop_->b * self->stop_->force(self->read(x, u));
     return 0;
   }
 
-  static int jacobian(sunrealtype, N_Vector, N_Vector, SUNMatrix jac, void* user_data, N_Vector,
+  double read(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& u) const {
+    return stop_->c.dot(x) + stop_->d.dot(u);
+  }
+
+  static int kinks(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
+    auto* self = static_cast<cvode_stepper*>(user_data);
+    Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), self->a_.rows());
+    const double r = self->read(x, self->u_begin_ + t * self->u_slope_);
+    g[0] = r - self->stop_->limit;
+    g[1] = r + self->stop_->limit;
+    return 0;
+  }
+
+  static int jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix jac, void* user_data, N_Vector,
                       N_Vector, N_Vector) {
     auto* self = static_cast<cvode_stepper*>(user_data);
     const auto n = self->a_.rows();
     // SUNDIALS dense matrices are column-major, like Eigen's default.
-    Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(jac), n, n) = self->a_;
+    Eigen::Map<Eigen::MatrixXd> j(SUNDenseMatrix_Data(jac), n, n);
+    j = self->a_;
+    if (self->stop_) {
+      Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), n);
+      const double r = self->read(x, self->u_begin_ + t * self->u_slope_);
+      if (std::abs(r) > self->stop_->limit)
+        j.noalias() -= self->stop_->stiffness * self->stop_->b * self->stop_->c;
+    }
     return 0;
   }
 
@@ -135,6 +168,7 @@ class cvode_stepper final : public stepper {
   }
 
   Eigen::MatrixXd a_, b_;
+  std::optional<end_stop> stop_;
   common::time_ns step_;
   double h_;
   Eigen::VectorXd u_begin_, u_slope_, x_;
@@ -152,6 +186,11 @@ class cvode_stepper final : public stepper {
 std::unique_ptr<stepper> make_cvode_stepper(const state_space& ss, common::time_ns step,
                                             const cvode_options& options) {
   return std::make_unique<cvode_stepper>(ss, step, options);
+}
+
+std::unique_ptr<stepper> make_end_stop_cvode_stepper(const state_space& ss, common::time_ns step,
+                                                     const end_stop& stop) {
+  return std::make_unique<cvode_stepper>(ss, step, cvode_options{}, stop);
 }
 
 }  // namespace busride::linear

@@ -154,4 +154,27 @@ std::unique_ptr<stepper> make_stepper(integrator method, const state_space& ss,
   throw std::invalid_argument("make_stepper: unknown integrator");
 }
 
+std::unique_ptr<stepper> make_end_stop_exact_stepper(const state_space& ss, common::time_ns step,
+                                                     const end_stop& stop);
+std::unique_ptr<stepper> make_end_stop_cvode_stepper(const state_space& ss, common::time_ns step,
+                                                     const end_stop& stop);
+
+std::unique_ptr<stepper> make_stepper(integrator method, const state_space& ss,
+                                      common::time_ns step, const end_stop& stop) {
+  const auto n = ss.a.rows(), m = ss.b.cols();
+  if (stop.c.size() != n || stop.d.size() != m || stop.b.size() != n)
+    throw std::invalid_argument("end stop: c, d and b must have the state's and inputs' sizes");
+  if (!(stop.limit > 0) || !std::isfinite(stop.limit))
+    throw std::invalid_argument("end stop: the limit must be positive");
+  if (!(stop.stiffness >= 0) || !std::isfinite(stop.stiffness))
+    throw std::invalid_argument("end stop: the stiffness must be zero or positive");
+  switch (method) {
+    case integrator::cvode:
+      return make_end_stop_cvode_stepper(ss, step, stop);
+    case integrator::exact:
+      return make_end_stop_exact_stepper(ss, step, stop);
+  }
+  throw std::invalid_argument("make_stepper: unknown integrator");
+}
+
 }  // namespace busride::linear

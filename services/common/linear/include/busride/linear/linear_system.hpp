@@ -82,4 +82,30 @@ std::unique_ptr<stepper> make_cvode_stepper(const state_space& ss, common::time_
 std::unique_ptr<stepper> make_stepper(integrator method, const state_space& ss,
                                       common::time_ns step);
 
+// A bump stop: a spring that engages beyond a limit of one linear read-out r = c·x + d·u of the
+// state and the inputs (e.g. a seat's travel relative to the floor). Beyond |r| > limit it adds
+// f = −stiffness·(|r| − limit)·sign(r) along b:  ẋ = A x + B u + b·f.  Piecewise linear, so the
+// system is linear in each of the three regimes (below −limit, between, above).
+struct end_stop {
+  Eigen::RowVectorXd c;  // 1×2n
+  Eigen::RowVectorXd d;  // 1×m
+  Eigen::VectorXd b;     // 2n: [0; M⁻¹ g] for a generalized force direction g
+  double limit = 0;      // > 0
+  double stiffness = 0;  // >= 0
+  // f at r (0 inside the limits).
+  double force(double r) const;
+};
+
+// Steppers of ẋ = A x + B u + b·f(c·x + d·u):
+//  - exact: each regime integrated exactly (first-order hold, as make_exact_stepper); a step that
+//    ends in another regime is split where r crosses the limit (regula falsi on the exact
+//    solution to 1e-13 of the step) and continued in the next regime from there. A crossing and
+//    its return inside one step go unseen: keep the step well under the stop's contact time.
+//  - cvode: the nonlinear right-hand side and its regime's Jacobian; CVODE's root finding stops
+//    the integration at each crossing and restarts it there, so no step straddles the kink.
+// Throws std::invalid_argument for sizes that do not fit ss, a limit <= 0 or a negative
+// stiffness.
+std::unique_ptr<stepper> make_stepper(integrator method, const state_space& ss,
+                                      common::time_ns step, const end_stop& stop);
+
 }  // namespace busride::linear
