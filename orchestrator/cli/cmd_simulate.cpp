@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "busride/chain/chain.hpp"
-#include "busride/farm/results.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
+#include "busride/farm/results.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"
 
@@ -52,6 +52,28 @@ void print_summary(std::ostream& os, const std::vector<orchestration::metric_row
       os << fmt::format("{:<18} {:<8} {:>10.4f} {:>12.4f} {:>10.4f} {:>8.2f}\n", key.first,
                         key.second, get(key, "a_w"), get(key, "vdv"), get(key, "mtvv"),
                         get(key, "crest_factor"));
+  // The seat surfaces (ISO 10326-1 SEAT, travel, ISO 2631-5), where the model has its seat.
+  const auto has = [&](const auto& key, const char* metric) {
+    return table.at(key).count(metric) > 0;
+  };
+  bool surface_header = false;
+  for (const auto& key : order) {
+    if (key.second != evaluator::seat_point || !has(key, "seat_pct")) continue;
+    if (!surface_header)
+      os << fmt::format("{:<18} {:>7} {:>8} {:>10} {:>11} {:>9} {:>9} {:>7} {:>13}\n", "seat",
+                        "SEAT %", "VDV %", "travel mm", "(peak mm)", "D_z m/s2", "S_ed MPa", "R",
+                        "over limit mm");
+    surface_header = true;
+    os << fmt::format(
+        "{:<18} {:>7.1f} {:>8.1f} {:>10.2f} {:>11.2f} {:>9.3f} {:>9.3f} {:>7.3f} {:>13}\n",
+        key.first, get(key, "seat_pct"), get(key, "seat_vdv_pct"), 1e3 * get(key, "travel_rms_m"),
+        1e3 * get(key, "travel_peak_m"), get(key, "shock_d_z_mps2"), get(key, "shock_s_ed_mpa"),
+        get(key, "shock_r"),
+        has(key, "travel_over_limit_m")
+            ? fmt::format("{:.2f} ({:g}x)", 1e3 * get(key, "travel_over_limit_m"),
+                          get(key, "travel_limit_exceedances"))
+            : std::string("-"));
+  }
   if (std::none_of(order.begin(), order.end(), is_floor)) return;
   os << fmt::format("{:<18} {:<8} {:>10} {:>10} {:>10} {:>12} {:>12}\n", "seat", "point",
                     "a_wz m/s^2", "a_wx m/s^2", "a_wy m/s^2", "a_v comfort", "a_v health");

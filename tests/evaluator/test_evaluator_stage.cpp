@@ -115,12 +115,12 @@ TEST(EvaluatorStage, ARigidSeatGivesSeat100PercentAndNoTravel) {
   }
   const auto rows = stage.rate();
   const auto& surface = seat_surface_metrics();
-  // Added after the seat's floor rows; the rows before are those of a stage without a seat
+  // Added right after the seat point's own rows; the others are those of a stage without a seat
   // surface (body points, then floor).
   const auto& shock = shock_metrics();
   ASSERT_EQ(rows.size(), 2 * body_point_metrics().size() + floor_metrics().size() + surface.size() +
                              shock.size());
-  const auto first = rows.size() - surface.size() - shock.size();
+  const auto first = body_point_metrics().size();
   for (std::size_t q = 0; q < surface.size() + shock.size(); ++q) {
     const auto& r = rows[first + q];
     EXPECT_EQ(r.metric, q < surface.size() ? surface[q].name : shock[q - surface.size()].name);
@@ -159,6 +159,29 @@ TEST(EvaluatorStage, SeatRatiosAndTravelFollowTheClosedForm) {
   // Trapezoidal integration: relative error about (ωh)²/12 = 1.3e-5 here.
   EXPECT_NEAR(find_row(rows, "s", "seat", "travel_peak_m").value, 2 * amp, 2e-4 * amp);
   EXPECT_NEAR(find_row(rows, "s", "seat", "travel_rms_m").value, amp * std::sqrt(1.5), 2e-4 * amp);
+}
+
+// A seat whose travel d(t) = A (1 − cos ωt) reaches 2A against a limit of 1.5A: beyond it by
+// 0.5A, once per period; without a limit the rows are not there.
+TEST(EvaluatorStage, TravelBeyondTheSeatsLimitIsReportedPerSeat) {
+  const double fs = 1000.0, f = 2.0, amp = 0.01, w = 2 * std::numbers::pi * f;
+  evaluator_stage stage({"a", "b"}, {"seat"}, fs, {"a", "b"}, 1.5 * amp);
+  for (int k = 0; k < 5000; ++k) {  // 10 periods
+    stage.record(0, 0, amp * w * w * std::cos(w * k / fs));
+    stage.record(1, 0, 0.0);
+    stage.record_floor(0, 0, 0, 0.0);
+    stage.record_floor(1, 0, 0, 0.0);
+  }
+  const auto rows = stage.rate();
+  EXPECT_EQ(find_row(rows, "a", "seat", "travel_limit_m").value, 1.5 * amp);
+  EXPECT_NEAR(find_row(rows, "a", "seat", "travel_over_limit_m").value, 0.5 * amp, 1e-4 * amp);
+  EXPECT_EQ(find_row(rows, "a", "seat", "travel_limit_exceedances").value, 10.0);
+  EXPECT_EQ(find_row(rows, "b", "seat", "travel_over_limit_m").value, 0.0);
+  EXPECT_EQ(find_row(rows, "b", "seat", "travel_limit_exceedances").value, 0.0);
+  evaluator_stage unlimited({"a"}, {"seat"}, fs, {"a"});
+  unlimited.record(0, 0, 1.0);
+  unlimited.record_floor(0, 0, 0, 0.0);
+  EXPECT_THROW(find_row(unlimited.rate(), "a", "seat", "travel_limit_m"), std::logic_error);
 }
 
 TEST(EvaluatorStage, ANonFiniteFloorSampleNamesTheSeatAndAxis) {

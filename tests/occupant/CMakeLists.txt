@@ -1,6 +1,7 @@
 busride_test(test_occupant
-  SOURCES test_occupant_model.cpp test_occupant_dynamics.cpp
-  LIBS busride_occupant)
+  SOURCES test_occupant_model.cpp test_occupant_dynamics.cpp test_seat_end_stop.cpp
+  LIBS busride_occupant busride_config_proto)
+target_include_directories(test_occupant PRIVATE ${CMAKE_BINARY_DIR}/configs/schema)
 
 # FMUs as occupant models (test FMUs built from C source in fmu/).
 add_subdirectory(fmu)

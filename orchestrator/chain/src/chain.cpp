@@ -66,9 +66,11 @@ std::vector<evaluator::metric_row> run_in_process(const scenario& s, timeseries_
   auto occupants = std::make_unique<occupant::occupant_stage>(s, *models.occupant);
   const auto points = occupants->point_names();
   stages.push_back(std::move(occupants));
+  const auto travel = models.occupant->seat_travel();
   if (options.rate)
     stages.push_back(std::make_unique<evaluator::evaluator_stage>(
-        s.seats, points, 1e9 / static_cast<double>(s.step_ns), s.seats));
+        s.seats, points, 1e9 / static_cast<double>(s.step_ns), s.seats,
+        travel ? travel->limit_m : 0.0));
   stage::stage_chain chain(std::move(stages));
   auto& vehicle = chain.at(1);
   auto& body = chain.at(2);

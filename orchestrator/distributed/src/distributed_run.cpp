@@ -11,17 +11,17 @@
 #include <filesystem>
 #include <sstream>
 
+#include "busride/chain/chain.hpp"
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
-#include "busride/evaluator/evaluator_component.hpp"
-#include "busride/evaluator/evaluator_stage.hpp"
-#include "busride/chain/chain.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/distributed/process.hpp"
+#include "busride/evaluator/evaluator_component.hpp"
+#include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
@@ -117,6 +117,7 @@ distributed_setup with_model_facts(distributed_setup d, const chain_models& m) {
   for (const auto& t : m.vehicle.contacts()) d.contacts.push_back({t.name, t.x_m, t.y_m});
   d.body_points = m.occupant->point_names();
   d.coupled_mass_kg = coupled_mass_kg(d.s, m);
+  if (const auto travel = m.occupant->seat_travel()) d.seat_travel_limit_m = travel->limit_m;
   return d;
 }
 

@@ -191,6 +191,25 @@ lumped_model::lumped_model(const config::lumped_occupant_model& spec,
       locate.fail("links", l, "damping_n_s_per_m",
                   "damping must be finite and >= 0, got " + number(c) + " N·s/m");
     if (k == 0.0 && c == 0.0) locate.fail("links", l, "", "link has neither stiffness nor damping");
+    const double limit = link.travel_limit_m(), stop = link.end_stop_stiffness_n_per_m();
+    if (!std::isfinite(limit) || limit < 0.0)
+      locate.fail("links", l, "travel_limit_m",
+                  "travel limit must be finite and > 0 (0: none), got " + number(limit) + " m");
+    if (!std::isfinite(stop) || stop < 0.0)
+      locate.fail(
+          "links", l, "end_stop_stiffness_n_per_m",
+          "end-stop stiffness must be finite and > 0 (0: none), got " + number(stop) + " N/m");
+    if (stop > 0.0 && limit == 0.0)
+      locate.fail("links", l, "end_stop_stiffness_n_per_m",
+                  "an end stop needs the travel_limit_m where it engages");
+    if (limit > 0.0) {
+      if (!to_floor || link.mass() != "seat")
+        locate.fail("links", l, "travel_limit_m",
+                    "a travel limit belongs to the seat's link to the floor (mass \"seat\", "
+                    "parent \"floor\")");
+      if (travel_) locate.fail("links", l, "travel_limit_m", "the seat has a travel limit already");
+      travel_ = seat_travel_stop{child->second, limit, stop, {}};
+    }
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     g(child->second) = 1.0;
     if (to_floor) {
@@ -268,6 +287,12 @@ lumped_model::lumped_model(const config::lumped_occupant_model& spec,
   };
   absolute_outputs_ = build(absolute_, false);
   relative_outputs_ = build(relative_, true);
+  if (travel_) {
+    travel_->output_gain = Eigen::VectorXd::Zero(points + 1);
+    for (int p = 0; p < points; ++p)
+      if (point_dofs_[p] == travel_->dof) travel_->output_gain(p) = 1.0 / masses(travel_->dof);
+    travel_->output_gain(points) = -1.0;  // the stop's reaction on the floor
+  }
 }
 
 const linear::output_map& lumped_model::absolute_outputs() const {

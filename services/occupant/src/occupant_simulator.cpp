@@ -23,7 +23,27 @@ occupant_simulator::occupant_simulator(const occupant_model& model, linear::inte
   const bool relative = mode == input_mode::floor_acceleration;
   const auto& sys = relative ? model.relative_system() : model.absolute_system();
   outputs_ = relative ? model.relative_outputs() : model.absolute_outputs();
-  stepper_ = linear::make_stepper(method, linear::to_state_space(sys), step);
+  const auto ss = linear::to_state_space(sys);
+  const auto travel = model.seat_travel();
+  if (travel && travel->stiffness_n_per_m > 0.0) {
+    // r = q_seat − z_floor: the seat's relative coordinate, or its absolute one less the input.
+    const auto n = sys.dofs();
+    linear::end_stop stop;
+    stop.c = Eigen::RowVectorXd::Zero(2 * n);
+    stop.c(travel->dof) = 1.0;
+    stop.d = Eigen::RowVectorXd::Zero(sys.inputs());
+    if (!relative) stop.d(0) = -1.0;
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(n, travel->dof);
+    stop.b = Eigen::VectorXd::Zero(2 * n);
+    stop.b.tail(n) = sys.mass.ldlt().solve(e);
+    stop.limit = travel->limit_m;
+    stop.stiffness = travel->stiffness_n_per_m;
+    stop_ = stop;
+    stop_gain_ = travel->output_gain;
+    stepper_ = linear::make_stepper(method, ss, step, stop);
+  } else {
+    stepper_ = linear::make_stepper(method, ss, step);
+  }
 }
 
 Eigen::VectorXd occupant_simulator::input_of(const floor_motion& floor) const {
@@ -41,7 +61,10 @@ Eigen::VectorXd occupant_simulator::input_of(const floor_motion& floor) const {
 }
 
 body_response occupant_simulator::respond(const Eigen::VectorXd& u) const {
-  const Eigen::VectorXd y = outputs_.c * stepper_->state() + outputs_.d * u;
+  Eigen::VectorXd y = outputs_.c * stepper_->state() + outputs_.d * u;
+  // The bump stop's force is not in the linear read-out: it accelerates the seat and pushes
+  // the floor.
+  if (stop_) y += stop_gain_ * stop_->force(stop_->c.dot(stepper_->state()) + stop_->d.dot(u));
   body_response r;
   r.acc_mps2.assign(y.data(), y.data() + y.size() - 1);
   r.seat_force_n = y(y.size() - 1);

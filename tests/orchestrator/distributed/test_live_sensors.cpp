@@ -114,6 +114,22 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
+// metrics.csv without the seat surface's rows (point seat: seat_*, travel_*, shock_*).
+std::string without_seat_surface(const std::string& csv) {
+  std::stringstream in(csv);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    std::stringstream f(line);
+    std::string seat, point, metric;
+    std::getline(f, seat, ','), std::getline(f, point, ','), std::getline(f, metric, ',');
+    if (point == "seat" && (metric.rfind("seat_", 0) == 0 || metric.rfind("travel_", 0) == 0 ||
+                            metric.rfind("shock_", 0) == 0))
+      continue;
+    out += line + "\n";
+  }
+  return out;
+}
+
 // metrics.csv as (seat.point.metric → value).
 std::map<std::string, double> metrics(const fs::path& path) {
   std::map<std::string, double> out;
@@ -352,7 +368,8 @@ TEST(LiveSensors, ABodySensorReplayingTheModelGivesTheModelsMetrics) {
       << log;
   // The body figures come back exactly. The model's run also rated row3's floor, which the
   // occupant passes on with its body responses: a body sensor in its place does not.
-  const auto model_metrics = slurp(dir / "model" / "metrics.csv");
+  // Nor its seat surface (SEAT, travel, ISO 2631-5), which needs that floor.
+  const auto model_metrics = without_seat_surface(slurp(dir / "model" / "metrics.csv"));
   const auto floor_rows = model_metrics.find("row3,floor,a_wx,");
   ASSERT_NE(floor_rows, std::string::npos) << model_metrics;
   EXPECT_EQ(slurp(dir / "sensor" / "metrics.csv"), model_metrics.substr(0, floor_rows));
@@ -451,7 +468,7 @@ TEST(OutputSink, FloorAndBodyToFilesAreTheTimeSeriesAndReplayToTheSameMetrics) {
       << log;
   // The same body metrics; the run also rated row3's three-axis floor, which a floor sensor
   // (z only) does not give, so the replay has no floor rows.
-  const auto run_metrics = slurp(dir / "run" / "metrics.csv");
+  const auto run_metrics = without_seat_surface(slurp(dir / "run" / "metrics.csv"));
   const auto floor_rows = run_metrics.find("row3,floor,a_wx,");
   ASSERT_NE(floor_rows, std::string::npos) << run_metrics;
   EXPECT_EQ(slurp(dir / "replay" / "metrics.csv"), run_metrics.substr(0, floor_rows));

@@ -87,8 +87,9 @@ void expect_matches_in_process(const std::vector<std::string>& run_extra,
   EXPECT_LE(c.max_relative, 1e-9);
   EXPECT_GT(c.compared, 1000u);
 
-  // metrics.csv: 2 seats × (4 points × 5 metrics + the floor's 5), each equal to the evaluator
-  // library applied to the in-process signal.
+  // metrics.csv: 2 seats × (4 points × 5 metrics + the floor's 5 + the seat surface's 4 SEAT and
+  // travel figures and 6 ISO 2631-5 ones), each a_w equal to the evaluator library applied to the
+  // in-process signal.
   const auto metrics = slurp(dir / "metrics.csv");
   std::stringstream lines(metrics);
   std::string line;
@@ -126,7 +127,7 @@ void expect_matches_in_process(const std::vector<std::string>& run_extra,
     EXPECT_NEAR(std::strtod(value.c_str(), nullptr), m.a_w, 1e-9 * m.a_w) << line;
     EXPECT_EQ(unit, "m/s^2");
   }
-  EXPECT_EQ(rows, 2 * 4 * 5 + 2 * 5);  // 4 body points × 5 metrics, the floor's 5, per seat
+  EXPECT_EQ(rows, 2 * 4 * 5 + 2 * 5 + 2 * (4 + 6));
   EXPECT_EQ(floor_rows, 2 * 3);
 }
 

@@ -286,7 +286,8 @@ void expect_lab_run_matches_in_process(const lab_run& r, const std::string& name
   std::stringstream metrics(slurp(dir / "metrics.csv"));
   int rows = -1;
   for (std::string line; std::getline(metrics, line);) ++rows;
-  EXPECT_EQ(rows, 2 * 4 * 5 + 2 * 5) << "metrics.csv rows";  // + each seat's floor
+  // + each seat's floor and seat surface (4 SEAT and travel, 6 ISO 2631-5 figures)
+  EXPECT_EQ(rows, 2 * 4 * 5 + 2 * 5 + 2 * (4 + 6)) << "metrics.csv rows";
 
   // Traffic crossed the veths: every host sent on its link.
   for (std::size_t h = 0; h < 3; ++h) {

@@ -14,10 +14,10 @@
 #include <set>
 #include <thread>
 
+#include "busride/chain/chain.hpp"
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/evaluator/metrics.hpp"
-#include "busride/chain/chain.hpp"
 #include "busride/farm/sweep.hpp"
 #include "test_util.hpp"
 
@@ -99,9 +99,9 @@ TEST(Sweep, ParallelInProcessSweepEqualsTheDirectChain) {
   EXPECT_EQ(outcome.ran, 6u);
   EXPECT_EQ(outcome.failed, 0u);
   EXPECT_FALSE(outcome.interrupted);
-  // Header + 6 scenarios × 2 seats × (3 points + the floor) × 5 metrics.
+  // Header + 6 scenarios × 2 seats × ((3 points + the floor) × 5 metrics + 10 seat surface).
   const auto csv = read_file(dir.path / "out" / "results.csv");
-  EXPECT_EQ(count_lines(csv), 1u + 6 * 2 * 4 * 5);
+  EXPECT_EQ(count_lines(csv), 1u + 6 * 2 * (4 * 5 + 10));
   EXPECT_NE(csv.find("s.pulse.40kmh,s,pulse,40,county29,source-4dof,row3,pelvis,a_w,"),
             std::string::npos);
   // The worker's figure is the chain's a_w, computed here independently of the sweep.
@@ -136,7 +136,7 @@ TEST(Sweep, ShardedAndMergedEqualsUnshardedAndRerunSkipsFinished) {
     EXPECT_EQ(o.ran, 2u);
   }
   // A shard alone reports only its own scenarios.
-  EXPECT_EQ(count_lines(read_file(parts[0] / "results.csv")), 1u + 2 * 2 * 4 * 5);
+  EXPECT_EQ(count_lines(read_file(parts[0] / "results.csv")), 1u + 2 * 2 * (4 * 5 + 10));
   const auto merged = orch::merge_results(parts, dir.path / "merged", false);
   EXPECT_EQ(merged.complete(), 6u);
   EXPECT_EQ(merged.missing_size(), 0);
@@ -300,8 +300,9 @@ TEST(Sweep, KeepsEveryFinishedScenarioAndNamesTheOneThatCouldNotBeWritten) {
     EXPECT_FALSE(e.path().filename().string().starts_with(".tmp")) << "left " << e.path();
   std::set<std::string> missing(outcome.results.missing().begin(), outcome.results.missing().end());
   EXPECT_EQ(missing, (std::set<std::string>{child_id, parent_id}));
-  // results.csv holds the four finished scenarios: 2 seats × (3 points + the floor) × 5 metrics.
-  EXPECT_EQ(count_lines(read_file(o.out / "results.csv")), 1u + 4 * 2 * 4 * 5);
+  // results.csv holds the four finished scenarios: 2 seats × ((3 points + the floor) × 5 metrics
+  // + the seat surface's 10).
+  EXPECT_EQ(count_lines(read_file(o.out / "results.csv")), 1u + 4 * 2 * (4 * 5 + 10));
 
   const auto rerun = sweep(st, o.out, 2);
   EXPECT_EQ(rerun.skipped, 4u);
@@ -329,7 +330,7 @@ TEST(Sweep, UnwritableResultsTableIsNamedAndTheScenariosAreKept) {
   const auto rerun = sweep(st, out, 2);
   EXPECT_EQ(rerun.skipped, 6u);
   EXPECT_EQ(rerun.ran, 0u);
-  EXPECT_EQ(count_lines(read_file(out / "results.csv")), 1u + 6 * 2 * 4 * 5);
+  EXPECT_EQ(count_lines(read_file(out / "results.csv")), 1u + 6 * 2 * (4 * 5 + 10));
 }
 
 TEST(Sweep, WorkerDomainsAreDistinctAndSafe) {
@@ -421,8 +422,8 @@ sweeps {
     EXPECT_EQ(now.mtime_ns, was.mtime_ns) << id;
     EXPECT_EQ(now.content, was.content) << id;
   }
-  // Header + 8 scenarios × 29 seats × (2 points + the floor) × 5 metrics.
-  EXPECT_EQ(count_lines(read_file(out / "results.csv")), 1u + 8 * 29 * 3 * 5);
+  // Header + 8 scenarios × 29 seats × ((2 points + the floor) × 5 metrics + 10 seat surface).
+  EXPECT_EQ(count_lines(read_file(out / "results.csv")), 1u + 8 * 29 * (3 * 5 + 10));
 }
 
 // Through DDS (`busride run` per scenario, one domain per worker, loopback-only profiles passed

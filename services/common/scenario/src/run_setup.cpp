@@ -76,6 +76,7 @@ std::string encode_run_setup(const distributed_setup& d) {
   }
   for (const auto& p : d.body_points) m.add_body_points(p);
   m.set_coupled_mass_kg(d.coupled_mass_kg);
+  m.set_seat_travel_limit_m(d.seat_travel_limit_m);
   std::string text;
   if (!google::protobuf::TextFormat::PrintToString(m, &text))
     throw std::runtime_error("encode_run_setup: the run setup does not print as text format");
@@ -152,6 +153,10 @@ distributed_setup decode_run_setup(const std::string& text, const std::string& w
   for (const auto& c : m.contacts()) d.contacts.push_back({c.name(), c.x_m(), c.y_m()});
   d.body_points.assign(m.body_points().begin(), m.body_points().end());
   d.coupled_mass_kg = m.coupled_mass_kg();
+  d.seat_travel_limit_m = m.seat_travel_limit_m();
+  if (!std::isfinite(d.seat_travel_limit_m) || d.seat_travel_limit_m < 0)
+    throw input_error(where + " field seat_travel_limit_m",
+                      "the seat travel limit must be finite and >= 0");
   // The orchestrator ships what it read from the models: without them a component would run
   // on no contacts or no points.
   if (d.contacts.empty())

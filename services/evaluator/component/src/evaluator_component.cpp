@@ -54,7 +54,7 @@ void run_evaluator_component(dds::participant& p, runtime::component_runtime& rt
       runtime::grant_policy(d.grant_window, steps));
 
   const double fs_hz = 1e9 / static_cast<double>(d.s.step_ns);
-  evaluator_stage stage(seats, points, fs_hz, floor_seats);
+  evaluator_stage stage(seats, points, fs_hz, floor_seats, d.seat_travel_limit_m);
   evaluator_stage measured_stage(beside, points, fs_hz);
   // Beside the model, both series of every compared point are kept for the comparison (16 bytes
   // per step and point): [seat][point] model, measured.

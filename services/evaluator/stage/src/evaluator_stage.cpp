@@ -34,17 +34,32 @@ const std::vector<metric_def>& seat_surface_metrics() {
   return all;
 }
 
-bool is_seat_surface_metric(std::string_view metric) {
-  const auto& defs = seat_surface_metrics();
-  return std::any_of(defs.begin(), defs.end(),
-                     [&](const metric_def& d) { return d.name == metric; });
+const std::vector<metric_def>& travel_limit_metrics() {
+  static const std::vector<metric_def> all{
+      {"travel_limit_m", "m"}, {"travel_over_limit_m", "m"}, {"travel_limit_exceedances", "1"}};
+  return all;
 }
 
-seat_surface_rating::seat_surface_rating(double fs_hz, const shock_options& shock)
+bool is_seat_surface_metric(std::string_view metric) {
+  const auto& limits = travel_limit_metrics();
+  if (std::any_of(limits.begin(), limits.end(),
+                  [&](const metric_def& d) { return d.name == metric; }))
+    return true;
+  const auto& defs = seat_surface_metrics();
+  const auto& shock = shock_metrics();
+  return std::any_of(defs.begin(), defs.end(),
+                     [&](const metric_def& d) { return d.name == metric; }) ||
+         std::any_of(shock.begin(), shock.end(),
+                     [&](const shock_metric_def& d) { return d.name == metric; });
+}
+
+seat_surface_rating::seat_surface_rating(double fs_hz, double travel_limit_m,
+                                         const shock_options& shock)
     : h_(1.0 / fs_hz),
       seat_(fs_hz, weighting::wk),
       floor_(fs_hz, weighting::wk),
-      shock_(fs_hz, shock) {}
+      shock_(fs_hz, shock),
+      limit_(travel_limit_m) {}
 
 void seat_surface_rating::add(double seat_z, double floor_x, double floor_y, double floor_z) {
   seat_.add(seat_z);
@@ -61,6 +76,11 @@ void seat_surface_rating::add(double seat_z, double floor_x, double floor_y, dou
   ++count_;
   travel_sum2_ += static_cast<long double>(d_) * d_;
   travel_peak_ = std::max(travel_peak_, std::abs(d_));
+  if (limit_ > 0) {
+    const bool beyond = std::abs(d_) > limit_;
+    if (beyond && !beyond_) ++exceedances_;
+    beyond_ = beyond;
+  }
 }
 
 std::vector<metric_row> seat_surface_rating::rate(const std::string& seat) const {
@@ -94,6 +114,13 @@ std::vector<metric_row> seat_surface_rating::rate(const std::string& seat) const
       throw std::runtime_error("seat '" + seat + "' seat surface: " + shock_defs[q].name +
                                " is not finite: the motion is beyond any rating");
     rows.push_back({seat, seat_point, shock_defs[q].name, shock_rows[q], shock_defs[q].unit});
+  }
+  if (limit_ > 0) {
+    const double limit_rows[] = {limit_, std::max(0.0, travel_peak_ - limit_),
+                                 static_cast<double>(exceedances_)};
+    const auto& limit_defs = travel_limit_metrics();
+    for (std::size_t q = 0; q < limit_defs.size(); ++q)
+      rows.push_back({seat, seat_point, limit_defs[q].name, limit_rows[q], limit_defs[q].unit});
   }
   return rows;
 }
@@ -165,7 +192,8 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
 }
 
 evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points,
-                                 double fs_hz, std::vector<std::string> floor_seats)
+                                 double fs_hz, std::vector<std::string> floor_seats,
+                                 double seat_travel_limit_m)
     : seats_(std::move(seats)),
       points_(std::move(points)),
       fs_hz_(fs_hz),
@@ -193,7 +221,7 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
       const auto s = std::find(seats_.begin(), seats_.end(), floor_seats_[f]);
       if (s == seats_.end()) continue;
       surface_body_seat_[f] = static_cast<std::size_t>(s - seats_.begin());
-      surfaces_[f].emplace(fs_hz_);
+      surfaces_[f].emplace(fs_hz_, seat_travel_limit_m);
     }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error("cannot rate body points sampled at " + std::to_string(fs_hz_) +
@@ -242,8 +270,8 @@ void evaluator_stage::record_floor(std::size_t seat, double acc_x, double acc_y,
   }
 }
 
-// Seat-major, each seat's floor right after its body points: the order of the in-process
-// rating (body_point_ratings), so both paths write the same metrics.csv.
+// Seat-major, each seat's floor right after its body points (its seat surface after its seat
+// point): the order of the distributed run's metrics.csv, so both paths write the same file.
 std::vector<metric_row> evaluator_stage::rate() const {
   std::vector<metric_row> rows;
   std::vector<bool> floor_done(floor_seats_.size(), false);
@@ -255,10 +283,6 @@ std::vector<metric_row> evaluator_stage::rate() const {
       throw std::runtime_error(floor_seats_[i] + ".floor: " + e.what());
     }
     rows.insert(rows.end(), rated.begin(), rated.end());
-    if (surfaces_[i]) {
-      const auto surface = surfaces_[i]->rate(floor_seats_[i]);
-      rows.insert(rows.end(), surface.begin(), surface.end());
-    }
     floor_done[i] = true;
   };
   for (std::size_t i = 0; i < seats_.size(); ++i) {
@@ -270,6 +294,14 @@ std::vector<metric_row> evaluator_stage::rate() const {
         throw std::runtime_error(seats_[i] + "." + points_[j] + ": " + e.what());
       }
       rows.insert(rows.end(), rated.begin(), rated.end());
+      // The seat surface's rows right after the seat point's own: where the distributed run's
+      // sort (seat, point, then body_point_metrics) puts them too.
+      if (seat_point_index_ && j == *seat_point_index_)
+        for (std::size_t f = 0; f < floor_seats_.size(); ++f)
+          if (surfaces_[f] && surface_body_seat_[f] == i) {
+            const auto surface = surfaces_[f]->rate(floor_seats_[f]);
+            rows.insert(rows.end(), surface.begin(), surface.end());
+          }
     }
     for (std::size_t f = 0; f < floor_seats_.size(); ++f)
       if (!floor_done[f] && floor_seats_[f] == seats_[i]) add_floor(f);

@@ -38,6 +38,7 @@ class lumped_model final : public occupant_model {
   bool rigid_seat() const { return rigid_seat_; }
   // Mass moving rigidly with the seat surface (not a DOF); 0 unless the file sets it.
   double rigid_mass_kg() const { return rigid_mass_kg_; }
+  std::optional<seat_travel_stop> seat_travel() const override { return travel_; }
 
  private:
   std::string name_;
@@ -45,6 +46,7 @@ class lumped_model final : public occupant_model {
   std::vector<int> point_dofs_;
   bool rigid_seat_ = false;
   double rigid_mass_kg_ = 0.0;
+  std::optional<seat_travel_stop> travel_;
   linear::second_order_system absolute_, relative_;
   linear::output_map absolute_outputs_, relative_outputs_;
 };

@@ -11,6 +11,7 @@
 // seat, as the biodynamic literature measures it) the "floor" is the seat surface.
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,19 @@
 #include "busride/occupant/seat_dynamics.hpp"
 
 namespace busride::occupant {
+
+// The seat's travel limit and bump stop (configs/schema/occupant.proto, occupant_link): on the
+// link of the seat DOF to the floor; r = q_seat − z_floor. Beyond |r| > limit_m a stop of
+// stiffness_n_per_m (0: none, the limit is only reported) pushes the seat back with
+// f = −k (|r| − limit) sign r.
+struct seat_travel_stop {
+  int dof = 0;
+  double limit_m = 0;
+  double stiffness_n_per_m = 0;
+  // Per output row (the points, then the seat-mount force): what 1 N of stop force on the seat
+  // adds to it (1/m_seat for the points on the seat mass, −1 for the force on the floor).
+  Eigen::VectorXd output_gain;
+};
 
 class occupant_model {
  public:
@@ -49,15 +63,17 @@ class occupant_model {
   // False for a model that is not a set of matrices (an FMU): the *_system() and *_outputs()
   // calls then throw, and its frequency response is measured by simulating it.
   virtual bool has_linear_systems() const { return true; }
+  // The seat's travel limit, where the model has one.
+  virtual std::optional<seat_travel_stop> seat_travel() const { return std::nullopt; }
 };
 
 // Index of `point` in model.point_names(); throws std::out_of_range naming the model if absent.
 int point_index(const occupant_model& model, const std::string& point);
 
 // Loads configs/occupants/<name>.textproto (under common::config_dir(): BUSRIDE_CONFIG_DIR in the
-// environment, the installed or the source tree's configs) when given a bare name, or the file at a path (.textproto or
-// .json, or an FMI 2.0 co-simulation .fmu: fmu_model.hpp). Bad files throw common::input_error
-// naming file, line and field.
+// environment, the installed or the source tree's configs) when given a bare name, or the file at a
+// path (.textproto or .json, or an FMI 2.0 co-simulation .fmu: fmu_model.hpp). Bad files throw
+// common::input_error naming file, line and field.
 std::unique_ptr<occupant_model> load_occupant_model(const std::string& name_or_path);
 
 // Names of the models shipped in the configs directory (file stems), sorted.

@@ -3,6 +3,7 @@
 // motion at the seat mount (first-order hold over each interval, docs/time-and-lockstep.md).
 #include <Eigen/Dense>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ class occupant_simulator final : public seat_dynamics {
   std::vector<std::string> point_names_;
   linear::output_map outputs_;
   std::unique_ptr<linear::stepper> stepper_;
+  std::optional<linear::end_stop> stop_;  // the seat's bump stop, where the model has one
+  Eigen::VectorXd stop_gain_;
   floor_motion last_floor_{};
 };
 

@@ -77,6 +77,7 @@ struct distributed_setup {
   // What the vehicle stage removes per coupled seat: the occupant's translational mass when the
   // vehicle removes the coupled mass (vehicle::removes_coupled_mass), else 0.
   double coupled_mass_kg = 0;
+  double seat_travel_limit_m = 0;  // the occupant model's seat travel limit (0: none)
 };
 
 // Whether a sensor stands in for the vehicle's floor / the occupant's body response at `seat`.

@@ -55,16 +55,21 @@ class floor_rating {
 };
 
 // The seat surface of one seat, where the occupant model has its seat (point "seat") and its
-// floor is rated: ISO 10326-1 SEAT values and the seat's travel, reported on point "seat" after
-// that seat's floor rows, in the order of seat_surface_metrics().
+// floor is rated: ISO 10326-1 SEAT values and the seat's travel, reported on point "seat" right
+// after the seat point's own rows, in the order of seat_surface_metrics().
 //   seat_pct      100 · a_w(seat z, Wk) / a_w(floor z, Wk)
 //   seat_vdv_pct  100 · VDV(seat z, Wk) / VDV(floor z, Wk)
 //   travel_rms_m, travel_peak_m   the seat point's displacement relative to the floor: the
 //       relative acceleration a_seat − a_floor integrated twice by the trapezoidal rule from rest
 //       (the occupant model starts at rest relative to the floor); r.m.s. and max |·|.
 // then the ISO 2631-5:2004 figures of shock_metrics() (shock.hpp) of the seat surface: z from the
-// seat point, x and y from the floor (the seat is rigid in x and y).
+// seat point, x and y from the floor (the seat is rigid in x and y), and where the occupant
+// model gives the seat a travel limit, the rows of travel_limit_metrics():
+//   travel_limit_m             the limit
+//   travel_over_limit_m        how far the travel went beyond it (max(0, travel_peak − limit))
+//   travel_limit_exceedances   how many times the travel went beyond it (0: never)
 const std::vector<metric_def>& seat_surface_metrics();
+const std::vector<metric_def>& travel_limit_metrics();
 inline constexpr const char* seat_point = "seat";
 // True for a metric the seat surface adds on point "seat" (kept in a study's results whatever
 // body points it lists).
@@ -73,7 +78,9 @@ bool is_seat_surface_metric(std::string_view metric);
 class seat_surface_rating {
  public:
   // Throws std::invalid_argument for a sample rate the weightings do not support.
-  explicit seat_surface_rating(double fs_hz, const shock_options& shock = {});
+  // travel_limit_m: the occupant model's seat travel limit (0: none).
+  explicit seat_surface_rating(double fs_hz, double travel_limit_m = 0,
+                               const shock_options& shock = {});
   // The seat point's vertical acceleration and the floor's three axes at one step.
   void add(double seat_z, double floor_x, double floor_y, double floor_z);
   std::vector<metric_row> rate(const std::string& seat) const;
@@ -84,6 +91,9 @@ class seat_surface_rating {
   channel_accumulator seat_, floor_;
   shock_accumulator shock_;
   std::size_t count_ = 0;
+  double limit_;
+  std::size_t exceedances_ = 0;
+  bool beyond_ = false;
   double a_rel_ = 0, v_ = 0, d_ = 0, travel_peak_ = 0;
   long double travel_sum2_ = 0;
 };
@@ -102,8 +112,9 @@ std::vector<metric_row> comparison_rows(const std::string& seat, const std::stri
 class evaluator_stage final : public ::busride::stage::stage {
  public:
   // floor_seats: the seats whose floor is rated beside the body points (floor_rating).
+  // seat_travel_limit_m: the occupant model's seat travel limit (0: none), reported per seat.
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz,
-                  std::vector<std::string> floor_seats = {});
+                  std::vector<std::string> floor_seats = {}, double seat_travel_limit_m = 0);
   // Takes the acceleration of `point` (index into points) at `seat` (index into seats) for the
   // next step of that channel. Throws std::runtime_error naming the seat, point and sample for a
   // non-finite value.
