@@ -142,7 +142,7 @@ std::map<std::string, ev::weighting> parse_overrides(const evaluate_args& a,
     const auto w = ev::parse_weighting(spec.substr(eq + 1));
     if (!w)
       throw input_error("--weighting " + spec, "unknown weighting '" + spec.substr(eq + 1) +
-                                                   "' (use wk, wd, wc, we, band or none)");
+                                                   "' (use wk, wd, wc, we, wb, band or none)");
     if (!table.find(name)) {
       for (const auto& s : table.skipped)
         if (s.name == name)
@@ -185,7 +185,7 @@ int run_evaluate(const evaluate_args& a) {
       throw input_error(location(a.file, table.header_line, ch.column),
                         "cannot tell the axis of channel '" + ch.name +
                             "' from its name; name it ..._x/_y/_z or pass --weighting " + ch.name +
-                            "=wk|wd|wc|we|band|none");
+                            "=wk|wd|wc|we|wb|band|none");
     }
     if (w != ev::weighting::none &&
         (table.fs_hz < ev::min_sample_rate_hz || table.fs_hz > ev::max_sample_rate_hz))
@@ -412,7 +412,8 @@ const registration reg{
       auto args = std::make_shared<evaluate_args>();
       sub.add_option("file", args->file, "CSV: time in s, then accelerations in m/s^2")->required();
       sub.add_option("--weighting", args->weightings,
-                     "CHANNEL=wk|wd|wc|we|band|none (repeatable); default wk for z, wd for x/y");
+                     "CHANNEL=wk|wd|wc|we|wb|band|none (repeatable; wb: BS 6841); default wk for "
+                     "z, wd for x/y");
       sub.add_option("--exposure-h", args->exposure_h,
                      "daily exposure in hours: A(8), VDV exposure, health caution zone");
       sub.add_flag("--json", args->json, "print one JSON object instead of a table");

@@ -232,6 +232,18 @@ TEST(CliEvaluate, ShockGivesTheSpinalDosesOfEachSeatSurfaceTriple) {
   EXPECT_NE(old.err.find("ultimate strength"), std::string::npos) << old.err;
 }
 
+// --weighting CH=wb: BS 6841's Wb on a 5 Hz sine gives |Wb(5 Hz)|/√2.
+TEST(CliEvaluate, Bs6841WbWeighting) {
+  const auto file = write("wb.csv", steady_record(1000, 30));
+  const auto r = run(file.string() + " --weighting floor_z=wb --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"floor_z\":{\"column\":4,\"axis\":\"z\",\"weighting\":\"wb\""),
+            std::string::npos)
+      << r.out;
+  const double expected = std::abs(ev::analytic_response(ev::weighting::wb, 5)) / std::sqrt(2.0);
+  EXPECT_NEAR(json_number(r.out, "floor_z", "a_w"), expected, 0.005 * expected);
+}
+
 TEST(CliEvaluate, TableOutputAndSkippedColumns) {
   std::ostringstream s;
   s << "time,row3.head.acc_z,row3.head.z,row3.floor.vel_z\n";

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -59,8 +60,31 @@ double third_octave(int n) {
   return std::pow(10.0, n / 10.0);
 }
 
-const ev::weighting all_weightings[] = {ev::weighting::band_limiting, ev::weighting::wk,
-                                        ev::weighting::wd, ev::weighting::wc, ev::weighting::we};
+const ev::weighting all_weightings[] = {ev::weighting::band_limiting,
+                                        ev::weighting::wk,
+                                        ev::weighting::wd,
+                                        ev::weighting::wc,
+                                        ev::weighting::we,
+                                        ev::weighting::wb};
+
+// tests/data/bs6841_wb_parameters.csv: source → the 12 parameters.
+std::map<std::string, std::vector<double>> load_wb() {
+  const std::string path = std::string(BUSRIDE_TEST_DATA_DIR) + "/bs6841_wb_parameters.csv";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read the reference table " + path);
+  std::map<std::string, std::vector<double>> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("source", 0) == 0) continue;
+    std::stringstream ss(line);
+    std::string source, cell;
+    std::getline(ss, source, ',');
+    while (std::getline(ss, cell, ',')) out[source].push_back(std::stod(cell));
+    EXPECT_EQ(out[source].size(), 12u) << line;
+  }
+  EXPECT_EQ(out.size(), 2u);
+  return out;
+}
 
 }  // namespace
 
@@ -209,7 +233,54 @@ TEST(Weighting, RejectsUnsupportedRates) {
   EXPECT_THROW(ev::weighting_filter(ev::weighting::wk, std::nan("")), std::invalid_argument);
 }
 
+// BS 6841 Wb: the transfer function BS 6841's own parameters define (its form: the upward step
+// 1 at 0 Hz, times K) is ours, whose parameters are ISO 8041's (the form of ISO 2631-1, K 1.024).
+TEST(Weighting, Bs6841WbFollowsTheStandardsParameters) {
+  const auto wb = load_wb();
+  const auto& bs = wb.at("bs6841");
+  const auto& iso = wb.at("iso8041");
+  const auto p = ev::parameters(ev::weighting::wb);
+  // Our parameters are the table's; the two sources' gains are one, in their two forms.
+  EXPECT_EQ(p.f1, iso[0]);
+  EXPECT_EQ(p.f2, iso[2]);
+  EXPECT_EQ(p.f3, iso[4]);
+  EXPECT_EQ(p.f4, iso[5]);
+  EXPECT_EQ(p.q4, iso[6]);
+  EXPECT_EQ(p.f5, iso[7]);
+  EXPECT_EQ(p.q5, iso[8]);
+  EXPECT_EQ(p.f6, iso[9]);
+  EXPECT_EQ(p.q6, iso[10]);
+  EXPECT_NEAR(p.k, iso[11], 1e-12);
+  EXPECT_NEAR(bs[11] * (bs[9] / bs[7]) * (bs[9] / bs[7]), iso[11], 1e-12);
+  for (int i : {0, 2, 4, 5, 6, 7, 8, 9, 10}) EXPECT_EQ(bs[i], iso[i]) << i;
+  // BS 6841's form, written out here from its own row.
+  auto bs_form = [&](double f, double q_band) {
+    const std::complex<double> s(0, 2 * M_PI * f);
+    const double w1 = 2 * M_PI * bs[0], w2 = 2 * M_PI * bs[2], w3 = 2 * M_PI * bs[4],
+                 w4 = 2 * M_PI * bs[5], w5 = 2 * M_PI * bs[7], w6 = 2 * M_PI * bs[9];
+    const auto hh = s * s / (s * s + w1 / q_band * s + w1 * w1);
+    const auto hl = w2 * w2 / (s * s + w2 / q_band * s + w2 * w2);
+    const auto ht = (1.0 + s / w3) / (1.0 + s / (bs[6] * w4) + s * s / (w4 * w4));
+    const auto hs = (1.0 + s / (bs[8] * w5) + s * s / (w5 * w5)) /
+                    (1.0 + s / (bs[10] * w6) + s * s / (w6 * w6));
+    return bs[11] * hh * hl * ht * hs;
+  };
+  for (int n = -10; n <= 26; ++n) {
+    const double f = third_octave(n);
+    const double ours = std::abs(ev::analytic_response(ev::weighting::wb, f));
+    // With ISO 8041's exact Q1 = Q2 = 1/√2 the two forms are one function; with BS 6841's
+    // rounded 0.71, |H| moves by at most 0.4 % (at the band limits).
+    const double exact = std::abs(bs_form(f, iso[1])), rounded = std::abs(bs_form(f, bs[1]));
+    EXPECT_NEAR(ours, exact, 1e-6 * exact) << f << " Hz";
+    EXPECT_NEAR(ours, rounded, 5e-3 * rounded) << f << " Hz";
+  }
+  // The shape that sets Wb apart from Wk: 0.4 below 1 Hz, about 1.02 near 8 Hz.
+  EXPECT_NEAR(std::abs(ev::analytic_response(ev::weighting::wb, 1.0)), 0.4, 0.02);
+  EXPECT_GT(std::abs(ev::analytic_response(ev::weighting::wb, 8.0)), 0.95);
+}
+
 TEST(Weighting, ParsesNames) {
+  EXPECT_EQ(ev::parse_weighting("WB"), ev::weighting::wb);
   EXPECT_EQ(ev::parse_weighting("Wk"), ev::weighting::wk);
   EXPECT_EQ(ev::parse_weighting("wd"), ev::weighting::wd);
   EXPECT_EQ(ev::parse_weighting("band"), ev::weighting::band_limiting);

@@ -36,7 +36,7 @@ std::vector<analog_section> analog_sections(weighting w) {
   }
   if (p.f5 > 0) {  // Hs: upward step
     const double w5 = two_pi * p.f5, w6 = two_pi * p.f6;
-    out.push_back({w5 * w5, w5 / p.q5, 1.0, w6 * w6, w6 / p.q6});
+    out.push_back({p.k * w5 * w5, p.k * w5 / p.q5, p.k, w6 * w6, w6 / p.q6});
   }
   return out;
 }
@@ -119,6 +119,8 @@ std::string_view to_string(weighting w) {
       return "wc";
     case weighting::we:
       return "we";
+    case weighting::wb:
+      return "wb";
   }
   return "?";
 }
@@ -127,7 +129,7 @@ std::optional<weighting> parse_weighting(std::string_view text) {
   std::string t(text);
   std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
   for (weighting w : {weighting::none, weighting::band_limiting, weighting::wk, weighting::wd,
-                      weighting::wc, weighting::we})
+                      weighting::wc, weighting::we, weighting::wb})
     if (t == to_string(w)) return w;
   return std::nullopt;
 }
@@ -147,6 +149,12 @@ weighting_parameters parameters(weighting w) {
       return {0.4, 100.0, 8.0, 8.0, 0.63};
     case weighting::we:
       return {0.4, 100.0, 1.0, 1.0, 0.63};
+    case weighting::wb:
+      // BS 6841:1987 Wb: band limits 0.4 and 100 Hz, a-v transition f3 = f4 = 16 Hz, Q4 = 0.55,
+      // upward step f5 = 2.5 Hz, Q5 = 0.9, f6 = 4 Hz, Q6 = 0.95, gain K = 0.4 on a step that is 1
+      // at 0 Hz, i.e. 1.024 in this form (ISO 8041-1's table of weightings gives Wb as
+      // 1.024; tests/data/README.md names both sources).
+      return {0.4, 100.0, 16.0, 16.0, 0.55, 2.5, 0.9, 4.0, 0.95, 0.4 * (4.0 / 2.5) * (4.0 / 2.5)};
   }
   return {};
 }

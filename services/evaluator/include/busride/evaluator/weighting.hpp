@@ -32,19 +32,23 @@ enum class weighting {
   wd,             // horizontal x, y
   wc,             // seat back x
   we,             // rotational
+  wb,             // BS 6841:1987 vertical, seat (British practice in place of Wk)
 };
 
 inline constexpr double min_sample_rate_hz = 250.0;
 inline constexpr double max_sample_rate_hz = 10000.0;
 
 std::string_view to_string(weighting w);
-// Accepts "none", "band", "wk", "wd", "wc", "we" (case-insensitive); nullopt otherwise.
+// Accepts "none", "band", "wk", "wd", "wc", "we", "wb" (case-insensitive); nullopt otherwise.
 std::optional<weighting> parse_weighting(std::string_view text);
 
 // Parameters of ISO 2631-1 Table A.2 (f in Hz); f3 = 0 means "no zero" (Ht numerator 1),
 // f4 = 0 means no transition section, f5 = 0 means no upward step.
+// k: the overall gain of ISO 8041-1's form (1 for every ISO 2631-1 weighting; BS 6841's Wb has
+// 1.024, its own K = 0.4 times (f6/f5)², as BS 6841 normalises the upward step to 1 at 0 Hz).
 struct weighting_parameters {
   double f1 = 0, f2 = 0, f3 = 0, f4 = 0, q4 = 0, f5 = 0, q5 = 0, f6 = 0, q6 = 0;
+  double k = 1;
 };
 weighting_parameters parameters(weighting w);
 
