@@ -236,7 +236,17 @@ std::string occupant_section(const study& st, const fs::path& plot_dir, std::vec
   return frf_html;
 }
 
-// Seat maps: every seat of a seat_map sweep, coloured by seat-surface a_w.
+// A seat-surface figure of the run at a seat (point "seat": SEAT, travel, ISO 2631-5).
+std::optional<double> seat_surface_metric(const config::ScenarioResult& r, const std::string& seat,
+                                          const std::string& metric) {
+  for (const auto& m : r.metrics())
+    if (m.seat() == seat && m.point() == evaluator::seat_point && m.metric() == metric)
+      return m.value();
+  return std::nullopt;
+}
+
+// Seat maps: every seat of a seat_map sweep, coloured by seat-surface a_w, and where the model
+// has its seat, by SEAT (ISO 10326-1) and by the ISO 2631-5 compression dose S_ed.
 std::string seat_map_section(const study& st, const results_by_id& by_id, const fs::path& plot_dir,
                              std::vector<plot>& plots) {
   std::string map_html;
@@ -247,47 +257,64 @@ std::string seat_map_section(const study& st, const results_by_id& by_id, const 
         std::find(cell.points.begin(), cell.points.end(), "seat") != cell.points.end()
             ? "seat"
             : cell.points.front();
-    std::map<std::string, double> a_w;
+    std::map<std::string, double> a_w, seat_pct, s_ed;
     for (const auto& c : r.comfort())
       if (c.point() == point) a_w[c.seat()] = c.a_w();
+    for (const auto& m : r.metrics())
+      if (m.point() == evaluator::seat_point) {
+        if (m.metric() == "seat_pct") seat_pct[m.seat()] = m.value();
+        if (m.metric() == "shock_s_ed_mpa") s_ed[m.seat()] = m.value();
+      }
     const auto model = vehicle::vehicle_model::load(cell.spec.vehicle);
     const auto mounts = vehicle::load_seat_layout(cell.spec.seat_layout, model);
-    std::string dat;
-    double lo = 1e300, hi = 0;
-    for (const auto& m : mounts) {
-      if (!a_w.count(m.id)) continue;
-      dat += fmt::format("{:.4f} {:.4f} {:.6g} \"{}\"\n", m.x_m, m.y_m, a_w.at(m.id), m.id);
-      lo = std::min(lo, a_w.at(m.id));
-      hi = std::max(hi, a_w.at(m.id));
-    }
-    if (dat.empty()) continue;
-    const std::string stem = "map." + cell.spec.id;
-    write_text(plot_dir / (stem + ".dat"), dat);
     const auto& fl = model.floor();
-    std::string cmd = fmt::format(
-        "set title {}\nset xlabel 'x (m, forward)'\nset ylabel 'y (m, left)'\nset size ratio -1\n"
-        "set cblabel 'a_w (m/s^2), {}'\nset palette defined (0 '#1a9850', 0.5 '#fee08b', 1 "
-        "'#d73027')\n"
-        "set cbrange [{:.6g}:{:.6g}]\nset xrange [{:.3f}:{:.3f}]\nset yrange [{:.3f}:{:.3f}]\n",
-        gp("Comfort map: " + cell.spec.id + " (ISO 2631-1 Wk a_w at the " + point + ")"), point, lo,
-        hi > lo ? hi : lo + 1e-3, fl.defined() ? fl.x_min_m - 0.5 : -4.0,
-        fl.defined() ? fl.x_max_m + 0.5 : 4.0, fl.defined() ? fl.y_min_m - 0.4 : -1.6,
-        fl.defined() ? fl.y_max_m + 0.4 : 1.6);
-    if (fl.defined())
+    // One layer: the seats coloured by `values`, labelled with `format`.
+    auto layer = [&](const std::map<std::string, double>& values, const std::string& stem,
+                     const std::string& title, const std::string& heading, const std::string& alt,
+                     const std::string& cblabel, const char* label) {
+      std::string dat;
+      double lo = 1e300, hi = 0;
+      for (const auto& m : mounts) {
+        if (!values.count(m.id)) continue;
+        dat += fmt::format("{:.4f} {:.4f} {:.6g} \"{}\"\n", m.x_m, m.y_m, values.at(m.id), m.id);
+        lo = std::min(lo, values.at(m.id));
+        hi = std::max(hi, values.at(m.id));
+      }
+      if (dat.empty()) return;
+      write_text(plot_dir / (stem + ".dat"), dat);
+      std::string cmd = fmt::format(
+          "set title {}\nset xlabel 'x (m, forward)'\nset ylabel 'y (m, left)'\nset size ratio "
+          "-1\nset cblabel {}\nset palette defined (0 '#1a9850', 0.5 '#fee08b', 1 '#d73027')\n"
+          "set cbrange [{:.6g}:{:.6g}]\nset xrange [{:.3f}:{:.3f}]\nset yrange [{:.3f}:{:.3f}]\n",
+          gp(title), gp(cblabel), lo, hi > lo ? hi : lo + 1e-3,
+          fl.defined() ? fl.x_min_m - 0.5 : -4.0, fl.defined() ? fl.x_max_m + 0.5 : 4.0,
+          fl.defined() ? fl.y_min_m - 0.4 : -1.6, fl.defined() ? fl.y_max_m + 0.4 : 1.6);
+      if (fl.defined())
+        cmd += fmt::format(
+            "set object 1 rect from {:.3f},{:.3f} to {:.3f},{:.3f} fs empty border lc rgb "
+            "'#444444'\n",
+            fl.x_min_m, fl.y_min_m, fl.x_max_m, fl.y_max_m);
+      const std::string file = gp((plot_dir / (stem + ".dat")).string());
       cmd += fmt::format(
-          "set object 1 rect from {:.3f},{:.3f} to {:.3f},{:.3f} fs empty border lc rgb "
-          "'#444444'\n",
-          fl.x_min_m, fl.y_min_m, fl.x_max_m, fl.y_max_m);
-    const std::string file = gp((plot_dir / (stem + ".dat")).string());
-    cmd += fmt::format(
-        "plot {0} using 1:2:3 with points pt 5 ps 4 lc palette notitle, "
-        "{0} using 1:2:(sprintf('%.2f',$3)) with labels font ',7' offset 0,1.6 notitle\n"
-        "unset object 1\nset size noratio\nset autoscale\n",
-        file);
-    plots.push_back({stem + ".png", "Seat map, " + cell.spec.id, cmd});
-    map_html += fmt::format(
-        "<h3>{0}</h3>\n<img src=\"plots/{1}.png\" alt=\"seat map {0}\" width=\"960\">\n",
-        html_escape(cell.spec.id), html_escape(stem));
+          "plot {0} using 1:2:3 with points pt 5 ps 4 lc palette notitle, "
+          "{0} using 1:2:(sprintf('{1}',$3)) with labels font ',7' offset 0,1.6 notitle\n"
+          "unset object 1\nset size noratio\nset autoscale\n",
+          file, label);
+      plots.push_back({stem + ".png", title, cmd});
+      map_html += fmt::format("<h3>{}</h3>\n<img src=\"plots/{}.png\" alt=\"{}\" width=\"960\">\n",
+                              html_escape(heading), html_escape(stem), html_escape(alt));
+    };
+    // The a_w map keeps its heading and file; the seat-surface layers follow it.
+    layer(a_w, "map." + cell.spec.id,
+          "Comfort map: " + cell.spec.id + " (ISO 2631-1 Wk a_w at the " + point + ")",
+          cell.spec.id, "seat map " + cell.spec.id, "a_w (m/s^2), " + point, "%.2f");
+    layer(seat_pct, "map-seat." + cell.spec.id,
+          "SEAT map: " + cell.spec.id + " (ISO 10326-1, seat over floor a_w, Wk)",
+          cell.spec.id + ": SEAT", "SEAT map " + cell.spec.id, "SEAT (%)", "%.0f");
+    layer(s_ed, "map-shock." + cell.spec.id,
+          "Spinal dose map: " + cell.spec.id + " (ISO 2631-5:2004 S_ed, daily 8 h)",
+          cell.spec.id + ": ISO 2631-5 spinal dose", "spinal dose map " + cell.spec.id,
+          "S_ed (MPa)", "%.2f");
   }
   return map_html;
 }
@@ -362,6 +389,24 @@ std::string floor_cell(const config::ScenarioResult& r, const std::string& seat,
       qcvn27 ? "within" : "above");
 }
 
+// The seat surface at a seat: SEAT, travel and the ISO 2631-5 dose, where the run rated them.
+std::string seat_surface_cell(const config::ScenarioResult& r, const std::string& seat) {
+  const auto pct = seat_surface_metric(r, seat, "seat_pct");
+  const auto vdv_pct = seat_surface_metric(r, seat, "seat_vdv_pct");
+  const auto travel = seat_surface_metric(r, seat, "travel_peak_m");
+  const auto d_z = seat_surface_metric(r, seat, "shock_d_z_mps2");
+  const auto s_ed = seat_surface_metric(r, seat, "shock_s_ed_mpa");
+  const auto risk = seat_surface_metric(r, seat, "shock_r");
+  if (!pct || !vdv_pct || !travel || !d_z || !s_ed || !risk) return "<td>–</td>";
+  std::string over;
+  if (const auto o = seat_surface_metric(r, seat, "travel_over_limit_m"); o && *o > 0)
+    over = fmt::format("; <b>{:.1f} mm beyond its limit</b>", 1e3 * *o);
+  return fmt::format(
+      "<td>SEAT {:.0f} % (VDV {:.0f} %)<br><small>travel peak {:.1f} mm{}<br>D_z {:.2f} m/s², "
+      "S_ed {:.3f} MPa, R {:.3f}</small></td>",
+      *pct, *vdv_pct, 1e3 * *travel, over, *d_z, *s_ed, *risk);
+}
+
 // One sweep's comfort table: rows road × speed × seat, columns the points (and the floor).
 std::string sweep_table(const std::string& sweep, const std::vector<const study_scenario*>& cells,
                         const results_by_id& by_id, comfort_counts& counts) {
@@ -384,6 +429,16 @@ std::string sweep_table(const std::string& sweep, const std::vector<const study_
     table +=
         "<th>floor vector sum a_v (m/s²): x, y (Wd), z (Wk); comfort k = 1, 1, 1; health "
         "1.4, 1.4, 1</th>";
+  bool surface_rated = false;
+  for (const auto* cell : cells)
+    if (by_id.count(cell->spec.id))
+      for (const auto& seat : cell->spec.seats)
+        surface_rated =
+            surface_rated || seat_surface_metric(*by_id.at(cell->spec.id), seat, "seat_pct");
+  if (surface_rated)
+    table +=
+        "<th>seat surface: SEAT (ISO 10326-1), travel, spinal dose (ISO 2631-5:2004, daily "
+        "8 h; R: 20 years from age 20, 240 days a year)</th>";
   table += "</tr>\n";
   for (const auto* cell : cells) {
     if (!by_id.count(cell->spec.id)) continue;
@@ -393,6 +448,7 @@ std::string sweep_table(const std::string& sweep, const std::vector<const study_
                            cell->spec.speed_kmh, html_escape(seat));
       for (const auto& p : points) table += point_cell(r, *cell, seat, p, counts);
       if (floor_rated) table += floor_cell(r, seat, counts);
+      if (surface_rated) table += seat_surface_cell(r, seat);
       table += "</tr>\n";
     }
   }

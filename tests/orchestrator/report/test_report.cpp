@@ -85,8 +85,9 @@ TEST_F(Report, EveryPlotIsAPngReferencedFromTheHtml) {
        ++it)
     images.insert((*it)[1]);
   // Time history + PSD for each of the three 40 km/h scenarios, one frequency response, the
-  // occupant's seat-to-head transmissibility beside it, one map.
-  EXPECT_EQ(images.size(), 3u * 2 + 1 + 1 + 1);
+  // occupant's seat-to-head transmissibility beside it, one map in three layers (a_w, SEAT, the
+  // ISO 2631-5 spinal dose).
+  EXPECT_EQ(images.size(), 3u * 2 + 1 + 1 + 3);
   for (const auto& src : images) EXPECT_TRUE(is_png(out / src)) << src;
   for (const char* expected :
        {"plots/grid.hump.40kmh.time.png", "plots/grid.rough.40kmh.psd.png",
@@ -116,5 +117,5 @@ TEST_F(Report, OpensInHeadlessChromiumWithEveryImageLoaded) {
   ASSERT_TRUE(std::regex_search(dom, m, std::regex(R"(images loaded: (\d+) of (\d+))")))
       << dom.substr(0, 2000);
   EXPECT_EQ(m[1], m[2]);
-  EXPECT_EQ(std::stoi(m[2]), 9);
+  EXPECT_EQ(std::stoi(m[2]), 11);
 }
