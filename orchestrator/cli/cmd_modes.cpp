@@ -4,6 +4,8 @@
 #include <iostream>
 #include <string>
 
+#include "busride/occupant/biodynamic_response.hpp"
+#include "busride/occupant/occupant_model.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 #include "cli/command.hpp"
 #include "cli/json_output.hpp"
@@ -13,6 +15,7 @@ namespace {
 busride::cli::runner setup_modes(CLI::App& sub) {
   struct options {
     std::string preset;
+    std::string occupant = "source-4dof";
     bool json = false;
   };
   auto opts = std::make_shared<options>();
@@ -20,11 +23,17 @@ busride::cli::runner setup_modes(CLI::App& sub) {
                  "vehicle preset (configs/vehicles/<name>.textproto) or a path")
       ->required();
   sub.add_flag("--json", opts->json, "print {\"modes\":[...]} instead of a table");
+  sub.add_option("--occupant", opts->occupant,
+                 "occupant model whose seat transmissibility peak (seat over floor, 0.5-20 Hz) "
+                 "is reported beside the vehicle's modes")
+      ->capture_default_str();
   return [opts]() {
     const auto model = busride::vehicle::vehicle_model::load(opts->preset);
     // Warnings go to stderr so the table or JSON on stdout stays machine-readable.
     for (const auto& w : model.warnings()) std::cerr << "warning: " << w << "\n";
     const auto modes = model.modes();
+    const auto occupant = busride::occupant::load_occupant_model(opts->occupant);
+    const auto seat_peak = busride::occupant::seat_transmissibility_peak(*occupant);
     const auto& names = model.system().dof_names;
     if (opts->json) {
       using busride::cli::json;
@@ -64,6 +73,13 @@ busride::cli::runner setup_modes(CLI::App& sub) {
                              {"static_correction", em[i].static_correction}});
         doc["elastic_modes"] = {{"modes_file", model.modes_file()}, {"modes", std::move(elastic)}};
       }
+      doc["seat_transmissibility"] = seat_peak
+                                         ? json{{"occupant", occupant->name()},
+                                                {"peak_frequency_hz", num(seat_peak->frequency_hz)},
+                                                {"peak_magnitude", num(seat_peak->magnitude)}}
+                                         : json{{"occupant", occupant->name()},
+                                                {"peak_frequency_hz", nullptr},
+                                                {"peak_magnitude", nullptr}};
       std::cout << busride::cli::json_line(doc);
       return busride::cli::exit_ok;
     }
@@ -97,6 +113,13 @@ busride::cli::runner setup_modes(CLI::App& sub) {
     for (const auto& c : model.sprung_frequency_checks())
       std::cout << fmt::format("  {:<16} {:>7.3f} Hz  {}\n", c.dof, c.frequency_hz,
                                c.pass ? "pass" : "FAIL");
+    if (seat_peak)
+      std::cout << fmt::format(
+          "seat transmissibility of occupant {} (seat over floor): peak {:.4g} at {:.4g} Hz\n",
+          occupant->name(), seat_peak->magnitude, seat_peak->frequency_hz);
+    else
+      std::cout << fmt::format("seat transmissibility of occupant {}: none (no seat of its own)\n",
+                               occupant->name());
     return busride::cli::exit_ok;
   };
 }

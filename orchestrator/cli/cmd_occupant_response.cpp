@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -189,6 +190,14 @@ busride::cli::runner setup_occupant_response(CLI::App& sub) {
     const auto distance = occupant::iso5982_stht_distance(r);
     const auto am_peak = occupant::magnitude_peak(r.frequency_hz, r.apparent_mass_kg);
     const auto stht_peak = occupant::magnitude_peak(r.frequency_hz, r.stht);
+    // The seat's own transmissibility (seat over floor), where the model has its seat: refined
+    // between the grid's frequencies for a linear model, the grid's best for an FMU.
+    std::optional<occupant::response_peak> seat_peak;
+    if (!r.seat_transmissibility.empty())
+      seat_peak = model->has_linear_systems()
+                      ? occupant::seat_transmissibility_peak(*model, r.frequency_hz.front(),
+                                                             r.frequency_hz.back())
+                      : occupant::magnitude_peak(r.frequency_hz, r.seat_transmissibility);
     // An FMU has no matrices to take modes from: its list stays empty.
     const auto modes = model->has_linear_systems()
                            ? linear::modal_analysis(model->relative_system())
@@ -203,6 +212,10 @@ busride::cli::runner setup_occupant_response(CLI::App& sub) {
       for (const auto& m : modes)
         modes_json.push_back({{"undamped_frequency_hz", num(m.undamped_frequency_hz)},
                               {"damping_ratio", num(m.damping_ratio)}});
+      json seat_json = nullptr;
+      if (seat_peak)
+        seat_json = {{"frequency_hz", num(seat_peak->frequency_hz)},
+                     {"magnitude", num(seat_peak->magnitude)}};
       std::cout << cli::json_line(
           {{"occupant", r.occupant},
            {"total_mass_kg", num(r.total_mass_kg)},
@@ -222,7 +235,8 @@ busride::cli::runner setup_occupant_response(CLI::App& sub) {
            {"stht_peak",
             {{"frequency_hz", num(stht_peak.frequency_hz)},
              {"magnitude", num(stht_peak.magnitude)}}},
-           {"modes", std::move(modes_json)}});
+           {"modes", std::move(modes_json)},
+           {"seat_transmissibility_peak", std::move(seat_json)}});
       return finish_standard_output();
     }
 
@@ -239,6 +253,9 @@ busride::cli::runner setup_occupant_response(CLI::App& sub) {
         "Hz\n",
         am_peak.magnitude, am_peak.magnitude / r.total_mass_kg, am_peak.frequency_hz,
         stht_peak.magnitude, stht_peak.frequency_hz);
+    if (seat_peak)
+      std::cout << fmt::format("seat transmissibility (seat over floor) peak {:.4g} at {:.4g} Hz\n",
+                               seat_peak->magnitude, seat_peak->frequency_hz);
     if (distance.points > 0)
       std::cout << fmt::format(
           "ISO 5982:2001 STHT distance (r.m.s. over {} frequencies in 0.5-20 Hz): {:.4f} "

@@ -372,3 +372,35 @@ TEST(RigidSeatModel, FmuIsRefusedClearly) {
 
 }  // namespace
 }  // namespace busride::occupant
+
+namespace busride::occupant {
+namespace {
+
+// A seat of mass m on a spring k and a damper c: T = (k + jωc)/(k − mω² + jωc), whose peak is at
+// ω_p = ω_n √(√(1 + 8ζ²) − 1) / (2ζ) (the base-excited oscillator's closed form).
+TEST(SeatTransmissibility, PeakOfOneDofSeatIsTheClosedForm) {
+  const double m = 50, k = 20000, c = 400;
+  config::lumped_occupant_model spec;
+  auto* mass = spec.add_masses();
+  mass->set_name("seat");
+  mass->set_mass_kg(m);
+  auto* link = spec.add_links();
+  link->set_mass("seat");
+  link->set_parent("floor");
+  link->set_stiffness_n_per_m(k);
+  link->set_damping_n_s_per_m(c);
+  const lumped_model model(spec, "one-dof-seat");
+  const double wn = std::sqrt(k / m), zeta = c / (2 * std::sqrt(k * m));
+  const double wp = wn * std::sqrt(std::sqrt(1 + 8 * zeta * zeta) - 1) / (2 * zeta);
+  const std::complex<double> jw(0, wp);
+  const double peak = std::abs((k + jw * c) / (k - m * wp * wp + jw * c));
+  const auto found = seat_transmissibility_peak(model);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_NEAR(found->frequency_hz, wp / (2 * std::numbers::pi), 1e-5);
+  EXPECT_NEAR(found->magnitude, peak, 1e-9 * peak);
+  // A body on a rigid seat has no seat of its own.
+  EXPECT_FALSE(seat_transmissibility_peak(*load_occupant_model("boileau-rakheja-1998")));
+}
+
+}  // namespace
+}  // namespace busride::occupant

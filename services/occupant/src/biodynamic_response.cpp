@@ -139,6 +139,7 @@ biodynamic_response simulated_response(const occupant_model& model,
     r.stht.push_back(seat >= 0
                          ? y[static_cast<std::size_t>(head)] / y[static_cast<std::size_t>(seat)]
                          : y[static_cast<std::size_t>(head)]);
+    if (seat >= 0) r.seat_transmissibility.push_back(y[static_cast<std::size_t>(seat)]);
   }
   return r;
 }
@@ -189,8 +190,39 @@ biodynamic_response compute_biodynamic_response(const occupant_model& model,
     // ż = z̈ / (jω) for harmonic motion, so F / ż = jω · F / z̈.
     r.impedance_n_s_per_m.push_back(std::complex<double>(0.0, omega) * apparent_mass);
     r.stht.push_back(seat >= 0 ? y(head) / y(seat) : y(head));
+    if (seat >= 0) r.seat_transmissibility.push_back(y(seat));
   }
   return r;
+}
+
+std::optional<response_peak> seat_transmissibility_peak(const occupant_model& model,
+                                                        double f_min_hz, double f_max_hz) {
+  if (!model.has_linear_systems()) return std::nullopt;
+  const auto& out = model.relative_outputs();
+  const int seat = output_row(out, "seat");
+  if (seat < 0) return std::nullopt;
+  const auto& sys = model.relative_system();
+  // The seat point's absolute acceleration per unit floor acceleration.
+  auto gain = [&](double f) {
+    return std::abs(harmonic_outputs(sys, out, 2.0 * std::numbers::pi * f)(seat));
+  };
+  const auto grid = frequency_grid(f_min_hz, f_max_hz, 0.01);
+  std::size_t best = 0;
+  double best_gain = -1;
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    if (const double g = gain(grid[i]); g > best_gain) best = i, best_gain = g;
+  // Golden section on the bracket around the best grid point (a single peak there).
+  double lo = grid[best > 0 ? best - 1 : best], hi = grid[std::min(best + 1, grid.size() - 1)];
+  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
+  while (hi - lo > 1e-6) {
+    const double a = hi - phi * (hi - lo), b = lo + phi * (hi - lo);
+    if (gain(a) >= gain(b))
+      hi = b;
+    else
+      lo = a;
+  }
+  const double f = 0.5 * (lo + hi);
+  return response_peak{f, gain(f)};
 }
 
 std::vector<double> unwrapped_phase_deg(const std::vector<std::complex<double>>& values) {

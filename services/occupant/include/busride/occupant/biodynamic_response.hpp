@@ -16,6 +16,7 @@
 // Conventions: harmonic floor motion z̈ = A·e^{jωt}; the apparent mass is the force the driving
 // point exerts on the occupant per unit acceleration (the static weight excluded).
 #include <complex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct biodynamic_response {
   std::vector<std::complex<double>> apparent_mass_kg;     // F / z̈
   std::vector<std::complex<double>> impedance_n_s_per_m;  // F / ż = jω · apparent mass
   std::vector<std::complex<double>> stht;                 // z̈_head / z̈_base
+  // A model with its seat: the seat's transmissibility z̈_seat / z̈_floor (ISO 10326-1's seat
+  // response); empty for a body on a rigid seat.
+  std::vector<std::complex<double>> seat_transmissibility;
 };
 
 // The steady-state phasors per unit floor acceleration cos(2πf t) of a model's outputs, in
@@ -82,5 +86,12 @@ struct response_peak {
 };
 response_peak magnitude_peak(const std::vector<double>& frequency_hz,
                              const std::vector<std::complex<double>>& values);
+
+// The peak of a linear model's seat transmissibility |z̈_seat / z̈_floor| over f_min … f_max
+// (step 0.01 Hz, then refined to 1e-6 Hz by golden section about the best grid point); nullopt
+// for a model on a rigid seat (no "seat" point) or without matrices (an FMU).
+std::optional<response_peak> seat_transmissibility_peak(const occupant_model& model,
+                                                        double f_min_hz = 0.5,
+                                                        double f_max_hz = 20.0);
 
 }  // namespace busride::occupant
