@@ -165,7 +165,7 @@ TEST(EvaluatorStage, SeatRatiosAndTravelFollowTheClosedForm) {
 // 0.5A, once per period; without a limit the rows are not there.
 TEST(EvaluatorStage, TravelBeyondTheSeatsLimitIsReportedPerSeat) {
   const double fs = 1000.0, f = 2.0, amp = 0.01, w = 2 * std::numbers::pi * f;
-  evaluator_stage stage({"a", "b"}, {"seat"}, fs, {"a", "b"}, 1.5 * amp);
+  evaluator_stage stage({"a", "b"}, {"seat"}, fs, {"a", "b"}, {}, 1.5 * amp);
   for (int k = 0; k < 5000; ++k) {  // 10 periods
     stage.record(0, 0, amp * w * w * std::cos(w * k / fs));
     stage.record(1, 0, 0.0);

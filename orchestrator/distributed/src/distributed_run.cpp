@@ -16,14 +16,15 @@
 #include "busride/common/error.hpp"
 #include "busride/component/component_host.hpp"
 #include "busride/component/seat_samples.hpp"
+#include "busride/component/stage_host.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/distributed/process.hpp"
-#include "busride/evaluator/evaluator_component.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
+#include "busride/runtime/realtime.hpp"
 #include "busride/sensors/floor_sensor_stage.hpp"
 #include "busride/sensors/sensor_source.hpp"
 
@@ -218,6 +219,24 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
   summary.set_overruns(co.overruns());
   if (d.realtime.factor > 0 && co.latency().count() > 0)
     summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
+  if (const auto* rt = co.realtime_figures()) {
+    summary.clear_lateness_histogram();
+    for (std::size_t i = 0; i < rt->histogram().size(); ++i) {
+      auto& b = *summary.add_lateness_histogram();
+      b.set_upper_us(static_cast<double>(runtime::realtime_stats::bucket_upper_us[i]));
+      b.set_count(static_cast<std::uint32_t>(rt->histogram()[i]));
+    }
+    summary.set_warm_up_steps(static_cast<std::uint32_t>(co.warm_up_steps()));
+    summary.set_realtime_factor_window_min(rt->window_factor_min());
+    summary.set_realtime_factor_window_max(rt->window_factor_max());
+    summary.clear_overrun_bursts();
+    for (const auto& burst : rt->bursts()) {
+      auto& b = *summary.add_overrun_bursts();
+      b.set_first_step(static_cast<std::uint32_t>(burst.first_step));
+      b.set_steps(static_cast<std::uint32_t>(burst.steps));
+      b.set_worst_lateness_ms(static_cast<double>(burst.worst_lateness_ns) / 1e6);
+    }
+  }
   summary.set_timeseries_rows(static_cast<std::uint64_t>(next_row));
   summary.clear_components();
   for (const auto& c : comps) {
@@ -236,6 +255,11 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
       w.set_count(count);
       double peak_kib = 0;
       if (work >> peak_kib) part.set_peak_rss_mb(peak_kib / 1024.0);
+      long long allocs = 0, counted = 0;
+      if (work >> allocs >> counted && counted >= 0) {
+        part.set_step_allocations(static_cast<std::uint64_t>(allocs));
+        part.set_steps_counted(static_cast<std::uint64_t>(counted));
+      }
     }
   }
 }
@@ -335,9 +359,21 @@ run_result run_distributed(const run_options& o) {
   result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
   result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
                                : dds::validate_domain_id(o.domain, "--domain");
-  auto vendor_of = [&](const std::string& kind) {
+  auto vendor_of_kind = [&](const std::string& kind) {
     const auto it = o.vendor.find(kind);
     return it == o.vendor.end() ? o.default_vendor : it->second;
+  };
+  // Co-located stages share one participant: they must share a vendor.
+  for (const auto& g : d.colocate)
+    for (const auto& kind : common::kinds_of(g))
+      if (vendor_of_kind(kind) != vendor_of_kind(common::kinds_of(g).front()))
+        throw common::input_error(
+            "--colocate " + g, "its stages share one participant, but the " +
+                                   common::kinds_of(g).front() + " runs " +
+                                   dds::to_string(vendor_of_kind(common::kinds_of(g).front())) +
+                                   " and the " + kind + " " + dds::to_string(vendor_of_kind(kind)));
+  auto vendor_of = [&](const std::string& kind) {
+    return vendor_of_kind(common::kinds_of(kind).front());
   };
 
   const auto comps = components_of(d);
@@ -349,14 +385,26 @@ run_result run_distributed(const run_options& o) {
   if (o.secure) make_credentials(o, comps, ids, vendor_of, result, credentials, own);
   std::optional<common::cpu_placement> cpus;
   if (o.pin_cpus) cpus = place_cpus(result.run_id);
+  // Before the participant: its threads start on SCHED_FIFO too.
+  runtime::enter_realtime(d.realtime.rt_priority, "orchestrator");
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
   runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
   for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
-  if (d.realtime.factor > 0)
-    co.set_realtime({d.realtime.factor, d.s.step_ns, d.realtime.hard, d.realtime.tolerance_ns});
+  if (d.realtime.factor > 0) {
+    runtime::realtime_pacing pace;
+    pace.factor = d.realtime.factor;
+    pace.step_ns = d.s.step_ns;
+    pace.hard = d.realtime.hard;
+    pace.tolerance_ns = d.realtime.tolerance_ns;
+    // Live sources pace the run on their own clocks (issue 25); recorded floors do not.
+    for (const auto& l : d.sensors) pace.clocked_by.push_back(l.id());
+    pace.margin_ns = d.realtime.input_margin_ns;
+    pace.spin_ns = d.realtime.spin_ns;
+    co.set_realtime(pace);
+  }
   common::step_index next_row = 0;  // the next time-series row to write
   config::RunSummary scratch_summary;
   config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
@@ -406,7 +454,7 @@ run_result run_distributed(const run_options& o) {
       auto& m = batch[i];
       if (m.run != result.run_id) continue;
       metric_guard.check("the metrics", metric_senders[i], dds::topic::metric);
-      if (m.name == evaluator::probe_metric_name)
+      if (m.name == component::probe_metric_name)
         metric_synced = true;
       else
         metrics.push_back(std::move(m));
@@ -469,7 +517,7 @@ run_result run_distributed(const run_options& o) {
         spdlog::warn("{}: its summary could not be read", l.id());
     }
 
-    const auto& count_text = co.finish_message("evaluator");
+    const auto& count_text = co.finish_message(common::process_of(d, "evaluator"));
     const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
     co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
     sort_metrics(metrics, d.s.seats, points);

@@ -1,0 +1,183 @@
+// A real-time loop a rig can close (issue 25): what summary.json reports about the timing of a
+// real-time run. Behaviour only (never how fast): the figures must agree with each other.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "realtime_rig.hpp"
+#include "test_run_helpers.hpp"
+
+namespace fs = std::filesystem;
+using namespace busride::test;
+
+namespace {
+
+nlohmann::json read_json(const fs::path& p) {
+  return nlohmann::json::parse(slurp(p));
+}
+
+// At 20 times real time (50 µs a step, below a DDS round trip) with tolerance 0 most steps are
+// late: the histogram holds every timed step, the buckets above 0 hold the overruns, and the
+// bursts cover exactly the overrun steps, each its worst lateness within the run's worst.
+TEST(RealtimeRun, SummaryHistogramAndBurstsAddUpToTheStepsAndTheOverruns) {
+  const auto dir = fresh_dir("rt-summary");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "row3", "--duration-s", "0.3", "--realtime", "20",
+                 "--deadline-tolerance-ms", "0", "--out", (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const auto steps = std::stoll(s.at("steps").get<std::string>());
+  const auto overruns = std::stoll(s.at("overruns").get<std::string>());
+  ASSERT_GT(overruns, 0) << s.dump(1);
+  std::int64_t total = 0, above = 0;
+  double last_upper = -1;
+  for (const auto& b : s.at("lateness_histogram")) {
+    const double upper = b.at("upper_us").get<double>();
+    EXPECT_GT(upper, last_upper);  // fixed, increasing bounds
+    last_upper = upper;
+    total += b.at("count").get<std::int64_t>();
+    if (upper > 0) above += b.at("count").get<std::int64_t>();
+  }
+  EXPECT_EQ(total, steps);
+  EXPECT_EQ(above, overruns);
+  std::int64_t in_bursts = 0, last_end = -1;
+  double worst = 0;
+  for (const auto& b : s.at("overrun_bursts")) {
+    const auto first = b.at("first_step").get<std::int64_t>();
+    const auto n = b.at("steps").get<std::int64_t>();
+    EXPECT_GT(first, last_end + 1);  // bursts are maximal: a gap between any two
+    EXPECT_GE(n, 1);
+    last_end = first + n - 1;
+    EXPECT_LE(last_end, steps);
+    in_bursts += n;
+    worst = std::max(worst, b.at("worst_lateness_ms").get<double>());
+  }
+  EXPECT_EQ(in_bursts, overruns);
+  EXPECT_DOUBLE_EQ(worst, s.at("max_lateness_ms").get<double>());
+  EXPECT_NE(log.find("worst overrun burst: "), std::string::npos) << log;
+}
+
+// At 1 x real time the 1 s windows exist and their factors bracket the run's.
+TEST(RealtimeRun, SummaryHasTheRealTimeFactorOfEachSecondWindow) {
+  const auto dir = fresh_dir("rt-windows");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "row3", "--duration-s", "2.2", "--realtime", "--out",
+                 (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const double lo = s.at("realtime_factor_window_min").get<double>();
+  const double hi = s.at("realtime_factor_window_max").get<double>();
+  EXPECT_GT(lo, 0);
+  EXPECT_LE(lo, hi);
+}
+
+// Every process kind reports the heap allocations on its steps after warm-up (the runtime's
+// counter): road, vehicle, occupant, evaluator, a floor sensor and a device sink, each over the
+// steps 1000 .. last. (Issue 25 wants 0 there; the DDS take path still allocates per sample —
+// docs/realtime-stalls.md names the stacks — so this checks the counting, not yet the zero.)
+TEST(RealtimeRun, EveryProcessKindReportsItsAllocationsPerStepAfterWarmUp) {
+  const auto dir = fresh_dir("rt-allocs");
+  std::string log;
+  ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--timeseries",
+                 "--out", (dir / "model").string()},
+                dir, log),
+            0)
+      << log;
+  ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--realtime",
+                 "--floor-from-csv", (dir / "model" / "timeseries.csv").string(), "--floor-seat",
+                 "row3", "--output-to", "body:row3=file:" + (dir / "body.csv").string(), "--out",
+                 (dir / "out").string()},
+                dir, log),
+            0)
+      << log;
+  const auto s = read_json(dir / "out" / "summary.json");
+  const auto steps = std::stoll(s.at("steps").get<std::string>());
+  std::set<std::string> kinds;
+  for (const auto& c : s.at("components")) {
+    const auto kind = c.at("kind").get<std::string>();
+    kinds.insert(kind);
+    EXPECT_EQ(std::stoll(c.at("steps_counted").get<std::string>()), steps - 999) << c.dump();
+    const auto allocs = std::stoll(c.at("step_allocations").get<std::string>());
+    EXPECT_GE(allocs, 0);
+    std::printf("%-24s %lld allocations over %lld steps after warm-up\n",
+                c.at("component").get<std::string>().c_str(), allocs, steps - 999);
+  }
+  for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
+    EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
+}
+
+// The closed loop of a rig (issue 25): a device sends a floor sample per 1 ms into the run's
+// sensor, a listener reads the occupant's answer for the same seat back; every step is answered,
+// exactly once (how fast is the benchmark's business).
+TEST(RealtimeRun, TheClosedLoopAnswersEveryStep) {
+  const auto dir = fresh_dir("rt-loop");
+  const int base = 44000 + static_cast<int>(::getpid() % 1000) * 2;
+  const std::int64_t steps = 1500;
+  closed_loop_rig rig(base, base + 1, steps);
+  const auto ch = start(
+      {"run", "--seats", "row3", "--duration-s", "1.5", "--realtime", "--sensor",
+       "floor:row3=udp:127.0.0.1:" + std::to_string(base), "--output-to",
+       "body:row3=udp:127.0.0.1:" + std::to_string(base + 1), "--out", (dir / "out").string()},
+      dir / "log.txt");
+  for (int i = 0; i < 2000 && slurp(ch.log).find("waiting for the header") == std::string::npos;
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  rig.start_device();
+  rig.wait_device();
+  const int rc = wait_for(ch, std::chrono::seconds(60));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last datagrams
+  rig.stop_listening();
+  ASSERT_EQ(rc, 0) << slurp(ch.log);
+  std::int64_t missing = 0, doubled = 0;
+  for (const int n : rig.answers()) missing += n == 0, doubled += n > 1;
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(doubled, 0);
+  EXPECT_EQ(rig.latencies().size(), static_cast<std::size_t>(steps + 1));
+}
+
+// Bad values of the real-time options are usage errors naming the option; live sensors go at
+// their own pace, so a FACTOR other than 1 is refused with them.
+TEST(RealtimeRun, BadRealTimeOptionsAreNamed) {
+  const auto dir = fresh_dir("rt-options");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--rt-priority", "100"}, "--rt-priority"},
+      {{"--input-margin-ms", "-1"}, "--input-margin-ms"},
+      {{"--spin-us", "-5"}, "--spin-us"},
+      {{"--realtime", "2", "--sensor", "floor:row3=udp:127.0.0.1:9"}, "FACTOR must be 1"},
+  };
+  for (const auto& [extra, message] : cases) {
+    std::vector<std::string> args{
+        "run", "--seats", "row3", "--duration-s", "0.1", "--out", (dir / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::string log;
+    EXPECT_EQ(run(args, dir, log), 2) << log;
+    EXPECT_NE(log.find(message), std::string::npos) << log;
+  }
+}
+
+// --rt-priority: every process of the run on SCHED_FIFO with its memory locked; where the
+// privilege is missing the run stops with a message naming it.
+TEST(RealtimeRun, RtPriorityRunsOrNamesTheMissingPrivilege) {
+  const auto dir = fresh_dir("rt-prio");
+  std::string log;
+  const int rc = run({"run", "--seats", "row3", "--duration-s", "0.3", "--realtime",
+                      "--rt-priority", "10", "--spin-us", "50", "--out", (dir / "out").string()},
+                     dir, log);
+  if (rc != 0) {
+    EXPECT_NE(log.find("--rt-priority 10: "), std::string::npos) << log;
+    EXPECT_TRUE(log.find("CAP_SYS_NICE") != std::string::npos ||
+                log.find("CAP_IPC_LOCK") != std::string::npos)
+        << log;
+  } else {
+    EXPECT_NE(slurp(dir / "out" / "summary.json").find("\"status\": \"complete\""),
+              std::string::npos);
+  }
+}
+
+}  // namespace
