@@ -118,6 +118,7 @@ distributed_setup with_model_facts(distributed_setup d, const chain_models& m) {
   for (const auto& t : m.vehicle.contacts()) d.contacts.push_back({t.name, t.x_m, t.y_m});
   d.body_points = m.occupant->point_names();
   d.coupled_mass_kg = coupled_mass_kg(d.s, m);
+  if (const auto travel = m.occupant->seat_travel()) d.seat_travel_limit_m = travel->limit_m;
   return d;
 }
 

@@ -30,6 +30,103 @@ const std::vector<metric_def>& floor_metrics() {
   return all;
 }
 
+const std::vector<metric_def>& seat_surface_metrics() {
+  static const std::vector<metric_def> all{
+      {"seat_pct", "%"}, {"seat_vdv_pct", "%"}, {"travel_rms_m", "m"}, {"travel_peak_m", "m"}};
+  return all;
+}
+
+const std::vector<metric_def>& travel_limit_metrics() {
+  static const std::vector<metric_def> all{
+      {"travel_limit_m", "m"}, {"travel_over_limit_m", "m"}, {"travel_limit_exceedances", "1"}};
+  return all;
+}
+
+bool is_seat_surface_metric(std::string_view metric) {
+  const auto& limits = travel_limit_metrics();
+  if (std::any_of(limits.begin(), limits.end(),
+                  [&](const metric_def& d) { return d.name == metric; }))
+    return true;
+  const auto& defs = seat_surface_metrics();
+  const auto& shock = shock_metrics();
+  return std::any_of(defs.begin(), defs.end(),
+                     [&](const metric_def& d) { return d.name == metric; }) ||
+         std::any_of(shock.begin(), shock.end(),
+                     [&](const shock_metric_def& d) { return d.name == metric; });
+}
+
+seat_surface_rating::seat_surface_rating(double fs_hz, double travel_limit_m,
+                                         const shock_options& shock)
+    : h_(1.0 / fs_hz),
+      seat_(fs_hz, weighting::wk),
+      floor_(fs_hz, weighting::wk),
+      shock_(fs_hz, shock),
+      limit_(travel_limit_m) {}
+
+void seat_surface_rating::add(double seat_z, double floor_x, double floor_y, double floor_z) {
+  seat_.add(seat_z);
+  floor_.add(floor_z);
+  shock_.add(floor_x, floor_y, seat_z);
+  // Newmark's average acceleration (trapezoidal) integration of the relative motion.
+  const double a = seat_z - floor_z;
+  if (count_ > 0) {
+    const double v = v_ + 0.5 * h_ * (a_rel_ + a);
+    d_ += 0.5 * h_ * (v_ + v);
+    v_ = v;
+  }
+  a_rel_ = a;
+  ++count_;
+  travel_sum2_ += static_cast<long double>(d_) * d_;
+  travel_peak_ = std::max(travel_peak_, std::abs(d_));
+  if (limit_ > 0) {
+    const bool beyond = std::abs(d_) > limit_;
+    if (beyond && !beyond_) ++exceedances_;
+    beyond_ = beyond;
+  }
+}
+
+std::vector<metric_row> seat_surface_rating::rate(const std::string& seat) const {
+  const auto s = seat_.result(), f = floor_.result();
+  // A floor that does not move gives no ratio: 0 rather than a division by zero.
+  const double seat_pct = f.a_w > 0 ? 100.0 * s.a_w / f.a_w : 0.0;
+  const double seat_vdv_pct = f.vdv > 0 ? 100.0 * s.vdv / f.vdv : 0.0;
+  const double travel_rms =
+      count_ > 0 ? std::sqrt(static_cast<double>(travel_sum2_ / count_)) : 0.0;
+  const double values[] = {seat_pct, seat_vdv_pct, travel_rms, travel_peak_};
+  const auto& defs = seat_surface_metrics();
+  if (defs.size() != std::size(values))
+    throw std::logic_error("seat_surface_metrics() and seat_surface_rating::rate() disagree");
+  std::vector<metric_row> rows;
+  for (std::size_t q = 0; q < defs.size(); ++q) {
+    if (!std::isfinite(values[q]))
+      throw std::runtime_error("seat '" + seat + "' seat surface: " + defs[q].name +
+                               " is not finite: the motion is beyond any rating");
+    rows.push_back({seat, seat_point, defs[q].name, values[q], defs[q].unit});
+  }
+  shock_result shock;
+  try {
+    shock = shock_.result();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("seat '" + seat + "' seat surface: " + e.what());
+  }
+  const auto shock_rows = shock_values(shock);
+  const auto& shock_defs = shock_metrics();
+  for (std::size_t q = 0; q < shock_defs.size(); ++q) {
+    if (!std::isfinite(shock_rows[q]))
+      throw std::runtime_error("seat '" + seat + "' seat surface: " + shock_defs[q].name +
+                               " is not finite: the motion is beyond any rating");
+    rows.push_back({seat, seat_point, shock_defs[q].name, shock_rows[q], shock_defs[q].unit});
+  }
+  if (limit_ > 0) {
+    const double limit_rows[] = {limit_, std::max(0.0, travel_peak_ - limit_),
+                                 static_cast<double>(exceedances_)};
+    const auto& limit_defs = travel_limit_metrics();
+    for (std::size_t q = 0; q < limit_defs.size(); ++q)
+      rows.push_back({seat, seat_point, limit_defs[q].name, limit_rows[q], limit_defs[q].unit});
+  }
+  return rows;
+}
+
 floor_rating::floor_rating(double fs_hz)
     : x_(fs_hz, weighting::wd), y_(fs_hz, weighting::wd), z_(fs_hz, weighting::wk) {}
 
@@ -98,7 +195,8 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
 
 evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points,
                                  double fs_hz, std::vector<std::string> floor_seats,
-                                 std::vector<std::string> measured_seats)
+                                 std::vector<std::string> measured_seats,
+                                 double seat_travel_limit_m)
     : seats_(std::move(seats)),
       points_(std::move(points)),
       fs_hz_(fs_hz),
@@ -131,6 +229,17 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
     for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
       channels_.emplace_back(fs_hz_, weighting::wk);
     for (std::size_t i = 0; i < floor_seats_.size(); ++i) floors_.emplace_back(fs_hz_);
+    const auto p = std::find(points_.begin(), points_.end(), seat_point);
+    if (p != points_.end()) seat_point_index_ = static_cast<std::size_t>(p - points_.begin());
+    last_seat_acc_.assign(seats_.size(), 0.0);
+    surfaces_.resize(floor_seats_.size());
+    surface_body_seat_.assign(floor_seats_.size(), 0);
+    for (std::size_t f = 0; f < floor_seats_.size() && seat_point_index_; ++f) {
+      const auto s = std::find(seats_.begin(), seats_.end(), floor_seats_[f]);
+      if (s == seats_.end()) continue;
+      surface_body_seat_[f] = static_cast<std::size_t>(s - seats_.begin());
+      surfaces_[f].emplace(fs_hz_, seat_travel_limit_m);
+    }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error("cannot rate body points sampled at " + std::to_string(fs_hz_) +
                              " Hz: " + e.what());
@@ -192,6 +301,7 @@ void evaluator_stage::do_step(common::time_ns, common::time_ns,
 void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps2) {
   try {
     channels_[seat * points_.size() + point].add(acc_mps2);
+    if (seat_point_index_ && point == *seat_point_index_) last_seat_acc_[seat] = acc_mps2;
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(seats_[seat] + "." + points_[point] + ": " + e.what());
   }
@@ -200,13 +310,16 @@ void evaluator_stage::record(std::size_t seat, std::size_t point, double acc_mps
 void evaluator_stage::record_floor(std::size_t seat, double acc_x, double acc_y, double acc_z) {
   try {
     floors_[seat].add(acc_x, acc_y, acc_z);
+    // The seat point of this step was recorded before its floor (record_all, the component).
+    if (surfaces_[seat])
+      surfaces_[seat]->add(last_seat_acc_[surface_body_seat_[seat]], acc_x, acc_y, acc_z);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(floor_seats_[seat] + ": " + e.what());
   }
 }
 
-// Seat-major, each seat's floor right after its body points: the order of the in-process
-// rating (body_point_ratings), so both paths write the same metrics.csv.
+// Seat-major, each seat's floor right after its body points (its seat surface after its seat
+// point): the order of the distributed run's metrics.csv, so both paths write the same file.
 std::vector<metric_row> evaluator_stage::rate() const {
   std::vector<metric_row> rows;
   std::vector<bool> floor_done(floor_seats_.size(), false);
@@ -229,6 +342,14 @@ std::vector<metric_row> evaluator_stage::rate() const {
         throw std::runtime_error(seats_[i] + "." + points_[j] + ": " + e.what());
       }
       rows.insert(rows.end(), rated.begin(), rated.end());
+      // The seat surface's rows right after the seat point's own: where the distributed run's
+      // sort (seat, point, then body_point_metrics) puts them too.
+      if (seat_point_index_ && j == *seat_point_index_)
+        for (std::size_t f = 0; f < floor_seats_.size(); ++f)
+          if (surfaces_[f] && surface_body_seat_[f] == i) {
+            const auto surface = surfaces_[f]->rate(floor_seats_[f]);
+            rows.insert(rows.end(), surface.begin(), surface.end());
+          }
     }
     for (std::size_t f = 0; f < floor_seats_.size(); ++f)
       if (!floor_done[f] && floor_seats_[f] == seats_[i]) add_floor(f);

@@ -82,6 +82,7 @@ struct distributed_setup {
   // What the vehicle stage removes per coupled seat: the occupant's translational mass when the
   // vehicle removes the coupled mass (vehicle::removes_coupled_mass), else 0.
   double coupled_mass_kg = 0;
+  double seat_travel_limit_m = 0;  // the occupant model's seat travel limit (0: none)
   // Stages run as one process (--colocate): each group's kinds joined by '+' in chain order.
   std::vector<std::string> colocate;
 };
