@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "busride/common/error.hpp"
-#include "busride/farm/scenario_text.hpp"
 #include "busride/evaluator/weighting.hpp"
+#include "busride/farm/scenario_text.hpp"
 
 namespace busride::cli {
 namespace {
@@ -49,6 +49,10 @@ void add_scenario_options(CLI::App& app, scenario_cli_options& o) {
   app.add_option("--coupling", o.coupling, "one-way | two-way (seat force back into the vehicle)")
       ->check(CLI::IsMember({"one-way", "two-way"}))
       ->capture_default_str();
+  app.add_option("--body-weighting", o.body_weighting,
+                 "vertical weighting of the body points: wk (ISO 2631-1) | wb (BS 6841:1987)")
+      ->check(CLI::IsMember({"wk", "wb"}))
+      ->capture_default_str();
 }
 
 common::scenario scenario_from_cli(const scenario_cli_options& o) {
@@ -81,6 +85,7 @@ common::scenario scenario_from_cli(const scenario_cli_options& o) {
   }
   s.method = linear::parse_integrator(o.integrator);
   s.coupling_mode = common::parse_coupling(o.coupling);
+  s.body_weighting = o.body_weighting;
   common::validate(s);
   return s;
 }

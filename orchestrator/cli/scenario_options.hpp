@@ -21,6 +21,7 @@ struct scenario_cli_options {
   double rate_hz = 1000.0;
   std::string integrator = "exact";
   std::string coupling = "one-way";
+  std::string body_weighting = "wk";
 };
 
 void add_scenario_options(CLI::App& app, scenario_cli_options& options);

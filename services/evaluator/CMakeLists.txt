@@ -17,5 +17,5 @@ busride_warnings(busride_evaluator)
 
 # The evaluator names the body points as the occupant model does: the orchestrator ships them.
 busride_service_parts(evaluator
-  STAGE stage/src/evaluator_stage.cpp STAGE_LINKS PUBLIC busride_evaluator busride_stage PRIVATE spdlog::spdlog fmt::fmt
+  STAGE stage/src/evaluator_stage.cpp STAGE_LINKS PUBLIC busride_evaluator busride_stage busride_scenario PRIVATE spdlog::spdlog fmt::fmt
   COMPONENT component/src/evaluator_component.cpp)

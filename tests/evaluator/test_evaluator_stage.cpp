@@ -8,11 +8,38 @@
 #include <stdexcept>
 #include <vector>
 
+#include "busride/common/error.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/evaluator/weighting.hpp"
 
 namespace busride::evaluator {
 namespace {
+
+// A study may rate the body points with BS 6841's Wb (body_weighting "wb"): the a_w of a sine is
+// then Wb's analytic gain at its frequency, not Wk's: at the frequency of 1-50 Hz where the two
+// differ most.
+TEST(EvaluatorStage, BodyWeightingWbRatesWithBs6841sWeighting) {
+  const double fs = 1000.0;
+  double f = 1.0, most = 0.0;
+  for (double g = 1.0; g <= 50.0; g += 0.5) {
+    const double a = std::abs(analytic_response(weighting::wb, g));
+    const double b = std::abs(analytic_response(weighting::wk, g));
+    if (std::abs(a - b) / b > most) most = std::abs(a - b) / b, f = g;
+  }
+  const double wb = std::abs(analytic_response(weighting::wb, f));
+  ASSERT_GT(most, 0.02) << "Wb and Wk too alike to tell apart, at " << f << " Hz";
+  common::scenario s;
+  s.body_weighting = "wb";
+  evaluator_stage stage({"row3"}, {"seat"}, fs, {}, {}, 0.0, body_weighting_of(s));
+  for (int k = 0; k < 20 * 1000; ++k)
+    stage.record(0, 0, std::sin(2 * std::numbers::pi * f * k / fs));
+  for (const auto& r : stage.rate())
+    if (r.metric == "a_w") {
+      EXPECT_NEAR(r.value, wb / std::sqrt(2.0), 5e-3 * wb) << r.point;
+    }
+  s.body_weighting = "wz";
+  EXPECT_THROW(body_weighting_of(s), common::input_error);
+}
 
 TEST(EvaluatorStage, RatesEverySeatAndPointInOrderAgainstTheAnalyticWeighting) {
   const double fs = 1000.0, f = 5.0;

@@ -70,7 +70,7 @@ std::vector<evaluator::metric_row> run_in_process(const scenario& s, timeseries_
   if (options.rate)
     stages.push_back(std::make_unique<evaluator::evaluator_stage>(
         s.seats, points, 1e9 / static_cast<double>(s.step_ns), s.seats, std::vector<std::string>{},
-        travel ? travel->limit_m : 0.0));
+        travel ? travel->limit_m : 0.0, evaluator::body_weighting_of(s)));
   stage::stage_chain chain(std::move(stages));
   auto& vehicle = chain.at(1);
   auto& body = chain.at(2);

@@ -14,9 +14,9 @@
 #include "busride/common/error.hpp"
 #include "busride/common/text_config.hpp"
 #include "busride/evaluator/weighting.hpp"
-#include "busride/occupant/occupant_model.hpp"
 #include "busride/farm/scenario_text.hpp"
 #include "busride/farm/study.hpp"
+#include "busride/occupant/occupant_model.hpp"
 #include "busride/road/road.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
 
@@ -446,6 +446,7 @@ void add_road_cells(study_context& ctx, int si, int ri, const sweep_plan& plan,
     s.method =
         sw.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
     s.coupling_mode = sw.coupling() == config::TWO_WAY ? coupling::two_way : coupling::one_way;
+    if (!sw.body_weighting().empty()) s.body_weighting = sw.body_weighting();
     if (!ctx.ids.insert(s.id).second)
       fail(at("speeds_kmh"), f + "speeds_kmh", "scenario '" + s.id + "' appears twice");
     ctx.out.scenarios.push_back(std::move(cell));

@@ -418,6 +418,9 @@ TEST(LiveSensors, SideBySideComparisonEqualsTheOfflineComparisonOfTheTwoSeries) 
   for (const auto& [name, value] : own) {
     if (name.starts_with("row3.floor.")) continue;  // the measurement stands for the body only
     const auto dot = name.rfind('.');
+    // The seat-surface figures (SEAT, travel, spinal dose) need the floor under the seat, which a
+    // body measurement does not carry: the model's own are rated, the measurement's are not.
+    if (busride::evaluator::is_seat_surface_metric(name.substr(dot + 1))) continue;
     EXPECT_EQ(got.at(name.substr(0, dot + 1) + "measured_" + name.substr(dot + 1)), value) << name;
   }
   const auto model = read_numeric_csv(dir / "both" / "timeseries.csv");

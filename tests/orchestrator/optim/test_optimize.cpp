@@ -251,10 +251,10 @@ TEST(optimize_cli, bad_path_bound_and_metric_exit_2) {
   EXPECT_EQ(
       busride::test::run_process(
           {exe, "optimize", study, "--vary", stiffness, "--objective", "mean(head.a_w)",
-           "--constraint", "max(seat.travel_peak_m) <= 0.04", "--out", out, "--max-evals", "2"},
+           "--constraint", "max(seat.no_such_metric_m) <= 0.04", "--out", out, "--max-evals", "2"},
           output),
       2);
-  EXPECT_NE(output.find("no run produced metric 'seat.travel_peak_m' (known metrics:"),
+  EXPECT_NE(output.find("no run produced metric 'seat.no_such_metric_m' (known metrics:"),
             std::string::npos)
       << output;
 }

@@ -26,6 +26,9 @@ void validate(const scenario& s) {
     throw input_error(where, "field speed_kmh " + std::to_string(s.speed_kmh) +
                                  " is beyond any coach (max 200 km/h)");
   if (s.step_ns <= 0) throw input_error(where, "field step must be positive");
+  if (s.body_weighting != "wk" && s.body_weighting != "wb")
+    throw input_error(where, "field body_weighting must be wk (ISO 2631-1) or wb (BS 6841), got '" +
+                                 s.body_weighting + "'");
   if (s.duration_ns < s.step_ns)
     throw input_error(where, "field duration is shorter than one step");
   if (s.duration_ns > max_duration_ns)

@@ -15,6 +15,7 @@ config::Scenario to_config(const scenario& s) {
   c.set_step_ns(s.step_ns);
   c.set_integrator(s.method == linear::integrator::cvode ? config::CVODE : config::EXACT);
   c.set_coupling(s.coupling_mode == coupling::two_way ? config::TWO_WAY : config::ONE_WAY);
+  if (s.body_weighting != "wk") c.set_body_weighting(s.body_weighting);
   return c;
 }
 
@@ -32,6 +33,7 @@ scenario scenario_fields(const config::Scenario& c) {
   s.method =
       c.integrator() == config::CVODE ? linear::integrator::cvode : linear::integrator::exact;
   s.coupling_mode = c.coupling() == config::TWO_WAY ? coupling::two_way : coupling::one_way;
+  if (!c.body_weighting().empty()) s.body_weighting = c.body_weighting();
   return s;
 }
 

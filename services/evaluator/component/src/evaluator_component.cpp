@@ -14,7 +14,8 @@ component::stage_process evaluator_process(const common::distributed_setup& d) {
   // three-axis floor where the vehicle model gives it (Wd on x, y, the vector sum).
   p.stage = std::make_unique<evaluator_stage>(
       d.s.seats, d.body_points, 1e9 / static_cast<double>(d.s.step_ns),
-      common::floor_rated_seats(d), common::measured_seats(d), d.seat_travel_limit_m);
+      common::floor_rated_seats(d), common::measured_seats(d), d.seat_travel_limit_m,
+      body_weighting_of(d.s));
   p.publishes_metrics = true;
   return p;
 }

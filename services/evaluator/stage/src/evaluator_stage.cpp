@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "busride/common/error.hpp"
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/statistics.hpp"
+#include "busride/evaluator/weighting.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -193,10 +195,19 @@ std::vector<metric_row> rate_body_point(const std::string& seat, const std::stri
   return rate_body_point(seat, point, channel);
 }
 
+weighting body_weighting_of(const common::scenario& s) {
+  const auto w = parse_weighting(s.body_weighting);
+  if (!w || (*w != weighting::wk && *w != weighting::wb))
+    throw common::input_error(
+        "scenario '" + s.id + "'",
+        "field body_weighting must be wk or wb, got '" + s.body_weighting + "'");
+  return *w;
+}
+
 evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points,
                                  double fs_hz, std::vector<std::string> floor_seats,
                                  std::vector<std::string> measured_seats,
-                                 double seat_travel_limit_m)
+                                 double seat_travel_limit_m, weighting body_weighting)
     : seats_(std::move(seats)),
       points_(std::move(points)),
       fs_hz_(fs_hz),
@@ -213,7 +224,9 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
   if (!measured_seats.empty()) {
     inputs_.push_back(
         {std::string(st::topic::measured_body), true, measured_seats, points_, st::hold::sample});
-    measured_rating_ = std::make_unique<evaluator_stage>(measured_seats, points_, fs_hz_);
+    measured_rating_ = std::make_unique<evaluator_stage>(
+        measured_seats, points_, fs_hz_, std::vector<std::string>{}, std::vector<std::string>{},
+        0.0, body_weighting);
     for (const auto& seat : measured_seats) {
       const auto at = std::find(seats_.begin(), seats_.end(), seat);
       if (at == seats_.end())
@@ -227,7 +240,7 @@ evaluator_stage::evaluator_stage(std::vector<std::string> seats, std::vector<std
   channels_.reserve(seats_.size() * points_.size());
   try {
     for (std::size_t i = 0; i < seats_.size() * points_.size(); ++i)
-      channels_.emplace_back(fs_hz_, weighting::wk);
+      channels_.emplace_back(fs_hz_, body_weighting);
     for (std::size_t i = 0; i < floor_seats_.size(); ++i) floors_.emplace_back(fs_hz_);
     const auto p = std::find(points_.begin(), points_.end(), seat_point);
     if (p != points_.end()) seat_point_index_ = static_cast<std::size_t>(p - points_.begin());

@@ -25,6 +25,8 @@ struct scenario {
   time_ns step_ns = 1'000'000;  // 1 ms
   linear::integrator method = linear::integrator::exact;
   coupling coupling_mode = coupling::one_way;
+  // The body points' vertical weighting: "wk" (ISO 2631-1) or "wb" (BS 6841:1987).
+  std::string body_weighting = "wk";
 
   step_index steps() const { return steps_in(duration_ns, step_ns); }
   double speed_mps() const { return speed_kmh / 3.6; }

@@ -13,6 +13,7 @@
 
 #include "busride/evaluator/metrics.hpp"
 #include "busride/evaluator/shock.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/stage/stage.hpp"
 
 namespace busride::evaluator {
@@ -112,6 +113,10 @@ std::vector<metric_row> comparison_rows(const std::string& seat, const std::stri
 // sensor runs beside the model (--side-by-side) measured_body per measured seat; no outputs;
 // finish() rates (rate()), then the measurement ("measured_<metric>") and the comparison of
 // model and measurement point by point (comparison_rows).
+// The scenario's body_weighting ("wk" or "wb") as a weighting; throws common::input_error naming
+// the scenario for another.
+weighting body_weighting_of(const common::scenario& s);
+
 class evaluator_stage final : public ::busride::stage::stage {
  public:
   // floor_seats: the seats whose floor is rated beside the body points (floor_rating);
@@ -119,7 +124,8 @@ class evaluator_stage final : public ::busride::stage::stage {
   // occupant model's seat travel limit (0: none), reported per seat.
   evaluator_stage(std::vector<std::string> seats, std::vector<std::string> points, double fs_hz,
                   std::vector<std::string> floor_seats = {},
-                  std::vector<std::string> measured_seats = {}, double seat_travel_limit_m = 0);
+                  std::vector<std::string> measured_seats = {}, double seat_travel_limit_m = 0,
+                  weighting body_weighting = weighting::wk);
   // Takes the acceleration of `point` (index into points) at `seat` (index into seats) for the
   // next step of that channel. Throws std::runtime_error naming the seat, point and sample for a
   // non-finite value.
