@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,6 +77,24 @@ TEST(simulate_cli, writes_time_and_seat_signals_in_si_units) {
   while (std::getline(in, line)) ++rows, last = line;
   EXPECT_EQ(rows, 501);  // t = 0 .. 0.5 s inclusive at 1 kHz
   EXPECT_EQ(last.rfind("0.500000000,", 0), 0u) << last;
+}
+
+// The source study's own vehicle runs as shipped: its seat layout has the two seats the study
+// surveyed, at the coordinates county29's layout gives them, so it rides them the same.
+TEST(simulate_cli, the_source_appendix_preset_runs_with_no_other_option) {
+  const temp_dir dir;
+  const auto own = dir / "own.csv", county = dir / "county.csv";
+  const auto r = run("simulate --preset source-appendix --duration-s 0.5 --out " + own.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(run("simulate --preset source-appendix --seat-layout county29 --duration-s 0.5 --out " +
+                county.string())
+                .code,
+            0);
+  std::ifstream a(own), b(county);
+  const std::string got((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string want((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_GT(got.size(), 1000u);
+  EXPECT_TRUE(got == want) << "source-appendix's own layout rides its seats differently";
 }
 
 TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
