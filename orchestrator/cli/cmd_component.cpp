@@ -24,15 +24,9 @@ struct component_cli {
   std::string secure_dir;
 };
 
-// A stage's kind runs in the generic stage host: its declaration is all it adds.
-template <component::stage_process (*declare)(const common::distributed_setup&)>
-void run_stage(dds::participant& p, runtime::component_runtime& rt,
-               const common::distributed_setup& d) {
-  component::run_stage(p, rt, d, declare(d));
-}
-
 using declaration = component::stage_process (*)(const common::distributed_setup&);
 
+// A stage's kind runs in the generic stage host: its declaration is all it adds.
 declaration declaration_of(const std::string& kind) {
   if (kind == "road") return road::road_process;
   if (kind == "vehicle") return vehicle::vehicle_process;
@@ -41,33 +35,33 @@ declaration declaration_of(const std::string& kind) {
   return nullptr;
 }
 
+// `o.kind`: a stage kind, co-located stages joined by '+' in chain order, a sensor or a sink.
 component::component_body body_of(const component::component_options& o) {
-  if (o.kind == "road") return run_stage<road::road_process>;
-  if (o.kind == "vehicle") return run_stage<vehicle::vehicle_process>;
-  if (o.kind == "occupant") return run_stage<occupant::occupant_process>;
-  if (o.kind == "evaluator") return run_stage<evaluator::evaluator_process>;
-  if (o.kind.find('+') != std::string::npos) {
-    // Co-located stages (`busride run --colocate`): one host, the stages in chain order.
-    const auto group = common::colocation_group(o.kind, "component kind");
-    return [group](dds::participant& p, runtime::component_runtime& rt,
-                   const common::distributed_setup& d) {
-      if (common::process_of(d, common::kinds_of(group).front()) != group) {
-        std::string groups;
-        for (const auto& g : d.colocate) groups += (groups.empty() ? "" : ", ") + g;
-        throw common::input_error("component " + group,
-                                  "the run does not co-locate these stages (its --colocate: " +
-                                      (groups.empty() ? "none" : groups) + ")");
-      }
-      std::vector<component::stage_process> stages;
-      for (const auto& kind : common::kinds_of(group)) stages.push_back(declaration_of(kind)(d));
-      component::run_stages(p, rt, d, std::move(stages));
-    };
-  }
   if (o.kind == "sensor") return sensors::sensor_component(o);
   if (o.kind == "sink") return sensors::run_output_component;
-  throw common::input_error("component kind", "unknown '" + o.kind +
-                                                  "' (road | vehicle | occupant | evaluator | "
-                                                  "sensor | sink)");
+  std::vector<declaration> stages;
+  for (const auto& kind : common::kinds_of(o.kind)) {
+    stages.push_back(declaration_of(kind));
+    if (!stages.back())
+      throw common::input_error("component kind",
+                                "unknown '" + o.kind +
+                                    "' (road | vehicle | occupant | evaluator | sensor | sink, "
+                                    "or stages joined by '+')");
+  }
+  return [process = o.kind, stages](dds::participant& p, runtime::component_runtime& rt,
+                                    const common::distributed_setup& d) {
+    // Co-located stages (`busride run --colocate`) run in one host, the stages in chain order.
+    if (common::process_of(d, common::kinds_of(process).front()) != process) {
+      std::string groups;
+      for (const auto& g : d.colocate) groups += (groups.empty() ? "" : ", ") + g;
+      throw common::input_error("component " + process,
+                                "the run does not co-locate these stages (its --colocate: " +
+                                    (groups.empty() ? "none" : groups) + ")");
+    }
+    std::vector<component::stage_process> declared;
+    for (const auto declare : stages) declared.push_back(declare(d));
+    component::run_stages(p, rt, d, std::move(declared));
+  };
 }
 
 runner setup(CLI::App& app) {
@@ -97,18 +91,13 @@ runner setup(CLI::App& app) {
     auto& k = c->o.kind;
     if (k.find('+') != std::string::npos)
       k = common::colocation_group(k, "component kind");  // in chain order, as the run names it
-    else if (k != "road" && k != "vehicle" && k != "occupant" && k != "evaluator" &&
-             k != "sensor" && k != "sink")
-      throw common::input_error("component kind",
-                                "unknown '" + k +
-                                    "' (road | vehicle | occupant | evaluator | sensor | sink, "
-                                    "or stages joined by '+')");
     c->o.vendor = dds::parse_vendor(c->vendor);
     dds::validate_domain_id(c->o.domain, "--domain");
+    const auto body = body_of(c->o);  // names a bad kind before anything starts
     dds::use_network(dds::load_network(c->network), c->o.domain);
     if (!c->secure_dir.empty())
       dds::use_security(dds::credentials_of(c->secure_dir, component::component_id(c->o)));
-    component::host_component(c->o, body_of(c->o));
+    component::host_component(c->o, body);
     return exit_ok;
   };
 }

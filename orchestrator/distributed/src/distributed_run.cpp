@@ -286,7 +286,13 @@ std::vector<std::string> component_argv(const std::string& executable,
   if (!net.is_loopback())
     argv.insert(argv.end(), {"--network", std::filesystem::absolute(net.source).string()});
   if (credentials) argv.insert(argv.end(), {"--secure-dir", credentials->path.string()});
-  if (cpus) argv.insert(argv.end(), {"--cpu", std::to_string(cpus->of(c.kind))});
+  if (cpus) {
+    // Co-located stages ("road+vehicle+…") run on the chain's CPU when one of them would.
+    int cpu = cpus->control;
+    for (const auto& kind : common::kinds_of(c.kind))
+      if (cpus->of(kind) == cpus->chain) cpu = cpus->chain;
+    argv.insert(argv.end(), {"--cpu", std::to_string(cpu)});
+  }
   if (c.kind == "sensor" && !common::find_sensor(d, c.id)) {  // a recorded floor CSV
     argv.insert(argv.end(), {"--csv", d.sensor_csv.at(c.seat), "--seat", c.seat});
     if (!d.sensor_column.empty()) argv.insert(argv.end(), {"--column", d.sensor_column});

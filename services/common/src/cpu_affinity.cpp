@@ -2,10 +2,8 @@
 
 #include <sched.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <string_view>
 
 #include "busride/common/error.hpp"
 
@@ -33,17 +31,7 @@ void pin_to_cpu(int cpu, const std::string& who) {
 }
 
 int cpu_placement::of(const std::string& kind) const {
-  // Co-located stages ("road+vehicle+…") run on the chain's CPU when the vehicle or the occupant
-  // is among them.
-  const auto has = [&](std::string_view k) {
-    for (std::size_t from = 0; from <= kind.size();) {
-      const auto at = std::min(kind.find('+', from), kind.size());
-      if (std::string_view(kind).substr(from, at - from) == k) return true;
-      from = at + 1;
-    }
-    return false;
-  };
-  return has("vehicle") || has("occupant") || kind == "sensor" ? chain : control;
+  return kind == "vehicle" || kind == "occupant" || kind == "sensor" ? chain : control;
 }
 
 std::optional<cpu_placement> place_on(const std::vector<int>& allowed) {

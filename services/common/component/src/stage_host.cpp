@@ -82,14 +82,13 @@ std::unique_ptr<port_reader> make_reader(runtime::subscription<T, V> sub, const 
 }
 
 // Where each signal of `port` sits among a topic's `all` signals; throws naming the port.
-std::vector<std::size_t> pick(const st::port& port, const std::vector<std::string>& all,
-                              const std::string& stage_kind) {
+std::vector<std::size_t> pick(const std::vector<std::string>& signals,
+                              const std::vector<std::string>& all, const std::string& what) {
   std::vector<std::size_t> at;
-  for (const auto& s : port.signals) {
+  for (const auto& s : signals) {
     const auto it = std::find(all.begin(), all.end(), s);
     if (it == all.end())
-      throw std::invalid_argument(stage_kind + ": input '" + port.topic + "' asks for '" + s +
-                                  "', which the topic does not carry");
+      throw std::invalid_argument(what + " asks for '" + s + "', which the topic does not carry");
     at.push_back(static_cast<std::size_t>(it - all.begin()));
   }
   return at;
@@ -123,25 +122,19 @@ struct gather_body {
 using body_subscription = runtime::subscription<dds::body_response, seat_body>;
 using body_reader = topic_reader<dds::body_response, seat_body, gather_body>;
 
+// The floor values BodyResponse floor_acc_mps2 carries per seat, in its order.
+const std::vector<std::string>& relayed_floor_signals() {
+  static const std::vector<std::string> signals{"acc_x", "acc_y", "acc_z"};
+  return signals;
+}
+
 // The floor a sink rates, relayed in the body-response batches of the occupant it drove
 // (common::floor_relayed): read from the body port's own subscription.
 std::unique_ptr<port_reader> relayed_floor_reader(std::shared_ptr<body_subscription> bodies,
                                                   const st::port& port,
                                                   const std::string& stage_kind) {
-  std::vector<std::size_t> at;  // of acc_x, acc_y, acc_z in BodyResponse floor_acc_mps2
-  for (const auto& signal : port.signals) {
-    if (signal == "acc_x")
-      at.push_back(0);
-    else if (signal == "acc_y")
-      at.push_back(1);
-    else if (signal == "acc_z")
-      at.push_back(2);
-    else
-      throw std::invalid_argument(stage_kind +
-                                  ": the floor relayed with the body responses has acc_x, acc_y "
-                                  "and acc_z, not '" +
-                                  signal + "'");
-  }
+  const auto at = pick(port.signals, relayed_floor_signals(),
+                       stage_kind + ": the floor relayed with the body responses");
   std::vector<std::size_t> items(port.items());
   for (std::size_t i = 0; i < items.size(); ++i) items[i] = i;
   auto gather = [at](const seat_body& b, std::span<double> out) {
@@ -179,7 +172,8 @@ std::unique_ptr<port_reader> subscribe(dds::participant& p, const std::string& r
         [](dds::floor_motion& f, auto& in) { file_seats(f, in); });
     return make_reader(
         std::move(sub), port, items,
-        [at = pick(port, st::floor_motion_signals(), stage_kind)](const seat_floor& f, auto out) {
+        [at = pick(port.signals, st::floor_motion_signals(),
+                   stage_kind + ": input '" + port.topic + "'")](const seat_floor& f, auto out) {
           const double all[] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2, f.x_ddot_mps2, f.y_ddot_mps2};
           for (std::size_t j = 0; j < at.size(); ++j) out[j] = all[at[j]];
         });
@@ -343,12 +337,13 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
         [step_ns, with_floor](dds::body_response& b, common::step_index k) {
           return add_step(b, k, step_ns, with_floor);
         },
-        [out, &s, force_port, slots, width, floor](dds::body_response& b, std::size_t step) {
+        [out, &s, force_port, slots, width, floor,
+         relay_at = pick(relayed_floor_signals(), st::floor_motion_signals(), what),
+         floor_width = st::floor_motion_signals().size()](dds::body_response& b, std::size_t step) {
           const auto acc = out();
           const auto n = slots.size();
-          // z, vel_z, acc_z, acc_x, acc_y per seat: the floor input has the port's seats.
+          // The floor input holds stage::floor_motion_signals() per seat of the port.
           const auto floor_values = floor ? floor() : std::span<const double>{};
-          constexpr std::size_t floor_width = 5;
           for (std::size_t slot = 0; slot < n; ++slot) {
             const auto v = step * n + slot;
             std::copy_n(acc.begin() + static_cast<std::ptrdiff_t>(slots[slot] * width), width,
@@ -356,9 +351,8 @@ std::unique_ptr<port_writer> publish(dds::participant& p, const std::string& run
             if (force_port) b.seat_force_n[v] = s.output(*force_port)[slots[slot]];
             if (floor) {
               const auto f = floor_values.subspan(slots[slot] * floor_width, floor_width);
-              b.floor_acc_mps2[3 * v] = f[3];
-              b.floor_acc_mps2[3 * v + 1] = f[4];
-              b.floor_acc_mps2[3 * v + 2] = f[2];
+              for (std::size_t a = 0; a < relay_at.size(); ++a)
+                b.floor_acc_mps2[relay_at.size() * v + a] = f[relay_at[a]];
             }
           }
         });
@@ -442,8 +436,6 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
   st::stage_chain chain(std::move(stages), [&](std::size_t c, std::size_t i, std::size_t item) {
     return !common::internal_input(d, kinds[c], topics[c][i], item_keys[c][i][item]);
   });
-  std::string who;
-  for (const auto& k : kinds) who += (who.empty() ? "" : "+") + k;
   const auto process = common::process_of(d, kinds.front());
 
   std::vector<external_input> inputs;
@@ -605,7 +597,7 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
   try {
     rated = chain.finish();
   } catch (const std::exception& e) {
-    throw runtime::run_failure(who + ": " + e.what());
+    throw runtime::run_failure(process + ": " + e.what());
   }
   dds::metric m;
   m.run = rt.run();
