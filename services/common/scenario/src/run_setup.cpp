@@ -11,6 +11,7 @@
 #include "busride/common/error.hpp"
 #include "busride/scenario/run_setup.hpp"
 #include "busride/scenario/scenario_config.hpp"
+#include "busride/stage/stage.hpp"
 #include "run_setup.pb.h"
 
 namespace busride::common {
@@ -429,18 +430,18 @@ std::string process_of(const distributed_setup& d, const std::string& kind) {
 
 bool internal_input(const distributed_setup& d, const std::string& consumer,
                     const std::string& topic, const std::string& seat) {
-  const std::string producer = topic == "wheel_input"     ? "road"
-                               : topic == "floor_motion"  ? "vehicle"
-                               : topic == "body_response" ? "occupant"
-                               : topic == "seat_force"    ? "occupant"
-                                                          : "";
+  const std::string producer = topic == stage::topic::wheel_input     ? "road"
+                               : topic == stage::topic::floor_motion  ? "vehicle"
+                               : topic == stage::topic::body_response ? "occupant"
+                               : topic == stage::topic::seat_force    ? "occupant"
+                                                                      : "";
   if (producer.empty() || consumer == producer) return false;
   const auto process = process_of(d, consumer);
   if (process == consumer || process != process_of(d, producer)) return false;
   // A sensor in the producer's place at this seat: its samples come over DDS. (A co-located
   // road exists only without a road sensor; two-way coupling has no sensor seats.)
-  if (topic == "floor_motion") return !floor_from_sensor(d, seat);
-  if (topic == "body_response") return !body_from_sensor(d, seat);
+  if (topic == stage::topic::floor_motion) return !floor_from_sensor(d, seat);
+  if (topic == stage::topic::body_response) return !body_from_sensor(d, seat);
   return true;
 }
 
@@ -467,26 +468,33 @@ int other(const distributed_setup& d, const std::string& kind, const std::string
 }  // namespace
 
 int expected_wheel_readers(const distributed_setup& d, const std::string& own) {
-  return (reads_over_dds(d, "vehicle", "wheel_input", {""}) ? other(d, "vehicle", own) : 0) +
+  return (reads_over_dds(d, "vehicle", std::string(stage::topic::wheel_input), {""})
+              ? other(d, "vehicle", own)
+              : 0) +
          outputs_of(d, "road");
 }
 int expected_floor_readers(const distributed_setup& d, const std::string& own) {
   const auto modelled = occupant_seats(d);
   const auto rated = floor_rated_seats(d);
   const bool occupant =
-      !modelled.empty() && reads_over_dds(d, "occupant", "floor_motion", modelled);
+      !modelled.empty() &&
+      reads_over_dds(d, "occupant", std::string(stage::topic::floor_motion), modelled);
   const bool evaluator =
-      !rated.empty() && !floor_relayed(d) && reads_over_dds(d, "evaluator", "floor_motion", rated);
+      !rated.empty() && !floor_relayed(d) &&
+      reads_over_dds(d, "evaluator", std::string(stage::topic::floor_motion), rated);
   return (occupant ? other(d, "occupant", own) : 0) + (evaluator ? other(d, "evaluator", own) : 0) +
          (d.timeseries ? 1 : 0) + outputs_of(d, "floor");
 }
 int expected_body_readers(const distributed_setup& d, const std::string& own) {
-  return (reads_over_dds(d, "evaluator", "body_response", d.s.seats) ? other(d, "evaluator", own)
-                                                                     : 0) +
+  return (reads_over_dds(d, "evaluator", std::string(stage::topic::body_response), d.s.seats)
+              ? other(d, "evaluator", own)
+              : 0) +
          (d.timeseries ? 1 : 0) + outputs_of(d, "body");
 }
 int expected_force_readers(const distributed_setup& d, const std::string& own) {
-  return reads_over_dds(d, "vehicle", "seat_force", d.s.seats) ? other(d, "vehicle", own) : 0;
+  return reads_over_dds(d, "vehicle", std::string(stage::topic::seat_force), d.s.seats)
+             ? other(d, "vehicle", own)
+             : 0;
 }
 int expected_floor_writers(const distributed_setup& d, const std::string& own) {
   return other(d, "vehicle", own) + static_cast<int>(d.sensor_csv.size()) +
