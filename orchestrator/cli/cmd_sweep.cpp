@@ -26,6 +26,7 @@ void on_sweep_interrupt(int) {
 
 struct sweep_cli {
   std::string file;
+  std::string preset;  // every sweep and scenario on this vehicle (and its own seat layout)
   int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out = "results/sweep";
   std::string shard = "1/1";
@@ -54,6 +55,9 @@ bool has_command(const std::string& name) {
 runner setup(CLI::App& app) {
   auto o = std::make_shared<sweep_cli>();
   app.add_option("file", o->file, "study file (default: configs/studies/default.textproto)");
+  app.add_option("--preset", o->preset,
+                 "run every sweep and scenario of the study with this vehicle preset (name in "
+                 "configs/vehicles/ or file) and its own seat layout, e.g. source-appendix");
   app.add_option("--workers,-j", o->workers, "parallel scenarios (default: number of cores)")
       ->check(CLI::Range(1, 64));
   app.add_option("--out,-o", o->out, "output folder (resumable: finished scenarios are kept)");
@@ -82,7 +86,21 @@ runner setup(CLI::App& app) {
   return [o] {
     namespace orch = busride::orchestration;
     const fs::path file = o->file.empty() ? orch::default_study_path() : fs::path(o->file);
-    const auto st = orch::load_study(file);
+    auto st = orch::load_study(file);
+    if (!o->preset.empty()) {
+      // The study's seat layouts belong to its vehicles: the preset rides on its own layout
+      // (the layout named like it), as `simulate --preset` does.
+      config::Study c = st.config;
+      for (auto& sw : *c.mutable_sweeps()) {
+        sw.set_vehicle(o->preset);
+        sw.clear_seat_layout();
+      }
+      for (auto& sc : *c.mutable_scenarios()) {
+        sc.set_vehicle(o->preset);
+        sc.clear_seat_layout();
+      }
+      st = orch::study_from_config(c, file.string() + " with --preset " + o->preset, "");
+    }
     const auto part = orch::parse_shard(o->shard);
     std::string executor_name = o->executor;
     if (executor_name.empty()) executor_name = has_command("run") ? "dds" : "in-process";

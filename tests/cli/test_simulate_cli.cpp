@@ -97,6 +97,40 @@ TEST(simulate_cli, the_source_appendix_preset_runs_with_no_other_option) {
   EXPECT_TRUE(got == want) << "source-appendix's own layout rides its seats differently";
 }
 
+// `sweep --preset` puts every sweep of a study on one vehicle, with that vehicle's own seat
+// layout: a county29 study swept with --preset source-appendix gives the results of the same
+// study written for source-appendix (only the study's name for itself differs).
+TEST(sweep_cli, the_preset_option_runs_a_study_on_the_source_appendix_vehicle) {
+  const temp_dir dir;
+  const auto write_study = [&](const char* name, const std::string& vehicle) {
+    std::ofstream(dir / name) << "name: \"s\"\nsweeps { name: \"g\" roads { name: \"hump\" preset: "
+                                 "\"sine-bump\" } speeds_kmh: [30] seats: [\"front_passenger\", "
+                                 "\"row3\"] vehicle: \""
+                              << vehicle << "\" duration_s: 0.5 }\n";
+  };
+  write_study("county.textproto", "county29");
+  write_study("own.textproto", "source-appendix");
+  const std::string opts = " --executor in-process --workers 1 --no-report --progress none --out ";
+  const auto r = run("sweep " + (dir / "county.textproto").string() + " --preset source-appendix" +
+                     opts + (dir / "swapped").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(run("sweep " + (dir / "own.textproto").string() + opts + (dir / "own").string()).code,
+            0);
+  const auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const auto got = slurp(dir / "swapped" / "results.csv");
+  EXPECT_NE(got.find(",source-appendix,"), std::string::npos) << got.substr(0, 400);
+  EXPECT_EQ(got.find(",county29,"), std::string::npos);
+  EXPECT_TRUE(got == slurp(dir / "own" / "results.csv"));
+
+  const auto bad = run("sweep " + (dir / "county.textproto").string() + " --preset no_such_coach" +
+                       opts + (dir / "bad").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("no_such_coach"), std::string::npos) << bad.output;
+}
+
 TEST(simulate_cli, bad_options_exit_2_and_name_what_is_wrong) {
   const temp_dir dir;
   const auto csv = (dir / "ts.csv").string();
