@@ -35,7 +35,7 @@ function(busride_test name)
   endif()
 endfunction()
 
-foreach(dir common road vehicle occupant evaluator sensors orchestrator fmu cli deploy fuzz)
+foreach(dir common road vehicle occupant evaluator sensors orchestrator fmu cli deploy fuzz scripts)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
