@@ -187,12 +187,16 @@ class Report:
     def __init__(self):
         self.parts = []
         self.rows = 0  # table rows of the study's values
+        self.compared = []  # (study, verbatim, county29) of every row busride computes
 
     def add(self, text=""):
         self.parts.append(text)
 
     def table(self, rows):
-        self.rows += sum(1 for r in rows if r.get("counted", True))
+        self.rows += len(rows)
+        self.compared += [(r["study"], r["verb"], r["county"]) for r in rows
+                          if r.get("verb") is not None and r.get("county") is not None and
+                          r["study"] != 0 and r.get("stat", True)]
         self.add("| cell | study | busride verbatim | busride county29 | verbatim ÷ study | "
                  "county29 ÷ study | why they differ |")
         self.add("|---|---|---|---|---|---|---|")
@@ -284,6 +288,8 @@ def build(a, work):
             "`ctest -R reproduction_report` fails when this file differs from what the "
             "current busride gives.")
     rep.add()
+
+    summary_at = len(rep.parts)
 
     # ---------------------------------------------------------------- assumptions, calibration
     sine_lambda = 5.0
@@ -442,6 +448,10 @@ def build(a, work):
         r0, r1 = S("3.3", "sample_9998", "%dkmh" % s), S("3.3", "sample_9999", "%dkmh" % s)
         a2 = r0 * r0 + 9999 * (r1 * r1 - r0 * r0)
         need.append((s, a2))
+    drift = max(max(abs(S("3.3", "sample_3", "%dkmh" % s) - S("3.3", "sample_2", "%dkmh" % s)),
+                    abs(S("3.3", "sample_10000", "%dkmh" % s) -
+                        S("3.3", "sample_9999", "%dkmh" % s))) for s in speeds)
+    falling = all(aw[("county29", x)] > aw[("county29", y)] for x, y in zip(speeds, speeds[1:]))
     hd = ts[("county29", "pulse")]["front_passenger.head.acc_z"]
     late = max(abs(x) for x in hd[-1000:])
     rep.add(
@@ -449,15 +459,17 @@ def build(a, work):
         "labelled as sample numbers of the 10 s record, but they cannot be samples of one "
         "running r.m.s.: for a cumulative r.m.s. r_k of samples 1…k, r_{k+1}² − r_k² = "
         "(a_{k+1}² − r_k²)/(k+1), so the printed step from sample 9998 to 9999 needs a head "
-        "acceleration of a² = %s at 9.999 s (m²/s⁴; negative means no real acceleration "
-        "gives it), while busride's county29 head moves by at most %s m/s² in the last second, "
-        "8 s after the bump. And the columns change by about 0.001 per row at both ends of the "
-        "record: over 10 000 samples that would be ±10 m/s². The study's speed trend (a_w falling "
-        "as speed rises) is busride's too (county29 %s → %s m/s² from 20 to 100 km/h: a shorter "
-        "event in the same 10 s window). The level differs because the verbatim tyres pass "
+        "acceleration with a² = %s m²/s⁴ at 9.999 s (a negative a² is no real "
+        "acceleration), while busride's county29 head moves by at most %s m/s² in the last second, "
+        "8 s after the bump. And a column changes by up to %s m/s² from one row to the next at "
+        "both ends of the record: 10 000 such steps would move it by %s m/s². The study's a_w "
+        "falls as the speed rises; busride's county29 a_w %s (%s → %s m/s² from 20 to "
+        "100 km/h: a shorter event in the same 10 s window). The level differs because the verbatim tyres pass "
         "almost nothing (above), and because an a_w over 10 s of a bump that lasts about a "
         "second scales with 1/√(window): the study does not say over which window its a_w is "
-        "taken." % ("; ".join("%d km/h %s" % (s, g4(a2)) for s, a2 in need), g4(late),
+        "taken." % (", ".join("%s (%d km/h)" % (g4(a2), s) for s, a2 in need), g4(late),
+                     g4(drift), g4(drift * 10000),
+                     "does too" if falling else "does not fall at every step",
                      g4(aw[("county29", 20)]), g4(aw[("county29", 100)])))
     rep.add()
 
@@ -499,7 +511,8 @@ def build(a, work):
         "so the study's r.m.s. would hold √(%s² − (%s/%s)²) = %s m/s² that Wk does not see: "
         "the static 9.81 m/s² the study says its curves start from (§3.4.2.1 a), left in part "
         "of the record, would do that. The response to a one-second event also falls with "
-        "the window as 1/√T, and the study's 10 s includes 5 m of flat lead-in." % (
+        "the window as 1/√T (busride's record starts 5 m before the bump: the study does not say "
+        "where its bump lies in its 10 s)." % (
             g4(pr), g4(pa), g4(pa / pr), g4(ratio_c), g4(pr), g4(pa), g4(ratio_c), g4(hidden)))
     rep.add()
     rep.add(
@@ -572,11 +585,13 @@ def build(a, work):
         dens = sorted(set(den.values()))
         note = (
             "Note %s. The study's excitation has no amplitude; busride's is 20 mm at every "
-            "frequency. The study's %s rises with frequency (%s m/s² at 10 Hz, %s at 100 Hz); "
-            "any vehicle on tyres and a seated body on a cushion does the opposite above their "
-            "modes: county29's floor a_w falls from %s to %s m/s² and the %s from %s to %s "
+            "frequency. The study's %s stays within %s-%s m/s² from 10 to 100 Hz (%s at 100 Hz "
+            "against %s at 10 Hz); a vehicle on tyres carrying a seated body on a cushion "
+            "attenuates more and more above their modes: county29's floor a_w falls from %s to %s m/s² and the %s from %s to %s "
             "m/s² between 10 and 100 Hz, the body transmitting %s of its floor at 100 Hz." % (
-                t, pt, g4(S(t, "simulink", "10Hz")), g4(S(t, "simulink", "100Hz")),
+                t, pt, g4(min(S(t, "simulink", "%dHz" % hz) for hz in freqs)),
+                g4(max(S(t, "simulink", "%dHz" % hz) for hz in freqs)),
+                g4(S(t, "simulink", "100Hz")), g4(S(t, "simulink", "10Hz")),
                 g4(flo10["county29"]), g4(flo["county29"]), pt, g4(v[("county29", 10)]),
                 g4(v[("county29", 100)]), g4(v[("county29", 100)] / flo["county29"])))
         if t == "3.6":
@@ -597,6 +612,7 @@ def build(a, work):
     rep.add()
     rows = []
     notes = []
+    follows, transposed, higher = [], [], []
     for t, pt in (("3.6", "head"), ("3.7", "chest"), ("3.8", "thigh")):
         b_r2 = {p: r2_poly(freqs, [metric(p, "fsweep", "sine-%dhz" % hz, 40, "front_passenger",
                                           MODEL_POINT[pt], "a_w") for hz in freqs], 1)
@@ -608,7 +624,14 @@ def build(a, work):
             match = [d for d in range(1, 7) if abs(r2_poly(freqs, ys, d) - printed) < 0.005]
             rows.append({"cell": "%s, %s" % (pt, "own model" if col == "simulink" else "FE model"),
                          "study": printed, "unit": "", "verb": b_r2["source-appendix"],
-                         "county": b_r2["county29"], "why": "note R²"})
+                         "county": b_r2["county29"], "why": "note R²", "stat": False})
+            name = "%s %s" % (pt, "own model" if col == "simulink" else "FE model")
+            if 1 in match:
+                follows.append(name)
+            elif match:
+                higher.append(name)
+            elif sorted("%.4f" % lin) == sorted("%.4f" % printed):
+                transposed.append("%s (printed %.4f, computed %.4f)" % (name, printed, lin))
             notes.append("%s %s: printed %s, linear fit of the printed table %s%s" % (
                 pt, "own model" if col == "simulink" else "FE model", g4(printed), g4(lin),
                 "" if not match else " (degree %s within 0.005)" % ",".join(map(str, match))))
@@ -617,9 +640,12 @@ def build(a, work):
         "Note R². Eq. 3.8 correlates the acceleration with the frequency, so R² is that of a "
         "straight line through a table's row. busride's columns are the linear R² of its a_w "
         "over 10-100 Hz. Recomputed from the study's own tables (polynomials of degree 1-6 "
-        "tried): " + "; ".join(notes) + ". Only the head follows from its table, and the own "
-        "model's 0.6429 has the digits of 0.6492 transposed. An R² against frequency measures "
-        "no agreement between two models in any case.")
+        "tried): " + "; ".join(notes) + ". The printed R² follows from its table for " +
+        (", ".join(follows) or "none") + (" and, with two digits swapped, for " +
+                                         ", ".join(transposed) if transposed else "") +
+        ("; a polynomial of higher degree gives it for " + ", ".join(higher) if higher else "") +
+        "; for the others no polynomial of degree 1-6 gives it. An R² against frequency "
+        "measures no agreement between two models in any case.")
     rep.add()
 
     # ---------------------------------------------------------------- table 4.4
@@ -754,6 +780,36 @@ def build(a, work):
             g4(cr / G), g4(fig[("county29", "chest_rms")]), g4(cr), g4((cr / G) ** 2)))
     rep.add()
 
+    def within(i, lo, hi):
+        return sum(1 for c in rep.compared if lo <= c[i] / c[0] <= hi)
+
+    def median_ratio(i):
+        rs = sorted(abs(c[i] / c[0]) for c in rep.compared)
+        return rs[len(rs) // 2]
+    n = len(rep.compared)
+    summary = [
+        "## How far busride reproduces the study",
+        "",
+        "Of the study's %d values, busride computes %d (the "
+        "others are the study's differences between its own two models, its R² against "
+        "frequency, and the measured side of table 4.4). Within a factor of 2 "
+        "of the study: %d with the verbatim vehicle and %d with county29 (within ±20 %%: %d and "
+        "%d); the median of busride ÷ study is %s (verbatim) and %s (county29). The notes under "
+        "each table compute why: the appendix's tyres let almost no road motion reach the body; "
+        "the study leaves the amplitudes of its sine and random roads and of its frequency sweep "
+        "open, and of the amplitudes that reproduce its figures only these are plausible: %s; "
+        "its ISO 8608 synthesis drops a square root; its r.m.s. values "
+        "are unweighted, taken over a 10 s window that mostly holds no event, and carry a part "
+        "the ISO weighting does not see, consistent with the 9.81 m/s² its curves start from; "
+        "and several printed figures contradict each other (tables 3.3 and 4.4, the seat's "
+        "displacement against its velocity, the body's displacement against its acceleration)."
+        % (len(order), n, within(1, 0.5, 2), within(2, 0.5, 2), within(1, 0.8, 1.25),
+           within(2, 0.8, 1.25), g4(median_ratio(1)), g4(median_ratio(2)),
+           "; ".join("%s, %s (%s %s)" % (c["what"].split(" for ")[0], c["preset"],
+                                          g4(c["value"] * 1000), "mm")
+                     for c in cal_rows if c["plaus"].startswith("plausible")) or "none"),
+        ""]
+    rep.parts[summary_at:summary_at] = summary
     if rep.rows != len(order):
         fail("the report has %d rows for the study's %d values" % (rep.rows, len(order)))
     with open(a.out, "w") as f:
