@@ -392,7 +392,11 @@ def build(a, work):
             "study's records are not public, so the target record is busride's own record of "
             "the case scaled to the study's figure; the fit is the input whose figure equals "
             "the study's, and because every model here is linear it must equal the assumed "
-            "input × study ÷ busride (the column *by linearity*), which checks the fit.")
+            "input × study ÷ busride (the column *by linearity*), which checks the fit. A road "
+            "amplitude counts as plausible when it is at most 50 mm and the road's own vertical "
+            "acceleration under the wheel stays below 1 g (beyond it a wheel, held on the road "
+            "by the vehicle's weight, leaves it); a random road when its r.m.s. is within ISO "
+            "8608 class C's.")
     rep.add()
     rep.add("| input | vehicle | assumed | calibrated | by linearity | evaluations | R² of the "
             "fit | plausible? |")
@@ -686,9 +690,14 @@ def build(a, work):
         "RMSE. Its MAPE (eq. 4.9) divides by the simulated signal, whose mean is %s m/s²: a "
         "zero-mean signal crossing zero makes that sum unbounded, so %s (read as 11.3 %%) says "
         "nothing; busride's `compare` reports both denominators and excludes samples near "
-        "zero." % (g4(mae), g4(rmse_), g4(mse), g4(math.sqrt(mse)), g4(rmse_),
+        "zero. The simulated σ itself: busride's county29 floor on class C has σ = %s m/s², "
+        "%s× the study's %s; the study's test road is only near class C (§4.3), and its own "
+        "simulation ran on the appendix's tyres (busride verbatim: σ = %s m/s²)." % (
+            g4(mae), g4(rmse_), g4(mse), g4(math.sqrt(mse)), g4(rmse_),
                    g4(rmse_ * rmse_), g4(s1), g4(rr), g4(sigma2(mse)), g4(sigma2(rmse_ ** 2)),
-                   g4(S("4.4", "mean_simulated", "q1_mp")), g4(S("4.4", "mape", "pair"))))
+                   g4(S("4.4", "mean_simulated", "q1_mp")), g4(S("4.4", "mape", "pair")),
+                   g4(std(fl["county29"])), g4(std(fl["county29"]) / s1), g4(s1),
+                   g4(std(fl["source-appendix"]))))
     rep.add()
 
     # ---------------------------------------------------------------- text figures
