@@ -398,13 +398,13 @@ def build(a, work):
             "by the vehicle's weight, leaves it); a random road when its r.m.s. is within ISO "
             "8608 class C's.")
     rep.add()
-    rep.add("| input | vehicle | assumed | calibrated | by linearity | evaluations | R² of the "
-            "fit | plausible? |")
-    rep.add("|---|---|---|---|---|---|---|---|")
+    rep.add("| input | vehicle | assumed | calibrated | by linearity | R² of the fit | "
+            "plausible? |")
+    rep.add("|---|---|---|---|---|---|---|")
     for c in cal_rows:
-        rep.add("| %s (`%s`) | %s | %s %s | %s %s | %s %s | %d | %s | %s |" % (
+        rep.add("| %s (`%s`) | %s | %s %s | %s %s | %s %s | %s | %s |" % (
             c["what"], c["path"], c["preset"], g4(c["start"]), c["unit"], g4(c["value"]),
-            c["unit"], g4(c["linear"]), c["unit"], c["evals"], "%.6f" % c["r2"], c["plaus"]))
+            c["unit"], g4(c["linear"]), c["unit"], "%.6f" % c["r2"], c["plaus"]))
     rep.add()
 
     # ---------------------------------------------------------------- the tyre, closed form
