@@ -17,6 +17,7 @@ import re
 import subprocess
 import sys
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 
 G = 9.81
 V40 = 40 / 3.6  # m/s
@@ -254,12 +255,13 @@ def build(a, work):
         return m[key]
 
     # 40 km/h time histories with the vehicle's coordinates, every road and preset.
-    ts = {}
-    for p in PRESETS:
-        for road, f in ROAD_FILE.items():
-            ts[(p, road)] = b.simulate("ts-%s-%s" % (p, road), [
-                "--preset", p, "--road", "file", "--road-file", "configs/roads/%s.textproto" % f,
-                "--speed-kmh", "40", "--seats", ",".join(SEATS), "--states"])
+    keys = [(p, road) for p in PRESETS for road in ROAD_FILE]
+    with ThreadPoolExecutor(max_workers=2) as pool:  # two cores; each run is one process
+        runs = list(pool.map(lambda k: b.simulate("ts-%s-%s" % k, [
+            "--preset", k[0], "--road", "file", "--road-file",
+            "configs/roads/%s.textproto" % ROAD_FILE[k[1]], "--speed-kmh", "40", "--seats",
+            ",".join(SEATS), "--states"]), keys))
+    ts = dict(zip(keys, runs))
     veh = {p: vehicle_numbers(os.path.join(root, "configs/vehicles/%s.textproto" % p))
            for p in PRESETS}
     heave_mode = {}
@@ -294,8 +296,6 @@ def build(a, work):
     # ---------------------------------------------------------------- assumptions, calibration
     sine_lambda = 5.0
     f_sine = V40 / sine_lambda
-    cal_rows = []
-
     def calibrate_scaled(name, preset, args, column, study_value, busride_value, vary_path, start,
                          hi, what, unit, plaus):
         """Fit the input so busride's figure equals the study's: the target record is busride's
@@ -312,11 +312,9 @@ def build(a, work):
                           "%s=%g:%g" % (vary_path, 1e-4, hi), args)
         par = res["parameters"][0]
         pair = res["pairs"][0]
-        cal_rows.append({"name": name, "preset": preset, "what": what, "path": vary_path,
-                         "start": start, "value": par["value"], "linear": start * k,
-                         "evals": res["evaluations"], "r2": pair["r2"], "unit": unit,
-                         "plaus": plaus(par["value"])})
-        return par["value"]
+        return {"name": name, "preset": preset, "what": what, "path": vary_path,
+                "start": start, "value": par["value"], "linear": start * k, "r2": pair["r2"],
+                "unit": unit, "plaus": plaus(par["value"])}
 
     def sine_plaus(lam):
         def p(amp):
@@ -342,31 +340,34 @@ def build(a, work):
     random_args = lambda p: ["--preset", p, "--road", "file", "--road-file",  # noqa: E731
                              "configs/roads/random.textproto", "--speed-kmh", "40",
                              "--seats", "front_passenger"]
-    cal = {}
+    jobs = []  # (key, arguments of calibrate_scaled), run two at a time below
     for p in PRESETS:
         hr = rms(ts[(p, "sine")]["front_passenger.head.acc_z"])
-        cal[(p, "sine")] = calibrate_scaled(
+        jobs.append(((p, "sine"), (
             "sine-" + p, p, sine_args(p), "front_passenger.head.acc_z", S("3.4", "sine", "head"),
             hr, "road.sine.amplitude_m", 0.02, 2.0,
             "sine road amplitude A (λ = 5 m) for table 3.4's head r.m.s. %s m/s²" %
-            g4(S("3.4", "sine", "head")), "m", sine_plaus(sine_lambda))
+            g4(S("3.4", "sine", "head")), "m", sine_plaus(sine_lambda))))
         hr = rms(ts[(p, "random")]["front_passenger.head.acc_z"])
-        cal[(p, "random")] = calibrate_scaled(
+        jobs.append(((p, "random"), (
             "random-" + p, p, random_args(p), "front_passenger.head.acc_z",
             S("3.4", "random", "head"), hr, "road.random.rms_m", 0.005, 2.0,
             "random road r.m.s. (0.5-50 m) for table 3.4's head r.m.s. %s m/s²" %
-            g4(S("3.4", "random", "head")), "m", random_plaus)
+            g4(S("3.4", "random", "head")), "m", random_plaus)))
         for hz in (10, 100):
             lam = V40 / hz
             args = ["--preset", p, "--road", "sine", "--amplitude-m", "0.02", "--wavelength-m",
                     "%.12g" % lam, "--speed-kmh", "40", "--seats", "front_passenger"]
             aw = metric(p, "fsweep", "sine-%dhz" % hz, 40, "front_passenger", "head", "a_w")
             hi = max(2.0, 20 * 0.02 * S("3.6", "simulink", "%dHz" % hz) / aw)
-            cal[(p, "f%d" % hz)] = calibrate_scaled(
+            jobs.append(((p, "f%d" % hz), (
                 "f%d-%s" % (hz, p), p, args, "front_passenger.head.acc_z",
                 S("3.6", "simulink", "%dHz" % hz), aw, "road.sine.amplitude_m", 0.02, hi,
                 "frequency-sweep amplitude at %d Hz for table 3.6's head a_w %s m/s²" %
-                (hz, g4(S("3.6", "simulink", "%dHz" % hz))), "m", sine_plaus(lam))
+                (hz, g4(S("3.6", "simulink", "%dHz" % hz))), "m", sine_plaus(lam))))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        cal_rows = list(pool.map(lambda j: calibrate_scaled(*j[1]), jobs))
+    cal = {j[0]: r["value"] for j, r in zip(jobs, cal_rows)}
 
     rep.add("## Assumptions and the inputs that would reproduce the study")
     rep.add()
