@@ -17,7 +17,7 @@ import re
 import subprocess
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 G = 9.81
 V40 = 40 / 3.6  # m/s
@@ -49,7 +49,7 @@ def read_columns(path):
         cols = [[] for _ in header]
         for r in rows:
             for i, v in enumerate(r):
-                cols[i].append(float(v))
+                cols[i].append(float(v) if v else math.nan)
     return dict(zip(header, cols))
 
 
@@ -66,13 +66,21 @@ def std(xs):
     return math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1))
 
 
-def spectrum_peak(xs, fs, f_max=20.0, df=0.1):
-    """Largest single-sided amplitude 2|X(f)|/N (the mean removed) on a df grid up to f_max,
-    by Goertzel's recurrence: (frequency, amplitude)."""
+def spectrum_peaks(job):
+    """(xs, fs, limits): the largest single-sided amplitude 2|X(f)|/N (the mean removed) on a
+    0.1 Hz grid up to each limit (Hz), by Goertzel's recurrence: [(frequency, amplitude)]."""
+    xs, fs, limits = job
+    line = spectrum(xs, fs, max(limits))
+    return [max(((f, a) for f, a in line if f <= lim + 1e-9), key=lambda fa: fa[1])
+            for lim in limits]
+
+
+def spectrum(xs, fs, f_max, df=0.1):
+    """[(f, 2|X(f)|/N)] for f = df, 2·df, … f_max, the mean removed."""
     n = len(xs)
     m = mean(xs)
     x = [v - m for v in xs]
-    best = (0.0, 0.0)
+    line = []
     k = 1
     while k * df <= f_max + 1e-9:
         f = k * df
@@ -83,11 +91,9 @@ def spectrum_peak(xs, fs, f_max=20.0, df=0.1):
             s1, s2 = v + c * s1 - s2, s1
         re_ = s1 - s2 * math.cos(w)
         im_ = s2 * math.sin(w)
-        a = 2 * math.hypot(re_, im_) / n
-        if a > best[1]:
-            best = (f, a)
+        line.append((f, 2 * math.hypot(re_, im_) / n))
         k += 1
-    return best
+    return line
 
 
 def r2_poly(xs, ys, degree):
@@ -165,6 +171,12 @@ class Busride:
         run([self.exe, "simulate"] + args + ["--duration-s", "10", "--rate-hz", "1000",
                                              "--out", out])
         return read_columns(out)
+
+    def occupant_response_csv(self):
+        out = self.path("occupant-response.csv")
+        run([self.exe, "occupant-response", "--occupant", "source-4dof", "--f-max-hz", "30",
+             "--csv", out])
+        return out
 
     def modes(self, preset):
         return json.loads(run([self.exe, "modes", "--preset", preset, "--json"], capture=True))
@@ -719,10 +731,50 @@ def build(a, work):
         fig[(p, "seat_disp_min")], fig[(p, "seat_disp_max")] = min(zs) * 1000, max(zs) * 1000
         fig[(p, "seat_vel_min")], fig[(p, "seat_vel_max")] = min(vs), max(vs)
         fig[(p, "chest_rms")] = metric(p, "roads", "pulse", 40, "front_passenger", "chest", "rms")
-        for road in ("sine", "pulse", "iso8608"):
-            for seat in SEATS:
-                fig[(p, "head_spectrum_peak_" + seat, road)] = spectrum_peak(
-                    ts[(p, road)][seat + ".head.acc_z"], 1000.0)
+        for seat in SEATS:
+            for pt in ("head", "chest", "thigh"):
+                fig[(p, "initial_peak_%s_%s" % (pt, seat))] = max(
+                    abs(x) for x in dp["%s.%s.acc_z" % (seat, MODEL_POINT[pt])])
+    # Spectra: the head on every road to 20 Hz (§3.4.2.2), every point on the sine road to 30 Hz
+    # (§3.5.3's peaks lie at 4-16 Hz), the floor at the seats to 20 Hz (fig. 3.7).
+    jobs = []
+    for p in PRESETS:
+        for seat in SEATS:
+            for road in ("pulse", "iso8608"):
+                jobs.append(((p, "head_spectrum_peak_" + seat, road),
+                             (ts[(p, road)][seat + ".head.acc_z"], 1000.0, (20.0,))))
+            for pt in ("head", "chest", "thigh"):
+                jobs.append(((p, "sine", pt, seat),
+                             (ts[(p, "sine")]["%s.%s.acc_z" % (seat, MODEL_POINT[pt])], 1000.0,
+                              (20.0, 30.0))))
+            jobs.append(((p, "floor", seat), (ts[(p, "sine")][seat + ".floor.acc_z"], 1000.0,
+                                              (20.0,))))
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        peaks = list(pool.map(spectrum_peaks, [j[1] for j in jobs]))
+    for (key, _), pk in zip(jobs, peaks):
+        if key[1] == "sine":
+            p, _, pt, seat = key
+            if pt == "head":
+                fig[(p, "head_spectrum_peak_" + seat, "sine")] = pk[0]
+            fig[(p, "spectrum30", pt, seat)] = pk[1]
+        elif key[1] == "floor":
+            fig[(key[0], "floor_peak", key[2])] = pk[0]
+        else:
+            fig[key] = pk[0]
+    for p in PRESETS:
+        for seat in SEATS:
+            for pt in ("head", "chest", "thigh"):
+                for model in ("own", "fe"):
+                    f30 = fig[(p, "spectrum30", pt, seat)]
+                    fig[(p, "%s_peak_%s_%s" % (model, pt, seat))] = f30[1]
+                    fig[(p, "%s_peak_freq_%s_%s" % (model, pt, seat))] = f30[0]
+        fig[(p, "seat_spectrum_peak_freq")] = fig[(p, "floor_peak", "front_passenger")][0]
+    stht = read_columns(b.occupant_response_csv())
+    stht_peak = max(zip(stht["frequency_hz"], stht["stht_magnitude"]), key=lambda fa: fa[1])
+    vmodes = {p: [x["frequency_hz"] for x in b.modes(p)["modes"]] for p in PRESETS}
+
+    def nearest_mode(p, f):
+        return min(vmodes[p], key=lambda x: abs(x - f))
     for key in order:
         if key[0] != "text":
             continue
@@ -739,6 +791,29 @@ def build(a, work):
                                                g4(vv["county29"][0]))})
             continue
         unit = sv[key]["unit"].replace("^2", "²")
+        if r.startswith(("own_peak", "fe_peak")):
+            freq = "_freq_" in r
+            seat = "row3" if r.endswith("row3") else "front_passenger"
+            pt = r.split("_")[-2] if seat == "row3" else r.split("_")[-3]
+            why = ("busride's largest %s amplitude (2·abs(X(f))/N) up to 30 Hz lies at the "
+                   "excitation, v/λ = %s Hz (note T4)" % (pt, g4(f_sine)))
+            if r.startswith("fe_"):
+                why = "the study's FE model; busride has one model, the same as above (note T4)"
+            rows.append({"cell": "%s, %s" % (r.replace("_", " "), c.split("_")[0]),
+                         "study": sv[key]["value"], "unit": unit,
+                         "verb": fig[("source-appendix", r)], "county": fig[("county29", r)],
+                         "why": why})
+            continue
+        if r == "seat_spectrum_peak_freq" or r.startswith("initial_peak"):
+            why = ("the floor's spectrum peaks at the excitation v/λ (note T4)"
+                   if r == "seat_spectrum_peak_freq" else
+                   "busride: largest abs(acceleration); the tyre (verbatim), the bump under "
+                   "the left wheels (county29)")
+            rows.append({"cell": "%s, %s" % (r.replace("_", " "), c.split("_")[0]),
+                         "study": sv[key]["value"], "unit": unit,
+                         "verb": fig[("source-appendix", r)], "county": fig[("county29", r)],
+                         "why": why})
+            continue
         rows.append({"cell": "%s, %s" % (r.replace("_", " "), c.split("_")[0]),
                      "study": sv[key]["value"], "unit": unit,
                      "verb": fig[("source-appendix", r)], "county": fig[("county29", r)],
@@ -788,6 +863,27 @@ def build(a, work):
         "record. busride's accelerations are about static equilibrium." % (
             g4(cr), g4(cr / S("3.4", "pulse", "chest")), g4(S("3.4", "pulse", "chest")),
             g4(cr / G), g4(fig[("county29", "chest_rms")]), g4(cr), g4((cr / G) ** 2)))
+    rep.add()
+    own_f = sorted({S("text", "own_peak_freq_%s_%s" % (pt, seat), "sine_40kmh")
+                    for pt in ("head", "chest", "thigh") for seat in SEATS})
+    rep.add(
+        "Note T4. On the sine road the steady response of a linear model is at the excitation, "
+        "v/λ = %s Hz with busride's λ = 5 m, and that is where busride's spectra peak. The "
+        "study's own model peaks at %s Hz on the same road. Were that the excitation, it would "
+        "need λ = v/f = %s m (the study gives no λ); as a resonance, busride finds none there: the "
+        "vehicle modes nearest 14 Hz are at %s Hz (county29) and %s Hz (verbatim), and "
+        "source-4dof's seat-to-head transmissibility peaks at %s Hz (%s; `busride "
+        "occupant-response`). Its seat spectrum's %s Hz peak (fig. 3.7) is likewise no mode of "
+        "either vehicle (nearest: %s Hz county29, %s Hz verbatim). The study's FE model is a "
+        "different model (its §3.5), so busride's values are set against both." % (
+            g4(f_sine), "-".join(g4(f) for f in (own_f[0], own_f[-1])),
+            "-".join(g4(V40 / f) for f in (own_f[-1], own_f[0])),
+            g4(nearest_mode("county29", 14)), g4(nearest_mode("source-appendix", 14)),
+            g4(stht_peak[0]), g4(stht_peak[1]),
+            g4(S("text", "seat_spectrum_peak_freq", "sine_40kmh")),
+            g4(nearest_mode("county29", S("text", "seat_spectrum_peak_freq", "sine_40kmh"))),
+            g4(nearest_mode("source-appendix",
+                            S("text", "seat_spectrum_peak_freq", "sine_40kmh")))))
     rep.add()
 
     def within(i, lo, hi):
