@@ -209,7 +209,7 @@ class Report:
         self.rows += len(rows)
         self.compared += [(r["study"], r["verb"], r["county"]) for r in rows
                           if r.get("verb") is not None and r.get("county") is not None and
-                          r["study"] != 0 and r.get("stat", True)]
+                          r["study"] != 0 and r.get("stat", True) and r["unit"] != "Hz"]
         self.add("| cell | study | busride verbatim | busride county29 | verbatim ÷ study | "
                  "county29 ÷ study | why they differ |")
         self.add("|---|---|---|---|---|---|---|")
@@ -896,9 +896,10 @@ def build(a, work):
     summary = [
         "## How far busride reproduces the study",
         "",
-        "Of the study's %d values, busride computes %d (the "
+        "Of the study's %d values, busride computes %d magnitudes (the "
         "others are the study's differences between its own two models, its R² against "
-        "frequency, and the measured side of table 4.4). Within a factor of 2 "
+        "frequency, the frequencies of its spectral peaks, and the measured side of table "
+        "4.4). Within a factor of 2 "
         "of the study: %d with the verbatim vehicle and %d with county29 (within ±20 %%: %d and "
         "%d); the median of busride ÷ study is %s (verbatim) and %s (county29). The notes under "
         "each table compute why: the appendix's tyres let almost no road motion reach the body; "
