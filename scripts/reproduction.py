@@ -477,7 +477,8 @@ def build(a, work):
         "running r.m.s.: for a cumulative r.m.s. r_k of samples 1…k, r_{k+1}² − r_k² = "
         "(a_{k+1}² − r_k²)/(k+1), so the printed step from sample 9998 to 9999 needs a head "
         "acceleration with a² = %s m²/s⁴ at 9.999 s (a negative a² is no real "
-        "acceleration), while busride's county29 head moves by at most %s m/s² in the last second, "
+        "acceleration), while busride's county29 head at 40 km/h moves by at most %s m/s² in the "
+        "last second, "
         "8 s after the bump. And a column changes by up to %s m/s² from one row to the next at "
         "both ends of the record: 10 000 such steps would move it by %s m/s². The study's a_w "
         "falls as the speed rises; busride's county29 a_w %s (%s → %s m/s² from 20 to "
@@ -548,7 +549,8 @@ def build(a, work):
     var_printed = sum((2 * phi0 * o ** -2 * do) ** 2 / 2 for o in centres)
     rep.add(
         "Note 3.4 d (ISO 8608). Class C is stated. With the square root, 1000 bins over "
-        "0.01-10 cycle/m give σ = %s mm (the class's %s mm); eq. 3.5 as printed, amplitude "
+        "0.01-10 cycle/m give σ = %s mm (the class's %s mm: the study's Φ(Ω0) = 16·10⁻⁶ m³ "
+        "rounds Gd(n0)·2π·n0² = %s·10⁻⁶ m³); eq. 3.5 as printed, amplitude "
         "2·Φ(Ω_i)·ΔΩ, gives σ = %s mm, a road %s× smoother, whose busride response would be "
         "%s× smaller than the correct road's (the model is linear). Neither reaches the study's "
         "%s m/s² with the appendix's tyres (verbatim: %s m/s²); county29 on the correct road "
@@ -556,6 +558,7 @@ def build(a, work):
         "a_w for the case is %s m/s², which is what ISO 2631-1's comfort bands (its table "
         "3.5) take." % (
             g4(math.sqrt(var_ok) * 1000), g4(math.sqrt(256e-6 * 0.01 * (1 / 0.01 - 1 / 10)) * 1000),
+            g4(256e-6 * 2 * math.pi * 0.01 * 1e6),
             g4(math.sqrt(var_printed) * 1000), g4(math.sqrt(var_ok / var_printed)),
             g4(math.sqrt(var_ok / var_printed)), g4(S("3.4", "iso8608", "head")),
             g4(metric("source-appendix", "roads", "iso8608", 40, "front_passenger", "head",
