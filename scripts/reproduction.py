@@ -380,6 +380,10 @@ def build(a, work):
     with ThreadPoolExecutor(max_workers=2) as pool:
         cal_rows = list(pool.map(lambda j: calibrate_scaled(*j[1]), jobs))
     cal = {j[0]: r["value"] for j, r in zip(jobs, cal_rows)}
+    for r in cal_rows:  # the models are linear: a fit that misses the scaling did not converge
+        if abs(r["value"] - r["linear"]) > 1e-2 * r["linear"]:
+            fail("calibration %s ended at %g, not at %g (assumed input × study ÷ busride)" %
+                 (r["name"], r["value"], r["linear"]))
 
     rep.add("## Assumptions and the inputs that would reproduce the study")
     rep.add()
