@@ -243,6 +243,9 @@ def main():
     ap.add_argument("--out", required=True, help="report to write (docs/reproduction.md)")
     ap.add_argument("--work", help="folder for the runs (default: a temporary one, removed)")
     a = ap.parse_args()
+    if not (os.path.isfile(a.busride) and os.access(a.busride, os.X_OK)):
+        sys.stderr.write("reproduction.py: --busride %s: no such executable\n" % a.busride)
+        sys.exit(2)
     if a.work:
         os.makedirs(a.work, exist_ok=True)
         build(a, a.work)
@@ -926,8 +929,11 @@ def build(a, work):
     rep.parts[summary_at:summary_at] = summary
     if rep.rows != len(order):
         fail("the report has %d rows for the study's %d values" % (rep.rows, len(order)))
-    with open(a.out, "w") as f:
-        f.write(rep.text())
+    try:
+        with open(a.out, "w", encoding="utf-8") as f:
+            f.write(rep.text())
+    except OSError as e:
+        fail("cannot write %s: %s" % (a.out, e))
 
 
 if __name__ == "__main__":
