@@ -17,6 +17,7 @@
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/comparison.hpp"
 #include "busride/farm/results.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 #include "busride/optim/parameters.hpp"
 #include "busride/report/gnuplot.hpp"
@@ -178,7 +179,8 @@ int run_calibrate(const calibrate_args& a) {
     d.busride = fs::canonical("/proc/self/exe");
     d.extra_arguments = {"--floor-from-csv", fs::absolute(a.floor_csv).string(), "--floor-seat",
                          a.floor_seat};
-    f.replay = orch::make_dds_executor(d);
+    // Every evaluation replays on one warm set of component processes.
+    f.replay = orch::make_pool_executor(d);
   }
 
   const auto to_x = [&](const std::vector<double>& u) {

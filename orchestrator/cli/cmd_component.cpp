@@ -70,7 +70,12 @@ runner setup(CLI::App& app) {
                  "road | vehicle | occupant | evaluator | sensor | sink, or stages co-located "
                  "in one process joined by '+' (road+vehicle+occupant+evaluator)")
       ->required();
-  app.add_option("--run", c->o.run, "run id (as given to or printed by `busride run`)")->required();
+  app.add_option("--run", c->o.run,
+                 "run id (as given to or printed by `busride run`); required without --pool");
+  app.add_option("--pool", c->o.pool,
+                 "serve run after run of this pool on one DDS participant (what a sweep's warm "
+                 "pool starts): every assignment whose run id is POOL.<n>, until the pool's "
+                 "orchestrator is gone");
   app.add_option("--domain", c->o.domain, "DDS domain id of the run")->required();
   app.add_option("--dds", c->vendor, "fast | cyclone")->capture_default_str();
   app.add_option("--network", c->network,
@@ -88,6 +93,8 @@ runner setup(CLI::App& app) {
   app.add_option("--column", c->o.column,
                  "sensor: CSV column (default <seat>.floor.acc_z or the only vertical channel)");
   return [c] {
+    if (c->o.run.empty() == c->o.pool.empty())
+      throw common::input_error("--run/--pool", "give one of them (a run id, or a pool name)");
     auto& k = c->o.kind;
     if (k.find('+') != std::string::npos)
       k = common::colocation_group(k, "component kind");  // in chain order, as the run names it

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "busride/common/error.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 #include "busride/optim/optimize.hpp"
 #include "cli/command.hpp"
@@ -41,6 +42,7 @@ struct optimize_cli {
   std::string out;
   std::string executor = "in-process";
   std::string dds;
+  std::string pool = "on";
   std::string progress = "auto";
   bool no_report = false;
 };
@@ -83,6 +85,11 @@ runner setup(CLI::App& app) {
       ->check(CLI::IsMember({"dds", "in-process"}))
       ->capture_default_str();
   app.add_option("--dds", o->dds, "DDS vendor passed to `busride run` (fast | cyclone)");
+  app.add_option("--pool", o->pool,
+                 "dds: on = warm component processes per worker, reused by every evaluation; "
+                 "off = a process set per scenario (as `busride sweep`)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--progress", o->progress, "auto (bar on a terminal) | bar | lines | none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   app.add_flag("--no-report", o->no_report, "skip report.html");
@@ -142,7 +149,7 @@ runner setup(CLI::App& app) {
       d.busride = fs::canonical("/proc/self/exe");
       d.vendor = o->dds;
       d.workers = o->workers;
-      executor = orch::make_dds_executor(d);
+      executor = o->pool == "on" ? orch::make_pool_executor(d) : orch::make_dds_executor(d);
     } else {
       executor = orch::make_in_process_executor();
     }

@@ -9,6 +9,7 @@
 #include "busride/common/error.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/farm/results.hpp"
+#include "busride/farm/sweep.hpp"
 #include "busride/sensors/sensor_source.hpp"
 #include "cli/command.hpp"
 #include "cli/scenario_options.hpp"
@@ -280,6 +281,7 @@ runner setup(CLI::App& app) {
       throw;
     }
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
+    orchestration::write_stepping_file(dir, r.first_grant, r.stepping_s);
     summary.set_metrics_csv((dir / "metrics.csv").string());
     orchestration::write_summary_json(summary, dir / "summary.json");
     spdlog::info("run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step), {} metrics in {}",

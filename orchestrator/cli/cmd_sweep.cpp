@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "busride/common/error.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 #include "cli/command.hpp"
 
@@ -32,6 +33,7 @@ struct sweep_cli {
   std::string executor;  // default: dds when `busride run` exists, else in-process
   std::string dds;
   bool secure = false;
+  std::string pool = "on";
   bool timeseries = false;
   int grant_window = 16;
   int retries = 1;
@@ -65,6 +67,12 @@ runner setup(CLI::App& app) {
          "or in-process (baseline); default dds when available")
       ->check(CLI::IsMember({"dds", "in-process"}));
   app.add_option("--dds", o->dds, "DDS vendor passed to `busride run` (fast | cyclone)");
+  app.add_option("--pool", o->pool,
+                 "dds: on = each worker keeps one warm set of component processes and runs its "
+                 "scenarios on it one after the other; off = a `busride run` with its own "
+                 "processes per scenario (also what --secure takes)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
   app.add_flag("--secure", o->secure,
                "dds: each scenario's run with DDS Security (`busride run --secure`: a CA and "
@@ -100,7 +108,11 @@ runner setup(CLI::App& app) {
       d.secure = o->secure;
       d.workers = o->workers;
       d.grant_window = o->grant_window;
-      executor = orch::make_dds_executor(d);
+      // DDS Security makes a run's credentials per run: its runs keep their own processes.
+      if (o->pool == "on" && !o->secure)
+        executor = orch::make_pool_executor(d);
+      else
+        executor = orch::make_dds_executor(d);
     } else {
       executor = orch::make_in_process_executor();
     }

@@ -3,11 +3,15 @@
 // Prints, side by side, scenarios per minute of one sweep (the default study's grid at 40 and
 // 80 km/h: 10 scenarios) run
 //   - in process (fork per scenario, the baseline), 1 and 2 workers;
-//   - through DDS (`busride run` per scenario, its component processes in the worker's own
-//     domain, loopback-only profiles), 1 and 2 workers;
-// then the whole default study in process and through DDS, 2 workers each (aim, issue 9: through
-// DDS in 30 s on this 2-core machine). DDS rows are skipped while this build lacks `busride run`.
-// BUSRIDE_BENCH_QUICK=1 skips the whole default study.
+//   - through DDS on a warm pool per worker (issue 32: one set of component processes runs
+//     scenario after scenario), 1 and 2 workers;
+//   - through DDS with a process set per scenario (`busride run` per scenario, its component
+//     processes in the worker's own domain, loopback-only profiles), 1 and 2 workers;
+// then the whole default study on the three, 2 workers each, with each one's ratio to in process
+// (aim, issue 32: the pool within 3x of in process) and the per-scenario overhead: the mean
+// set-up time of a scenario (summary.json's setup_s: from its start to its first step) and the
+// wall time per scenario and worker beyond the in-process run's. DDS rows are skipped while this
+// build lacks `busride run`. BUSRIDE_BENCH_QUICK=1 skips the whole default study.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -18,6 +22,7 @@
 #include <iostream>
 #include <map>
 
+#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 
 namespace orch = busride::orchestration;
@@ -48,6 +53,7 @@ struct measurement {
   std::size_t scenarios = 0;
   double wall_s = 0;
   std::size_t failed = 0;
+  double setup_s = 0, stepping_s = 0;  // means per scenario (summary.json)
 };
 
 measurement run(const orch::study& st, const std::string& executor, int workers, bool report) {
@@ -55,12 +61,12 @@ measurement run(const orch::study& st, const std::string& executor, int workers,
                        fmt::format("busride-bench-sweep-{}-{}-{}", ::getpid(), executor, workers);
   fs::remove_all(out);
   std::unique_ptr<orch::scenario_executor> exec;
-  if (executor == "dds") {
+  if (executor == "dds" || executor == "pool") {
     orch::dds_executor_options d;
     d.busride = busride_exe();
     d.workers = workers;
     d.environment = orch::loopback_dds_environment();
-    exec = orch::make_dds_executor(d);
+    exec = executor == "pool" ? orch::make_pool_executor(d) : orch::make_dds_executor(d);
   } else {
     exec = orch::make_in_process_executor();
   }
@@ -69,15 +75,25 @@ measurement run(const orch::study& st, const std::string& executor, int workers,
   o.workers = workers;
   o.report = report;
   const auto outcome = orch::run_sweep(st, *exec, o);
+  exec.reset();  // a pool's processes end here, outside the figures of the next run
   for (const auto& f : outcome.failures) std::cerr << "failed: " << f << "\n";
   fs::remove_all(out);
-  return {outcome.ran, outcome.wall_s, outcome.failed};
+  measurement m{outcome.ran, outcome.wall_s, outcome.failed};
+  for (const auto& r : outcome.results.results()) {
+    m.setup_s += r.setup_s();
+    m.stepping_s += r.stepping_s();
+  }
+  if (outcome.results.results_size() > 0) {
+    m.setup_s /= outcome.results.results_size();
+    m.stepping_s /= outcome.results.results_size();
+  }
+  return m;
 }
 
 std::map<std::string, measurement> g_results;
 
 void BM_Sweep(benchmark::State& state, std::string executor, int workers) {
-  if (executor == "dds" && !has_run_command()) {
+  if (executor != "in-process" && !has_run_command()) {
     state.SkipWithError("this build has no `busride run`");
     return;
   }
@@ -97,7 +113,7 @@ void BM_DefaultStudy(benchmark::State& state, std::string executor) {
     state.SkipWithError("BUSRIDE_BENCH_QUICK set");
     return;
   }
-  if (executor == "dds" && !has_run_command()) {
+  if (executor != "in-process" && !has_run_command()) {
     state.SkipWithError("this build has no `busride run`");
     return;
   }
@@ -117,6 +133,14 @@ BENCHMARK_CAPTURE(BM_Sweep, in_process_2, std::string("in-process"), 2)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Sweep, pool_1, std::string("pool"), 1)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Sweep, pool_2, std::string("pool"), 2)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Sweep, dds_1, std::string("dds"), 1)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
@@ -126,6 +150,10 @@ BENCHMARK_CAPTURE(BM_Sweep, dds_2, std::string("dds"), 2)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_DefaultStudy, in_process, std::string("in-process"))
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_DefaultStudy, pool, std::string("pool"))
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
@@ -141,21 +169,36 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   std::cout << "\nSweep throughput (default grid at 40 and 80 km/h, 10 scenarios of 2 seats, 6 s "
-               "at 1 kHz):\n";
-  std::cout << fmt::format("  {:<26} {:>10} {:>12} {:>16}\n", "executor x workers", "scenarios",
-                           "wall (s)", "scenarios/min");
+               "at 1 kHz; pool = DDS on a warm pool per worker, dds = a process set per "
+               "scenario):\n";
+  std::cout << fmt::format("  {:<30} {:>9} {:>9} {:>14} {:>13} {:>15}\n", "executor x workers",
+                           "scenarios", "wall (s)", "scenarios/min", "setup/scen (s)",
+                           "stepping/scen (s)");
   for (const auto& [name, m] : g_results)
     std::cout << fmt::format(
-        "  {:<26} {:>10} {:>12.2f} {:>16.1f}{}\n", name, m.scenarios, m.wall_s,
-        m.wall_s > 0 ? 60.0 * static_cast<double>(m.scenarios) / m.wall_s : 0.0,
-        m.failed ? fmt::format("  ({} failed)", m.failed) : "");
-  if (g_results.count("default study, dds x2") && g_results.count("default study, in-process x2")) {
-    const double dds = g_results["default study, dds x2"].wall_s;
-    const double inproc = g_results["default study, in-process x2"].wall_s;
-    std::cout << fmt::format(
-        "Default study, 2 workers: through DDS {:.1f} s, in process {:.1f} s (ratio {:.1f}; aim "
-        "30 s through DDS: {})\n",
-        dds, inproc, inproc > 0 ? dds / inproc : 0.0, dds <= 30.0 ? "met" : "not met");
+        "  {:<30} {:>9} {:>9.2f} {:>14.1f} {:>13.3f} {:>15.3f}{}\n", name, m.scenarios, m.wall_s,
+        m.wall_s > 0 ? 60.0 * static_cast<double>(m.scenarios) / m.wall_s : 0.0, m.setup_s,
+        m.stepping_s, m.failed ? fmt::format("  ({} failed)", m.failed) : "");
+  const std::string base = "default study, in-process x2";
+  if (g_results.count(base)) {
+    const auto& in = g_results[base];
+    std::cout << fmt::format("Default study, 2 workers: in process {:.2f} s\n", in.wall_s);
+    for (const char* e : {"pool", "dds"}) {
+      const auto key = fmt::format("default study, {} x2", e);
+      if (!g_results.count(key)) continue;
+      const auto& m = g_results[key];
+      // Wall time beyond in process, per scenario and worker: what one scenario costs more.
+      const double overhead =
+          m.scenarios > 0 ? (m.wall_s - in.wall_s) * 2.0 / static_cast<double>(m.scenarios) : 0.0;
+      std::cout << fmt::format(
+          "  {:<5} {:>6.2f} s, ratio to in process {:.2f}{}; per scenario: set-up {:.3f} s, "
+          "{:.3f} s of wall per worker beyond in process\n",
+          e, m.wall_s, in.wall_s > 0 ? m.wall_s / in.wall_s : 0.0,
+          std::string(e) == "pool"
+              ? (m.wall_s <= 3.0 * in.wall_s ? " (aim <= 3: met)" : " (aim <= 3: not met)")
+              : "",
+          m.setup_s, overhead);
+    }
   }
   return 0;
 }

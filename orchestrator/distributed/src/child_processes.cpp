@@ -29,6 +29,25 @@ pid_t child_processes::spawn(const std::string& name, const std::vector<std::str
   return pid;
 }
 
+pid_t child_processes::spawn(const std::string& name, const std::vector<std::string>& argv,
+                             const std::filesystem::path& log) {
+  common::spawn_options o;
+  o.own_process_group = true;
+  o.die_with_parent = true;
+  o.stdout_file = log;
+  o.stderr_to_stdout = true;
+  auto p = common::spawn(argv, o);
+  const pid_t pid = p.pid();
+  children_.push_back({name, std::move(p)});
+  return pid;
+}
+
+std::map<std::string, pid_t> child_processes::pids() const {
+  std::map<std::string, pid_t> out;
+  for (const auto& c : children_) out[c.name] = c.process.pid();
+  return out;
+}
+
 std::vector<child_exit> child_processes::poll() {
   std::vector<child_exit> out;
   for (auto it = children_.begin(); it != children_.end();) {

@@ -20,6 +20,7 @@
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
 #include "busride/distributed/distributed.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/distributed/process.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
@@ -336,6 +337,183 @@ void sort_metrics(std::vector<dds::metric>& metrics, const std::vector<std::stri
   });
 }
 
+// What one run needs beside its options: the orchestrator's participant, the component
+// processes it watches (spawned here, or a pool's, which outlive the run), and the participant
+// group of the members (a pool's; empty: the run's).
+struct run_context {
+  dds::participant& p;
+  child_processes& children;
+  std::function<void()> spawn;  // starts the run's processes; empty: they are running
+  std::string group;
+  bool pooled = false;  // the processes serve the next run: not waited for after the shutdown
+};
+
+// One run on an orchestrator participant that exists: assign, wait for the components, grant,
+// collect the metrics (and the series), shut the run down.
+run_result run_on(const run_options& o, const distributed_setup& d, const chain_models& models,
+                  const std::vector<common::component_spec>& comps, run_result result,
+                  run_context& ctx) {
+  auto& p = ctx.p;
+  const auto points = models.occupant->point_names();
+  const auto steps = d.s.steps();
+  std::vector<std::string> ids;
+  for (const auto& c : comps) ids.push_back(c.id);
+  runtime::coordinator co(p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
+                          o.timeouts);
+  if (!ctx.group.empty()) co.set_participant_group(ctx.group);
+  for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
+  if (d.realtime.factor > 0) {
+    runtime::realtime_pacing pace;
+    pace.factor = d.realtime.factor;
+    pace.step_ns = d.s.step_ns;
+    pace.hard = d.realtime.hard;
+    pace.tolerance_ns = d.realtime.tolerance_ns;
+    // Live sources pace the run on their own clocks (issue 25); recorded floors do not.
+    for (const auto& l : d.sensors) pace.clocked_by.push_back(l.id());
+    pace.margin_ns = d.realtime.input_margin_ns;
+    pace.spin_ns = d.realtime.spin_ns;
+    co.set_realtime(pace);
+  }
+  common::step_index next_row = 0;  // the next time-series row to write
+  config::RunSummary scratch_summary;
+  config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
+  start_summary(summary, result, d, steps);
+  auto fill_progress = [&] { record_progress(summary, co, d, comps, next_row); };
+  auto metric_reader = p.create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
+  std::vector<dds::metric> metrics;
+  std::optional<runtime::subscription<dds::floor_motion, component::seat_floor>> floors;
+  std::optional<runtime::subscription<dds::body_response, component::seat_body>> bodies;
+  if (d.timeseries) {
+    floors.emplace(p, dds::topic::floor_motion, result.run_id,
+                   [](dds::floor_motion& f, auto& in) { component::file_seats(f, in); });
+    bodies.emplace(p, dds::topic::body_response, result.run_id, component::body_filer(points));
+  }
+  // The series streams out row by row once a step's floor and body samples of every seat are
+  // in; the inboxes keep only what is not written yet.
+  bool streaming = false;
+  std::vector<double> row;
+  std::vector<vehicle::mount_motion> fl(d.s.seats.size());
+  std::vector<occupant::body_response> bo(d.s.seats.size());
+  auto stream_rows = [&] {
+    for (; next_row <= steps; ++next_row) {
+      for (const auto& seat : d.s.seats)
+        if (!floors->inbox().has(seat, next_row) || !bodies->inbox().has(seat, next_row)) return;
+      for (std::size_t i = 0; i < d.s.seats.size(); ++i) {
+        const auto& f = floors->inbox().at(d.s.seats[i], next_row);
+        const auto& b = bodies->inbox().at(d.s.seats[i], next_row);
+        fl[i] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2, f.x_ddot_mps2, f.y_ddot_mps2};
+        bo[i].acc_mps2 = b.acc_mps2;
+        bo[i].seat_force_n = b.seat_force_n;
+      }
+      fill_row(row, fl, bo);
+      o.series->row(common::step_time(next_row, d.s.step_ns), row);
+      floors->inbox().release_before(next_row + 1);
+      bodies->inbox().release_before(next_row + 1);
+    }
+  };
+  std::vector<dds::metric> batch;
+  std::vector<std::string> metric_senders;
+  runtime::sender_guard metric_guard(p, result.run_id);  // the metrics: one evaluator
+  bool metric_synced = false;
+  co.add_drain([&] {
+    batch.clear();
+    metric_senders.clear();
+    metric_reader.take(batch, &metric_senders);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      auto& m = batch[i];
+      if (m.run != result.run_id) continue;
+      metric_guard.check("the metrics", metric_senders[i], dds::topic::metric);
+      if (m.name == component::probe_metric_name)
+        metric_synced = true;
+      else
+        metrics.push_back(std::move(m));
+    }
+    if (floors) floors->drain();
+    if (bodies) bodies->drain();
+    if (streaming) stream_rows();
+  });
+
+  dds::scenario_assignment a;
+  a.run = result.run_id;
+  a.scenario = d.s.id;
+  a.config_text = common::encode_run_setup(with_model_facts(d, models));
+  a.step_ns = d.s.step_ns;
+  a.steps = steps;
+  co.assign(a);
+
+  co.set_watchdog([&] {
+    if (const int sig = interrupted.load())
+      throw runtime::run_failure(std::string("interrupted by signal ") + ::strsignal(sig));
+    for (const auto& e : ctx.children.poll())
+      throw runtime::run_failure("component " + co.where(e.name) + " " + e.describe());
+  });
+  try {
+    if (ctx.spawn) ctx.spawn();
+    if (o.connect)
+      spdlog::info("run {} on domain {}: waiting for components {}", result.run_id, result.domain,
+                   fmt::format("{}", fmt::join(ids, ", ")));
+    co.wait_ready([&] {
+      if (!metric_synced || metric_reader.matched() < 1) return false;
+      if (!floors) return true;
+      for (const auto& seat : d.s.seats)
+        if (!floors->inbox().has(seat, runtime::probe_step) ||
+            !bodies->inbox().has(seat, runtime::probe_step))
+          return false;
+      return floors->matched() >= common::expected_floor_writers(d) &&
+             bodies->matched() >= common::expected_body_writers(d);
+    });
+    if (d.timeseries) {
+      o.series->begin(signal_names(d.s, points));
+      streaming = true;
+    }
+    spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
+                 result.run_id, result.domain, ids.size(), steps, d.grant_window);
+    const auto start = std::chrono::steady_clock::now();
+    result.first_grant = start;
+    co.run();
+    const auto end = std::chrono::steady_clock::now();
+    read_timing(result, co, start, end);
+    summary.set_wall_s(result.wall_s);
+    fill_progress();
+    for (const auto& l : d.sensors) {
+      auto* part = summary.add_sensors();
+      if (!google::protobuf::TextFormat::ParseFromString(co.finish_message(l.id()), part))
+        spdlog::warn("{}: its summary could not be read", l.id());
+    }
+
+    const auto& count_text = co.finish_message(common::process_of(d, "evaluator"));
+    const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
+    co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
+    sort_metrics(metrics, d.s.seats, points);
+    result.metrics = std::move(metrics);
+
+    if (d.timeseries) {
+      co.wait(
+          [&] {
+            stream_rows();
+            return next_row > steps;
+          },
+          "the floor and body time series");
+      o.series->end();
+    }
+    co.shutdown();
+    if (!ctx.pooled) {
+      for (const auto& e : ctx.children.wait_all(std::chrono::seconds(5)))
+        if (!e.clean()) spdlog::warn("component '{}' {} after the run", e.name, e.describe());
+      ctx.children.terminate_all();
+    }
+    summary.set_status("complete");
+  } catch (const std::exception& e) {
+    fill_progress();
+    summary.set_status("failed");
+    summary.set_error(e.what());
+    co.abort();
+    ctx.children.terminate_all();  // a pool starts its processes afresh after a failed run
+    throw;
+  }
+  return result;
+}
+
 }  // namespace
 
 void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path) {
@@ -396,162 +574,120 @@ run_result run_distributed(const run_options& o) {
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
-  runtime::coordinator co(*p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
-                          o.timeouts);
-  for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
-  if (d.realtime.factor > 0) {
-    runtime::realtime_pacing pace;
-    pace.factor = d.realtime.factor;
-    pace.step_ns = d.s.step_ns;
-    pace.hard = d.realtime.hard;
-    pace.tolerance_ns = d.realtime.tolerance_ns;
-    // Live sources pace the run on their own clocks (issue 25); recorded floors do not.
-    for (const auto& l : d.sensors) pace.clocked_by.push_back(l.id());
-    pace.margin_ns = d.realtime.input_margin_ns;
-    pace.spin_ns = d.realtime.spin_ns;
-    co.set_realtime(pace);
-  }
-  common::step_index next_row = 0;  // the next time-series row to write
-  config::RunSummary scratch_summary;
-  config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
-  start_summary(summary, result, d, steps);
-  auto fill_progress = [&] { record_progress(summary, co, d, comps, next_row); };
-  auto metric_reader = p->create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
-  std::vector<dds::metric> metrics;
-  std::optional<runtime::subscription<dds::floor_motion, component::seat_floor>> floors;
-  std::optional<runtime::subscription<dds::body_response, component::seat_body>> bodies;
-  if (d.timeseries) {
-    floors.emplace(*p, dds::topic::floor_motion, result.run_id,
-                   [](dds::floor_motion& f, auto& in) { component::file_seats(f, in); });
-    bodies.emplace(*p, dds::topic::body_response, result.run_id, component::body_filer(points));
-  }
-  // The series streams out row by row once a step's floor and body samples of every seat are
-  // in; the inboxes keep only what is not written yet.
-  bool streaming = false;
-  std::vector<double> row;
-  std::vector<vehicle::mount_motion> fl(d.s.seats.size());
-  std::vector<occupant::body_response> bo(d.s.seats.size());
-  auto stream_rows = [&] {
-    for (; next_row <= steps; ++next_row) {
-      for (const auto& seat : d.s.seats)
-        if (!floors->inbox().has(seat, next_row) || !bodies->inbox().has(seat, next_row)) return;
-      for (std::size_t i = 0; i < d.s.seats.size(); ++i) {
-        const auto& f = floors->inbox().at(d.s.seats[i], next_row);
-        const auto& b = bodies->inbox().at(d.s.seats[i], next_row);
-        fl[i] = {f.z_m, f.z_dot_mps, f.z_ddot_mps2, f.x_ddot_mps2, f.y_ddot_mps2};
-        bo[i].acc_mps2 = b.acc_mps2;
-        bo[i].seat_force_n = b.seat_force_n;
-      }
-      fill_row(row, fl, bo);
-      o.series->row(common::step_time(next_row, d.s.step_ns), row);
-      floors->inbox().release_before(next_row + 1);
-      bodies->inbox().release_before(next_row + 1);
-    }
-  };
-  std::vector<dds::metric> batch;
-  std::vector<std::string> metric_senders;
-  runtime::sender_guard metric_guard(*p, result.run_id);  // the metrics: one evaluator
-  bool metric_synced = false;
-  co.add_drain([&] {
-    batch.clear();
-    metric_senders.clear();
-    metric_reader.take(batch, &metric_senders);
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      auto& m = batch[i];
-      if (m.run != result.run_id) continue;
-      metric_guard.check("the metrics", metric_senders[i], dds::topic::metric);
-      if (m.name == component::probe_metric_name)
-        metric_synced = true;
-      else
-        metrics.push_back(std::move(m));
-    }
-    if (floors) floors->drain();
-    if (bodies) bodies->drain();
-    if (streaming) stream_rows();
-  });
-
-  dds::scenario_assignment a;
-  a.run = result.run_id;
-  a.scenario = d.s.id;
-  a.config_text = common::encode_run_setup(with_model_facts(d, models));
-  a.step_ns = d.s.step_ns;
-  a.steps = steps;
-  co.assign(a);
-
-  interrupt_guard guard;
   child_processes children;
-  co.set_watchdog([&] {
-    if (const int sig = interrupted.load())
-      throw runtime::run_failure(std::string("interrupted by signal ") + ::strsignal(sig));
-    for (const auto& e : children.poll())
-      throw runtime::run_failure("component " + co.where(e.name) + " " + e.describe());
-  });
-  try {
-    if (!o.connect) {
+  run_context ctx{*p, children, {}, {}, false};
+  if (!o.connect)
+    ctx.spawn = [&] {
       for (const auto& c : comps)
         children.spawn(c.id,
                        component_argv(executable, c, result, vendor_of, net, credentials, cpus, d));
-    } else {
-      spdlog::info("run {} on domain {}: waiting for components {}", result.run_id, result.domain,
-                   fmt::format("{}", fmt::join(ids, ", ")));
-    }
-    co.wait_ready([&] {
-      if (!metric_synced || metric_reader.matched() < 1) return false;
-      if (!floors) return true;
-      for (const auto& seat : d.s.seats)
-        if (!floors->inbox().has(seat, runtime::probe_step) ||
-            !bodies->inbox().has(seat, runtime::probe_step))
-          return false;
-      return floors->matched() >= common::expected_floor_writers(d) &&
-             bodies->matched() >= common::expected_body_writers(d);
-    });
-    if (d.timeseries) {
-      o.series->begin(signal_names(d.s, points));
-      streaming = true;
-    }
-    spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
-                 result.run_id, result.domain, ids.size(), steps, d.grant_window);
-    const auto start = std::chrono::steady_clock::now();
-    co.run();
-    const auto end = std::chrono::steady_clock::now();
-    read_timing(result, co, start, end);
-    summary.set_wall_s(result.wall_s);
-    fill_progress();
-    for (const auto& l : d.sensors) {
-      auto* part = summary.add_sensors();
-      if (!google::protobuf::TextFormat::ParseFromString(co.finish_message(l.id()), part))
-        spdlog::warn("{}: its summary could not be read", l.id());
-    }
+    };
+  interrupt_guard guard;
+  return run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
+}
 
-    const auto& count_text = co.finish_message(common::process_of(d, "evaluator"));
-    const std::size_t expected = count_text.empty() ? 0 : std::stoul(count_text);
-    co.wait([&] { return metrics.size() >= expected; }, "the evaluator's metrics");
-    sort_metrics(metrics, d.s.seats, points);
-    result.metrics = std::move(metrics);
+}  // namespace busride::orchestration
 
-    if (d.timeseries) {
-      co.wait(
-          [&] {
-            stream_rows();
-            return next_row > steps;
-          },
-          "the floor and body time series");
-      o.series->end();
-    }
-    co.shutdown();
-    for (const auto& e : children.wait_all(std::chrono::seconds(5)))
-      if (!e.clean()) spdlog::warn("component '{}' {} after the run", e.name, e.describe());
-    children.terminate_all();
-    summary.set_status("complete");
-  } catch (const std::exception& e) {
-    fill_progress();
-    summary.set_status("failed");
-    summary.set_error(e.what());
-    co.abort();
-    children.terminate_all();
+namespace busride::orchestration {
+
+component_pool::component_pool(pool_options options) : o_(std::move(options)) {
+  dds::validate_domain_id(o_.domain, "pool domain");
+}
+
+component_pool::~component_pool() { stop(); }
+
+void component_pool::stop() {
+  children_.terminate_all();
+  p_.reset();
+  key_.clear();
+}
+
+void component_pool::restart(const std::vector<std::vector<std::string>>& argv,
+                             const std::vector<std::string>& ids, dds::vendor orchestrator) {
+  stop();
+  ++generation_;
+  // A group per set of processes: the leases of a set it replaced run out later (about 1 s),
+  // and must not read as the loss of a process of this one.
+  group_ = o_.name + "-g" + std::to_string(generation_);
+  p_ = dds::make_participant(orchestrator, o_.domain,
+                             runtime::participant_name(runtime::orchestrator_id, group_));
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    auto args = argv[i];
+    const auto pool = std::find(args.begin(), args.end(), "--pool");
+    *(pool + 1) = group_;
+    if (o_.log_dir.empty())
+      children_.spawn(ids[i], args);
+    else
+      children_.spawn(ids[i], args, o_.log_dir / (ids[i] + ".log"));
+  }
+  spdlog::info("pool {}: {} component processes on domain {}", group_, ids.size(), o_.domain);
+}
+
+run_result component_pool::run(const distributed_setup& setup, timeseries_sink* series,
+                               config::RunSummary* summary) {
+  distributed_setup d = setup;
+  validate(d);
+  if (d.realtime.factor > 0 || !d.sensors.empty() || !d.outputs.empty())
+    throw common::input_error("component pool",
+                              "runs scenarios as fast as they go: no real time, live sensors or "
+                              "output sinks (use `busride run`)");
+  runtime::steps_on_receive_thread();
+  const auto models = load_chain_models(d.s);
+  check_sensor_inputs(d);
+  if (d.timeseries && !series)
+    throw std::invalid_argument("component_pool::run: a time series was asked for without a sink");
+  auto vendor_of_kind = [&](const std::string& kind) {
+    const auto it = o_.vendor.find(kind);
+    return it == o_.vendor.end() ? o_.default_vendor : it->second;
+  };
+  auto vendor_of = [&](const std::string& kind) {
+    return vendor_of_kind(common::kinds_of(kind).front());
+  };
+  const auto comps = components_of(d);
+  const dds::network_profile net = dds::load_network("loopback");
+  run_result result;
+  result.steps = d.s.steps();
+  result.run_id = "";  // `--pool GROUP` in place of `--run ID`: restart() names the group
+  result.domain = o_.domain;
+  const std::optional<secure_folder> no_credentials;
+  const std::optional<common::cpu_placement> no_cpus;
+  std::vector<std::vector<std::string>> argv;
+  std::vector<std::string> ids;
+  // What the processes are: their command lines (kind, id, vendor, a recorded floor's file),
+  // and the occupant model when it is an FMU (a library loaded into the occupant process).
+  std::string key = dds::to_string(vendor_of("orchestrator"));
+  for (const auto& c : comps) {
+    auto args = component_argv(executable_path(o_.executable), c, result, vendor_of, net,
+                               no_credentials, no_cpus, d);
+    const auto run = std::find(args.begin(), args.end(), "--run");
+    *run = "--pool";
+    for (const auto& a : args) key += " " + a;
+    key += "\n";
+    argv.push_back(std::move(args));
+    ids.push_back(c.id);
+  }
+  if (d.s.occupant.ends_with(".fmu")) key += "fmu " + d.s.occupant;
+  const auto exited = children_.poll();
+  for (const auto& e : exited)
+    spdlog::warn("pool {}: component '{}' {} between runs: starting a new set", group_, e.name,
+                 e.describe());
+  if (key != key_ || !exited.empty() || children_.running() != comps.size()) {
+    restart(argv, ids, vendor_of("orchestrator"));
+    key_ = key;
+  }
+  run_options o;
+  o.setup = d;
+  o.timeouts = o_.timeouts;
+  o.series = series;
+  o.summary = summary;
+  result.run_id = component::pool_run_id(group_, ++runs_);
+  run_context ctx{*p_, children_, {}, group_, true};
+  try {
+    return run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
+  } catch (...) {
+    stop();  // the next run starts afresh
     throw;
   }
-  return result;
 }
 
 }  // namespace busride::orchestration

@@ -1,3 +1,4 @@
+#include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
@@ -179,6 +180,15 @@ config::Results collect_results(const study& st, const results_layout& layout,
     r->set_speed_kmh(cell.spec.speed_kmh);
     r->set_vehicle(cell.spec.vehicle);
     r->set_occupant(cell.spec.occupant);
+    // The sweep's timing of the run that produced it (none for folders of older sweeps).
+    const auto timing = layout.scenario(cell.spec.id) / "timing.textproto";
+    if (std::error_code ec; fs::exists(timing, ec)) {
+      config::ScenarioTiming t;
+      if (google::protobuf::TextFormat::ParseFromString(common::read_text_file(timing), &t)) {
+        r->set_setup_s(t.setup_s());
+        r->set_stepping_s(t.stepping_s());
+      }
+    }
     for (const auto& m : read_metrics_csv(layout.scenario(cell.spec.id) / "metrics.csv")) {
       const auto& point = m.point;  // the model's name (the report shows the study's beside it)
       // The floor and the seat surface's own figures are kept whatever points the study lists.

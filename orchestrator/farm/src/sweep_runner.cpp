@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstring>
 #include <set>
+#include <span>
+#include <sstream>
 #include <thread>
 
 #include "busride/chain/chain.hpp"
@@ -21,6 +23,7 @@
 #include "busride/farm/sweep.hpp"
 #include "busride/report/report.hpp"
 #include "busride/vehicle/vehicle_model.hpp"
+#include "scenario.pb.h"
 
 namespace busride::orchestration {
 namespace fs = std::filesystem;
@@ -51,14 +54,38 @@ std::vector<std::size_t> shard_selection(std::size_t scenarios, shard part) {
   return out;
 }
 
+namespace {
+// The chain's begin() comes right before its first step and end() after its last.
+class stepping_clock final : public timeseries_sink {
+ public:
+  void begin(const std::vector<std::string>&) override { first = clock_type::now(); }
+  void row(common::time_ns, std::span<const double>) override {}
+  void end() override { last = clock_type::now(); }
+  clock_type::time_point first{}, last{};
+};
+}  // namespace
+
+void write_stepping_file(const fs::path& dir, clock_type::time_point first_step,
+                         double stepping_s) {
+  write_file_atomically(
+      dir / "stepping.txt",
+      fmt::format("{} {:.9f}\n",
+                  std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      first_step.time_since_epoch())
+                      .count(),
+                  stepping_s));
+}
+
 void run_scenario_here(const study_scenario& cell, const fs::path& dir, bool timeseries) {
   // Streamed: metrics (and the series file) as the chain computes its rows.
   std::optional<csv_sink> csv;
-  std::vector<timeseries_sink*> sinks;
+  stepping_clock clock;
+  std::vector<timeseries_sink*> sinks{&clock};
   if (timeseries) sinks.push_back(&csv.emplace(dir / "timeseries.csv"));
   timeseries_tee out(sinks);
   const auto metrics = run_in_process(cell.spec, out, {.rate = true});
   write_metrics_csv(metrics, dir / "metrics.csv");
+  write_stepping_file(dir, clock.first, std::chrono::duration<double>(clock.last - clock.first).count());
   write_file_atomically(dir / "scenario.textproto", to_text(cell.spec));
 }
 
@@ -156,11 +183,33 @@ class dds_executor final : public scenario_executor {
 };
 
 struct job {
-  pid_t pid = 0;
   std::size_t cell = 0;
   int worker = 0;
   fs::path dir;
+  clock_type::time_point started{};
 };
+
+// The scenario's timing.textproto from what its run left (stepping.txt) and the sweep's clock;
+// none when the run left nothing to time it by.
+void write_timing(const fs::path& dir, clock_type::time_point started,
+                  clock_type::time_point ended) {
+  long long first_ns = 0;
+  double stepping_s = 0;
+  try {
+    std::istringstream in(common::read_text_file(dir / "stepping.txt"));
+    if (!(in >> first_ns >> stepping_s)) return;
+  } catch (const std::exception&) {
+    return;
+  }
+  const clock_type::time_point first{std::chrono::nanoseconds(first_ns)};
+  config::ScenarioTiming t;
+  t.set_setup_s(std::chrono::duration<double>(first - started).count());
+  t.set_stepping_s(stepping_s);
+  t.set_wall_s(std::chrono::duration<double>(ended - started).count());
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(t, &text);
+  write_file_atomically(dir / "timing.textproto", text);
+}
 
 std::string read_tail(const fs::path& path, std::size_t max_chars = 2000) {
   try {
@@ -210,6 +259,49 @@ std::unique_ptr<scenario_executor> make_in_process_executor() {
 
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options) {
   return std::make_unique<dds_executor>(options);
+}
+
+pid_t scenario_executor::launch(const study_scenario&, const fs::path&, int, bool) {
+  throw std::logic_error(name() + ": runs no scenario as a child process of its own");
+}
+
+void scenario_executor::start(const study_scenario& cell, const fs::path& dir, int worker,
+                              bool timeseries) {
+  pids_[worker] = launch(cell, dir, worker, timeseries);
+}
+
+std::optional<std::string> scenario_executor::poll(int worker) {
+  const auto it = pids_.find(worker);
+  if (it == pids_.end()) return "no scenario was started on worker " + std::to_string(worker);
+  int status = 0;
+  const pid_t r = ::waitpid(it->second, &status, WNOHANG);
+  if (r == 0 || (r < 0 && errno == EINTR)) return std::nullopt;
+  pids_.erase(it);
+  if (r < 0) return std::string("waitpid: ") + std::strerror(errno);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return describe_status(status);
+  return std::string();
+}
+
+void scenario_executor::stop(const std::vector<int>& workers, double grace_s) {
+  // Stop every child's process group (the component processes of a DDS run with it).
+  std::vector<pid_t> pids;
+  for (const int w : workers)
+    if (const auto it = pids_.find(w); it != pids_.end()) pids.push_back(it->second);
+  for (const pid_t pid : pids) ::kill(-pid, SIGTERM);
+  const auto deadline = clock_type::now() + std::chrono::duration<double>(grace_s);
+  for (const pid_t pid : pids) {
+    int status = 0;
+    while (::waitpid(pid, &status, WNOHANG) == 0) {
+      if (clock_type::now() > deadline) {
+        ::kill(-pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ::kill(-pid, SIGKILL);  // stragglers of the group
+  }
+  for (const int w : workers) pids_.erase(w);
 }
 
 std::vector<std::pair<std::string, std::string>> loopback_dds_environment() {
@@ -292,12 +384,12 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
       const fs::path dir =
           layout.scenarios() / fmt::format(".tmp-{}-{}", c.spec.id, static_cast<long>(::getpid()));
       ++attempts[cell];
-      pid_t pid = -1;
+      const auto started = clock_type::now();
       try {
         fs::remove_all(dir);
         fs::create_directories(dir);
         write_file_atomically(dir / "scenario.textproto", to_text(c.spec));
-        pid = executor.launch(c, dir, worker, c.keep_timeseries || o.all_timeseries);
+        executor.start(c, dir, worker, c.keep_timeseries || o.all_timeseries);
       } catch (const std::exception& e) {
         // A full disk or a vanished folder: this scenario cannot start; the ones running and
         // finished are kept, and the others are still tried.
@@ -310,26 +402,21 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
         continue;
       }
       busy[static_cast<std::size_t>(worker)] = true;
-      running.push_back({pid, cell, worker, dir});
+      running.push_back({cell, worker, dir, started});
     }
     progress.running = running.size();
 
     bool reaped = false;
     for (auto it = running.begin(); it != running.end();) {
-      int status = 0;
-      const pid_t r = ::waitpid(it->pid, &status, WNOHANG);
-      if (r == 0 || (r < 0 && errno == EINTR)) {
+      const auto ended = executor.poll(it->worker);
+      if (!ended) {
         ++it;
         continue;
       }
       reaped = true;
       const auto& c = st.scenarios[it->cell];
-      std::string failure;
-      if (r < 0) {
-        failure = std::string("waitpid: ") + std::strerror(errno);
-      } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        failure = describe_status(status);
-      } else {
+      std::string failure = *ended;
+      if (failure.empty()) {
         try {
           read_metrics_csv(it->dir / "metrics.csv");  // must be complete and well formed
           if ((c.keep_timeseries || o.all_timeseries) && !fs::exists(it->dir / "timeseries.csv"))
@@ -341,6 +428,7 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
       std::string keep_failure;  // finished, but its folder could not be written or moved
       if (failure.empty()) {
         try {
+          write_timing(it->dir, it->started, clock_type::now());
           // The executor may have rewritten it; the finished marker is our exact text.
           write_file_atomically(it->dir / "scenario.textproto", to_text(c.spec));
           const auto final_dir = layout.scenario(c.spec.id);
@@ -390,20 +478,10 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
 
   if (!running.empty() || stopped()) {
     outcome.interrupted = stopped();
-    // Stop every child's process group (the component processes of a DDS run with it).
-    for (const auto& j : running) ::kill(-j.pid, SIGTERM);
-    const auto deadline = clock_type::now() + std::chrono::duration<double>(o.kill_grace_s);
+    std::vector<int> workers_running;
+    for (const auto& j : running) workers_running.push_back(j.worker);
+    executor.stop(workers_running, o.kill_grace_s);
     for (const auto& j : running) {
-      int status = 0;
-      while (::waitpid(j.pid, &status, WNOHANG) == 0) {
-        if (clock_type::now() > deadline) {
-          ::kill(-j.pid, SIGKILL);
-          ::waitpid(j.pid, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-      ::kill(-j.pid, SIGKILL);  // stragglers of the group
       std::error_code ec;
       fs::remove_all(j.dir, ec);
     }

@@ -25,3 +25,7 @@ add_dependencies(test_run_colocate busride)
 # A real-time loop a rig can close (issue 25): summary figures, input age, the closed loop.
 busride_test(test_realtime_run DDS REAL_TIME SOURCES test_realtime_run.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_realtime_run busride)
+# Warm component pools (issue 32): A, B, A on one pool, the default study through the pool,
+# a pooled component killed mid-sweep.
+busride_test(test_component_pool DDS SOURCES test_component_pool.cpp LIBS busride_orchestration)
+add_dependencies(test_component_pool busride)

@@ -4,6 +4,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
+#include <optional>
+#include <set>
+#include <vector>
 
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
@@ -58,7 +62,79 @@ std::string component_id(const component_options& o) {
   return o.kind == "sensor" ? "sensor-" + o.seat : o.kind;
 }
 
+std::string pool_run_id(const std::string& pool, std::uint64_t n) {
+  return pool + "." + std::to_string(n);
+}
+
+namespace {
+
+// A pooled process: one participant for every run of the pool. Each run gets its own lockstep
+// runtime, stage, readers and writers (a run's samples carry its id, so nothing of an earlier run
+// is filed into the next), made on the participant every other process of the pool has long
+// discovered. It ends when the pool's orchestrator is gone (its lease or its end), or after a
+// failed run: a pool restarts its processes rather than trust a state a failure left behind.
+void host_pooled(const component_options& o, const component_body& body) {
+  const std::string id = component_id(o);
+  if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");
+  auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.pool));
+  auto assignments =
+      p->create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
+                                                 dds::qos_kind::state);
+  runtime::sender_guard guard(*p, o.pool);  // the pool's orchestrator: one participant
+  const std::string prefix = o.pool + ".";
+  const std::string orchestrator = runtime::participant_name(runtime::orchestrator_id, o.pool);
+  std::set<std::string> done;
+  std::vector<dds::scenario_assignment> batch;
+  std::vector<std::string> senders;
+  bool orchestrator_seen = false;
+  auto idle_since = std::chrono::steady_clock::now();
+  for (;;) {
+    std::optional<dds::scenario_assignment> next;
+    batch.clear();
+    senders.clear();
+    assignments.take(batch, &senders);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      if (!batch[i].run.starts_with(prefix) || done.count(batch[i].run)) continue;
+      guard.check("the pool's assignments", senders[i], dds::topic::scenario_assignment);
+      next = std::move(batch[i]);
+    }
+    if (!next) {
+      for (const auto& e : p->take_peer_events()) {
+        if (e.name != orchestrator) continue;
+        if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen = true;
+        if (e.kind == dds::peer_event_kind::lost) {
+          spdlog::info("{}: the orchestrator of pool {} is gone: exiting", id, o.pool);
+          return;
+        }
+      }
+      if (!orchestrator_seen &&
+          std::chrono::steady_clock::now() - idle_since > o.timeouts.start)
+        throw runtime::run_failure(id + ": no orchestrator of pool '" + o.pool + "' within " +
+                                   std::to_string(o.timeouts.start.count() / 1000.0) + " s");
+      p->wait_for_data(std::chrono::milliseconds(200));
+      continue;
+    }
+    done.insert(next->run);
+    runtime::component_runtime rt(*p, id, o.kind, next->run, o.timeouts, pacing_of(o.kind));
+    rt.set_participant_group(o.pool);
+    try {
+      const auto d = common::decode_run_setup(
+          next->config_text, "scenario assignment of run '" + next->run + "'");
+      spdlog::debug("{}: pooled run {} on domain {}, {} steps", id, next->run, o.domain,
+                    d.s.steps());
+      body(*p, rt, d);
+    } catch (const std::exception& e) {
+      rt.fail(e.what());
+      throw;
+    }
+    idle_since = std::chrono::steady_clock::now();
+  }
+}
+
+}  // namespace
+
 void host_component(const component_options& o, const component_body& body) {
+  if (!o.pool.empty()) return host_pooled(o, body);
   if (o.run.empty()) throw common::input_error("--run", "a run id is required");
   const std::string id = component_id(o);
   if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");  // before the participant's threads exist

@@ -52,6 +52,7 @@ component_runtime::component_runtime(dds::participant& p, std::string id, std::s
       id_(std::move(id)),
       kind_(std::move(kind)),
       run_(std::move(run)),
+      group_(run_),
       timeouts_(t),
       pacing_(pace),
       control_(p.create_reader<dds::step_grant>(dds::topic::run_control, dds::qos_kind::control)),
@@ -200,7 +201,7 @@ void component_runtime::pump(std::chrono::nanoseconds timeout) {
   take_grants(control_, dds::topic::run_control, control_synced_, false);
   if (grants_) take_grants(*grants_, grant_topic_, grant_synced_, true);
   for (const auto& e : p_.take_peer_events()) {
-    if (e.name != participant_name(orchestrator_id, run_)) continue;
+    if (e.name != participant_name(orchestrator_id, group_)) continue;
     if (e.kind == dds::peer_event_kind::discovered) orchestrator_seen_ = true;
     if (e.kind == dds::peer_event_kind::lost)
       throw run_failure(id_ + ": lost the orchestrator (its lease expired) after step " +
@@ -369,6 +370,7 @@ coordinator::coordinator(dds::participant& p, std::string run, std::vector<std::
                          grant_policy policy, timeouts t)
     : p_(p),
       run_(std::move(run)),
+      group_(run_),
       components_(std::move(components)),
       policy_(policy),
       timeouts_(t),
@@ -478,7 +480,7 @@ void coordinator::pump(std::chrono::nanoseconds) {
   }
   for (const auto& e : p_.take_peer_events()) {
     if (e.kind != dds::peer_event_kind::lost) continue;
-    const auto suffix = "@" + run_;
+    const auto suffix = "@" + group_;
     if (e.name.size() <= suffix.size() ||
         e.name.compare(e.name.size() - suffix.size(), suffix.size(), suffix) != 0)
       continue;

@@ -58,6 +58,7 @@ struct run_result {
   // From the first grant to the last step's completion by the end of the chain: wall_s without
   // the sinks' end of run (the evaluator's rating and metrics).
   double stepping_s = 0;
+  std::chrono::steady_clock::time_point first_grant{};  // when stepping began
   common::step_index steps = 0;
   // Grant-to-completion latency (one sample per grant: every step in strict lockstep).
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;

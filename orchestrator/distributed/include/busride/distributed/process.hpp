@@ -6,6 +6,8 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,11 @@ class child_processes {
 
   // Starts argv[0] with argv. Throws std::runtime_error naming the program if it cannot start.
   pid_t spawn(const std::string& name, const std::vector<std::string>& argv);
+  // The same, its standard output and error into the file `log` (truncated).
+  pid_t spawn(const std::string& name, const std::vector<std::string>& argv,
+              const std::filesystem::path& log);
+  // The children running (not yet reaped): name → pid.
+  std::map<std::string, pid_t> pids() const;
   // Reaps children that exited since the last call (never blocks).
   std::vector<child_exit> poll();
   // Waits up to `timeout` for every child; returns those that exited meanwhile.

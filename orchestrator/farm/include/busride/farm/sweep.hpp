@@ -14,6 +14,9 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <chrono>
+#include <map>
+#include <optional>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -44,9 +47,28 @@ class scenario_executor {
   virtual std::string name() const = 0;
   // Starts the scenario in a child process (a new process group) writing into `dir`, which
   // exists and is empty; `worker` is the slot in [0, workers). Returns the child's pid.
+  // (An executor that runs its scenarios otherwise overrides start, poll and stop instead.)
   virtual pid_t launch(const study_scenario& cell, const std::filesystem::path& dir, int worker,
-                       bool timeseries) = 0;
+                       bool timeseries);
+  // How the sweep drives a scenario; by default as the child process launch() returns.
+  // start: the scenario begins on `worker` (idle). poll: nullopt while it runs; once it has
+  // ended, "" when it succeeded (its files are then checked) or what went wrong.
+  virtual void start(const study_scenario& cell, const std::filesystem::path& dir, int worker,
+                     bool timeseries);
+  virtual std::optional<std::string> poll(int worker);
+  // Ends the scenarios still running on `workers` (an interrupted sweep): SIGTERM, then SIGKILL
+  // after grace_s.
+  virtual void stop(const std::vector<int>& workers, double grace_s);
+
+ private:
+  std::map<int, pid_t> pids_;  // worker → the child process of its scenario
 };
+
+// What a scenario's run leaves for the sweep's timing (timing.textproto, summary.json): the
+// CLOCK_MONOTONIC time of its first step and the seconds from there to its last step, in
+// dir/stepping.txt ("<ns> <s>").
+void write_stepping_file(const std::filesystem::path& dir,
+                         std::chrono::steady_clock::time_point first_step, double stepping_s);
 
 std::unique_ptr<scenario_executor> make_in_process_executor();
 

@@ -4,6 +4,7 @@
 // and hands everything to the component's body (services/<name>/component). A failure of the
 // body is reported to the orchestrator (runtime::component_runtime::fail) before it propagates.
 // Knows no physics: the bodies do.
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -17,6 +18,10 @@ struct component_options {
   std::string kind;  // road | vehicle | occupant | evaluator | sensor
   std::string id;    // empty: the kind (sensor: "sensor-<seat>")
   std::string run;
+  // Non-empty: a pooled process (issue 32) that serves run after run on one participant
+  // ("<id>@<pool>"): each assignment on the domain whose run id starts with "<pool>." is a run
+  // of its own, with the stage set up and initialized again; `run` is then unused.
+  std::string pool;
   int domain = 0;
   dds::vendor vendor = dds::vendor::fast;
   std::string csv;     // sensor: recorded floor acceleration
@@ -45,8 +50,12 @@ common::step_index steps_per_sample(const common::distributed_setup& d);
 // The id a component of these options takes part under (also its participant name).
 std::string component_id(const component_options& options);
 
-// Runs `body` until the run's shutdown. Throws common::input_error for bad options or a bad
+// Runs `body` until the run's shutdown (a pooled process: for every run assigned to its pool,
+// until the orchestrator's participant is gone or a run fails). Throws common::input_error for bad options or a bad
 // assignment, and rethrows whatever the body throws after reporting it to the orchestrator.
 void host_component(const component_options& options, const component_body& body);
+
+// The run ids of a pool: "<pool>.<n>".
+std::string pool_run_id(const std::string& pool, std::uint64_t n);
 
 }  // namespace busride::component

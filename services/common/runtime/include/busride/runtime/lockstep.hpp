@@ -190,6 +190,9 @@ class component_runtime {
                     timeouts t = {}, pacing pace = {});
   const std::string& id() const { return id_; }
   const std::string& run() const { return run_; }
+  // The participant-name group of the orchestrator whose lease it watches: the run (default), or
+  // the pool a pooled component serves run after run (its participants named "<id>@<pool>").
+  void set_participant_group(std::string group) { group_ = std::move(group); }
 
   // The scenario assignment of this run (TRANSIENT_LOCAL: it may have been published earlier).
   dds::scenario_assignment wait_assignment();
@@ -258,7 +261,7 @@ class component_runtime {
                    bool step_grants);
 
   dds::participant& p_;
-  std::string id_, kind_, run_;
+  std::string id_, kind_, run_, group_;
   timeouts timeouts_;
   pacing pacing_;
   dds::reader<dds::step_grant> control_;
@@ -296,6 +299,9 @@ class coordinator {
               grant_policy policy, timeouts t = {});
 
   void assign(const dds::scenario_assignment& a);
+  // The participant-name group of the members, whose lost leases fail the run: the run
+  // (default), or the pool whose processes serve run after run ("<id>@<pool>").
+  void set_participant_group(std::string group) { group_ = std::move(group); }
   // How `component` takes part (as its own runtime was told): whether it reads step grants and
   // how far it may lag before it holds the grant back (a pure sink such as an evaluator: off the
   // critical path, with a bound that keeps the transport's queues finite; a component upstream
@@ -370,7 +376,7 @@ class coordinator {
   bool idle_wait(std::chrono::nanoseconds timeout);
 
   dds::participant& p_;
-  std::string run_;
+  std::string run_, group_;
   std::vector<std::string> components_;
   grant_policy policy_;
   timeouts timeouts_;
