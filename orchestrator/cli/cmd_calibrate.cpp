@@ -14,10 +14,10 @@
 
 #include "busride/chain/chain.hpp"
 #include "busride/common/error.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/evaluator/acceleration_csv.hpp"
 #include "busride/evaluator/comparison.hpp"
 #include "busride/farm/results.hpp"
-#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 #include "busride/optim/parameters.hpp"
 #include "busride/report/gnuplot.hpp"

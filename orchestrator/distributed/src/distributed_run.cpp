@@ -594,7 +594,9 @@ component_pool::component_pool(pool_options options) : o_(std::move(options)) {
   dds::validate_domain_id(o_.domain, "pool domain");
 }
 
-component_pool::~component_pool() { stop(); }
+component_pool::~component_pool() {
+  stop();
+}
 
 void component_pool::stop() {
   children_.terminate_all();

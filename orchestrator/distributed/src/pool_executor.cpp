@@ -159,7 +159,8 @@ std::string run_one(component_pool& pool, const dds_executor_options& options, c
     pool_options po;
     po.name = fmt::format("sweep{}w{}", static_cast<long>(::getppid()), worker);
     po.domain = domain;
-    po.default_vendor = options.vendor.empty() ? dds::vendor::fast : dds::parse_vendor(options.vendor);
+    po.default_vendor =
+        options.vendor.empty() ? dds::vendor::fast : dds::parse_vendor(options.vendor);
     po.executable = options.busride.string();
     po.log_dir = log_dir;
     component_pool pool(po);

@@ -67,13 +67,12 @@ class stepping_clock final : public timeseries_sink {
 
 void write_stepping_file(const fs::path& dir, clock_type::time_point first_step,
                          double stepping_s) {
-  write_file_atomically(
-      dir / "stepping.txt",
-      fmt::format("{} {:.9f}\n",
-                  std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      first_step.time_since_epoch())
-                      .count(),
-                  stepping_s));
+  write_file_atomically(dir / "stepping.txt",
+                        fmt::format("{} {:.9f}\n",
+                                    std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        first_step.time_since_epoch())
+                                        .count(),
+                                    stepping_s));
 }
 
 void run_scenario_here(const study_scenario& cell, const fs::path& dir, bool timeseries) {
@@ -85,7 +84,8 @@ void run_scenario_here(const study_scenario& cell, const fs::path& dir, bool tim
   timeseries_tee out(sinks);
   const auto metrics = run_in_process(cell.spec, out, {.rate = true});
   write_metrics_csv(metrics, dir / "metrics.csv");
-  write_stepping_file(dir, clock.first, std::chrono::duration<double>(clock.last - clock.first).count());
+  write_stepping_file(dir, clock.first,
+                      std::chrono::duration<double>(clock.last - clock.first).count());
   write_file_atomically(dir / "scenario.textproto", to_text(cell.spec));
 }
 

@@ -77,9 +77,8 @@ void host_pooled(const component_options& o, const component_body& body) {
   const std::string id = component_id(o);
   if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");
   auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.pool));
-  auto assignments =
-      p->create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
-                                                 dds::qos_kind::state);
+  auto assignments = p->create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
+                                                                dds::qos_kind::state);
   runtime::sender_guard guard(*p, o.pool);  // the pool's orchestrator: one participant
   const std::string prefix = o.pool + ".";
   const std::string orchestrator = runtime::participant_name(runtime::orchestrator_id, o.pool);
@@ -107,8 +106,7 @@ void host_pooled(const component_options& o, const component_body& body) {
           return;
         }
       }
-      if (!orchestrator_seen &&
-          std::chrono::steady_clock::now() - idle_since > o.timeouts.start)
+      if (!orchestrator_seen && std::chrono::steady_clock::now() - idle_since > o.timeouts.start)
         throw runtime::run_failure(id + ": no orchestrator of pool '" + o.pool + "' within " +
                                    std::to_string(o.timeouts.start.count() / 1000.0) + " s");
       p->wait_for_data(std::chrono::milliseconds(200));
@@ -118,8 +116,8 @@ void host_pooled(const component_options& o, const component_body& body) {
     runtime::component_runtime rt(*p, id, o.kind, next->run, o.timeouts, pacing_of(o.kind));
     rt.set_participant_group(o.pool);
     try {
-      const auto d = common::decode_run_setup(
-          next->config_text, "scenario assignment of run '" + next->run + "'");
+      const auto d = common::decode_run_setup(next->config_text,
+                                              "scenario assignment of run '" + next->run + "'");
       spdlog::debug("{}: pooled run {} on domain {}, {} steps", id, next->run, o.domain,
                     d.s.steps());
       body(*p, rt, d);

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "busride/scenario/run_setup.hpp"
+#include "busride/chain/timeseries.hpp"
 #include "busride/dds/topics.hpp"
 #include "busride/dds/transport.hpp"
-#include "busride/chain/timeseries.hpp"
 #include "busride/runtime/lockstep.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "run_summary.pb.h"
 
 namespace busride::orchestration {

@@ -23,8 +23,8 @@
 namespace busride::orchestration {
 
 struct pool_options {
-  std::string name = "pool";  // the prefix of its participant groups and run ids
-  int domain = 0;             // the pool's own domain (a sweep: its worker's)
+  std::string name = "pool";                  // the prefix of its participant groups and run ids
+  int domain = 0;                             // the pool's own domain (a sweep: its worker's)
   std::map<std::string, dds::vendor> vendor;  // kind (or "orchestrator") → vendor
   dds::vendor default_vendor = dds::vendor::fast;
   std::string executable = "/proc/self/exe";  // spawned as `<exe> component KIND --pool ...`

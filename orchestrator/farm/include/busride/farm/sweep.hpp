@@ -15,11 +15,11 @@
 
 #include <atomic>
 #include <chrono>
-#include <map>
-#include <optional>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 

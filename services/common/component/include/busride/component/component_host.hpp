@@ -8,9 +8,9 @@
 #include <functional>
 #include <string>
 
-#include "busride/scenario/run_setup.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/lockstep.hpp"
+#include "busride/scenario/run_setup.hpp"
 
 namespace busride::component {
 
@@ -51,8 +51,9 @@ common::step_index steps_per_sample(const common::distributed_setup& d);
 std::string component_id(const component_options& options);
 
 // Runs `body` until the run's shutdown (a pooled process: for every run assigned to its pool,
-// until the orchestrator's participant is gone or a run fails). Throws common::input_error for bad options or a bad
-// assignment, and rethrows whatever the body throws after reporting it to the orchestrator.
+// until the orchestrator's participant is gone or a run fails). Throws common::input_error for bad
+// options or a bad assignment, and rethrows whatever the body throws after reporting it to the
+// orchestrator.
 void host_component(const component_options& options, const component_body& body);
 
 // The run ids of a pool: "<pool>.<n>".
