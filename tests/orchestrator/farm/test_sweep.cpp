@@ -12,6 +12,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "busride/chain/chain.hpp"
@@ -44,6 +45,17 @@ sweeps {
   timeseries_speed_kmh: -1
 }
 )";
+}
+
+// A summary.json without its lines of measured times (setup_s, stepping_s).
+std::string without_timing(const std::string& json) {
+  std::istringstream in(json);
+  std::string out, line;
+  while (std::getline(in, line))
+    if (line.find("\"setup_s\"") == std::string::npos &&
+        line.find("\"stepping_s\"") == std::string::npos)
+      out += line + "\n";
+  return out;
 }
 
 orch::study write_and_load(const fs::path& file, const std::string& text) {
@@ -142,8 +154,12 @@ TEST(Sweep, ShardedAndMergedEqualsUnshardedAndRerunSkipsFinished) {
   EXPECT_EQ(merged.missing_size(), 0);
   EXPECT_EQ(read_file(dir.path / "merged" / "results.csv"),
             read_file(dir.path / "all" / "results.csv"));
-  EXPECT_EQ(read_file(dir.path / "merged" / "summary.json"),
-            read_file(dir.path / "all" / "summary.json"));
+  // The same summary but for the times measured (each scenario's set-up and stepping seconds,
+  // which the shards measured in runs of their own).
+  const auto merged_json = read_file(dir.path / "merged" / "summary.json");
+  EXPECT_NE(merged_json.find("\"setup_s\""), std::string::npos);
+  EXPECT_EQ(without_timing(merged_json),
+            without_timing(read_file(dir.path / "all" / "summary.json")));
 
   // A merge of only two shards says what is missing.
   const auto partial = orch::merge_results({parts[0], parts[1]}, dir.path / "partial", false);
