@@ -34,6 +34,7 @@ struct sweep_cli {
   std::string dds;
   bool secure = false;
   std::string pool = "on";
+  std::vector<std::string> colocate;
   bool timeseries = false;
   int grant_window = 16;
   int retries = 1;
@@ -73,6 +74,9 @@ runner setup(CLI::App& app) {
                  "processes per scenario (also what --secure takes)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  app.add_option("--colocate", o->colocate,
+                 "dds: run these stages of every scenario as one process (KIND,KIND,…; "
+                 "repeatable; as `busride run --colocate`)");
   app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
   app.add_flag("--secure", o->secure,
                "dds: each scenario's run with DDS Security (`busride run --secure`: a CA and "
@@ -96,6 +100,10 @@ runner setup(CLI::App& app) {
     if (executor_name.empty()) executor_name = has_command("run") ? "dds" : "in-process";
     if (executor_name == "dds" && !has_command("run"))
       throw common::input_error("--executor", "dds needs `busride run`, which this build lacks");
+    if (!o->colocate.empty() && executor_name != "dds")
+      throw common::input_error("--colocate",
+                                "co-locates the processes of --executor dds (the in-process "
+                                "executor runs every stage in one process anyway)");
     if (o->secure && executor_name != "dds")
       throw common::input_error("--secure",
                                 "DDS Security needs --executor dds (the in-process "
@@ -108,6 +116,10 @@ runner setup(CLI::App& app) {
       d.secure = o->secure;
       d.workers = o->workers;
       d.grant_window = o->grant_window;
+      for (const auto& g : o->colocate) {
+        (void)busride::common::colocation_group(g, "--colocate " + g);  // named before it starts
+        d.colocate.push_back(g);
+      }
       // DDS Security makes a run's credentials per run: its runs keep their own processes.
       if (o->pool == "on" && !o->secure)
         executor = orch::make_pool_executor(d);

@@ -115,6 +115,8 @@ std::string run_one(component_pool& pool, const dds_executor_options& options, c
     if (options.grant_window > 0 && d.s.coupling_mode == coupling::one_way)
       d.grant_window = options.grant_window;
     apply_extra_arguments(options.extra_arguments, d);
+    for (const auto& g : options.colocate)
+      d.colocate.push_back(common::colocation_group(g, "--colocate " + g));
     std::optional<csv_sink> series;
     if (timeseries) series.emplace(dir / "timeseries.csv");
     const auto r = pool.run(d, series ? &*series : nullptr, &summary);

@@ -161,6 +161,7 @@ class dds_executor final : public scenario_executor {
     if (timeseries) args.push_back("--timeseries");
     if (options_.secure) args.push_back("--secure");
     args.insert(args.end(), options_.extra_arguments.begin(), options_.extra_arguments.end());
+    for (const auto& g : options_.colocate) args.insert(args.end(), {"--colocate", g});
     if (options_.grant_window > 0 && cell.spec.coupling_mode == coupling::one_way) {
       args.push_back("--grant-window");
       args.push_back(std::to_string(options_.grant_window));

@@ -86,6 +86,9 @@ struct dds_executor_options {
   std::vector<std::pair<std::string, std::string>> environment;
   // Further options of every `busride run` (e.g. calibrate's --floor-from-csv REC --floor-seat S).
   std::vector<std::string> extra_arguments;
+  // Stages run together in one process, each group as `busride run --colocate` takes it
+  // ("road,vehicle,occupant,evaluator").
+  std::vector<std::string> colocate;
 };
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options);
 // The loopback-only profile variables for child processes.
