@@ -36,7 +36,7 @@ struct sweep_cli {
   std::string pool = "on";
   std::vector<std::string> colocate;
   bool timeseries = false;
-  int grant_window = 16;
+  int grant_window = 256;
   int retries = 1;
   bool no_report = false;
   std::string progress = "auto";

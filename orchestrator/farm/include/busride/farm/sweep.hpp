@@ -78,9 +78,11 @@ struct dds_executor_options {
   bool secure = false;            // `busride run --secure`: DDS Security, credentials per run
   int workers = 1;                // one distinct safe domain id per worker slot
   std::uint64_t domain_seed = 0;  // 0 = from the pid (two sweeps on a host get other domains)
-  // --grant-window of one-way scenarios (steps granted ahead, results identical, ~4x faster at
-  // 16 than strict lockstep); 0 = the run command's default. Two-way runs keep the default.
-  int grant_window = 16;
+  // --grant-window of one-way scenarios (steps granted ahead; the results are the same at any
+  // window). 256: the default study on its pools on 2 cores took half the wall time of 16,
+  // measured side by side; far larger windows stalled (4096: 4x slower than 256). 0 = the run
+  // command's default. Two-way runs keep the default.
+  int grant_window = 256;
   // Environment of the children on top of this process's: by default the loopback-only
   // profiles of configs/dds (CYCLONEDDS_URI, FASTRTPS/FASTDDS_DEFAULT_PROFILES_FILE).
   std::vector<std::pair<std::string, std::string>> environment;
