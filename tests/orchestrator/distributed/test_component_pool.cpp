@@ -74,6 +74,16 @@ std::size_t finished_scenarios(const fs::path& out) {
   return n;
 }
 
+// Whether a scenario under way (a .tmp- folder) has started stepping.
+bool granting(const fs::path& out) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "scenarios", ec))
+    if (e.path().filename().string().starts_with(".tmp-") &&
+        slurp(e.path() / "log.txt").find("ready, granting") != std::string::npos)
+      return true;
+  return false;
+}
+
 }  // namespace
 
 // results.csv of the default study (2 workers) through the pool, byte for byte that of a process
@@ -121,10 +131,9 @@ TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
   std::atomic<bool> done{false};
   std::thread killer([&] {
     while (!done.load()) {
-      if (finished_scenarios(dir / "pool") >= 1) {
-        // Into the second scenario's run (its set-up and 5000 steps take some 0.3 s): a kill
-        // between two runs would only make the pool start afresh, with nothing to retry.
-        std::this_thread::sleep_for(std::chrono::milliseconds(60));
+      // In the second scenario's run, once it is granting steps (its log says so): a kill
+      // between two runs would only make the pool start afresh, with nothing to retry.
+      if (finished_scenarios(dir / "pool") >= 1 && granting(dir / "pool")) {
         const pid_t p = pooled_pid(name + "1", "vehicle");
         if (p > 0 && ::kill(p, SIGKILL) == 0) {
           killed.store(p);
