@@ -149,6 +149,7 @@ runner setup(CLI::App& app) {
       d.busride = fs::canonical("/proc/self/exe");
       d.vendor = o->dds;
       d.workers = o->workers;
+      d.grant_window = orch::default_grant_window(o->dds);
       executor = o->pool == "on" ? orch::make_pool_executor(d) : orch::make_dds_executor(d);
     } else {
       executor = orch::make_in_process_executor();

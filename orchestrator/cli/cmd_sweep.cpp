@@ -36,7 +36,7 @@ struct sweep_cli {
   std::string pool = "on";
   std::vector<std::string> colocate;
   bool timeseries = false;
-  int grant_window = 256;
+  int grant_window = 0;  // 0: orch::default_grant_window(dds)
   int retries = 1;
   bool no_report = false;
   std::string progress = "auto";
@@ -82,9 +82,9 @@ runner setup(CLI::App& app) {
                "dds: each scenario's run with DDS Security (`busride run --secure`: a CA and "
                "certificates of its own)");
   app.add_option("--grant-window", o->grant_window,
-                 "dds: steps granted ahead for one-way runs (1 = strict lockstep; same results)")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
+                 "dds: steps granted ahead for one-way runs (1 = strict lockstep; same results; "
+                 "default 256, with --dds cyclone 16)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--retries", o->retries, "run a failed scenario again up to this many times")
       ->check(CLI::Range(0, 10))
       ->capture_default_str();
@@ -115,7 +115,7 @@ runner setup(CLI::App& app) {
       d.vendor = o->dds;
       d.secure = o->secure;
       d.workers = o->workers;
-      d.grant_window = o->grant_window;
+      d.grant_window = o->grant_window > 0 ? o->grant_window : orch::default_grant_window(o->dds);
       for (const auto& g : o->colocate) {
         (void)busride::common::colocation_group(g, "--colocate " + g);  // named before it starts
         d.colocate.push_back(g);

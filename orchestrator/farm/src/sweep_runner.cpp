@@ -305,6 +305,10 @@ void scenario_executor::stop(const std::vector<int>& workers, double grace_s) {
   for (const int w : workers) pids_.erase(w);
 }
 
+int default_grant_window(const std::string& vendor) {
+  return vendor == "cyclone" ? 16 : 256;
+}
+
 std::vector<std::pair<std::string, std::string>> loopback_dds_environment() {
   const fs::path dds = fs::path(vehicle::config_dir()) / "dds";
   const auto fast = (dds / "fastdds-loopback.xml").string();

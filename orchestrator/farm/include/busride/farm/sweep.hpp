@@ -79,9 +79,8 @@ struct dds_executor_options {
   int workers = 1;                // one distinct safe domain id per worker slot
   std::uint64_t domain_seed = 0;  // 0 = from the pid (two sweeps on a host get other domains)
   // --grant-window of one-way scenarios (steps granted ahead; the results are the same at any
-  // window). 256: the default study on its pools on 2 cores took half the wall time of 16,
-  // measured side by side; far larger windows stalled (4096: 4x slower than 256). 0 = the run
-  // command's default. Two-way runs keep the default.
+  // window; default_grant_window(vendor)). 0 = the run command's default. Two-way runs keep the
+  // default.
   int grant_window = 256;
   // Environment of the children on top of this process's: by default the loopback-only
   // profiles of configs/dds (CYCLONEDDS_URI, FASTRTPS/FASTDDS_DEFAULT_PROFILES_FILE).
@@ -93,6 +92,12 @@ struct dds_executor_options {
   std::vector<std::string> colocate;
 };
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options);
+// The grant window of a sweep's one-way scenarios with this --dds vendor (empty: Fast DDS): 256
+// for Fast DDS (the default study on its pools on 2 cores took half the wall time of 16, measured
+// side by side; 4096 stalled, 4x slower than 256); 16 for Cyclone, whose writers hold at most a
+// 512 kB high watermark unacknowledged (dds.md) and a 29-seat scenario's body responses of 256
+// steps are about that much.
+int default_grant_window(const std::string& vendor);
 // The loopback-only profile variables for child processes.
 std::vector<std::pair<std::string, std::string>> loopback_dds_environment();
 // Distinct safe DDS domain ids, one per worker.
