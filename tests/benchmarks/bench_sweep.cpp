@@ -7,7 +7,8 @@
 //     scenario after scenario), 1 and 2 workers;
 //   - through DDS with a process set per scenario (`busride run` per scenario, its component
 //     processes in the worker's own domain, loopback-only profiles), 1 and 2 workers;
-// then the whole default study on the three, 2 workers each, with each one's ratio to in process
+// then the whole default study on the three (and on pools whose four stages share one process,
+// `sweep --colocate`), 2 workers each, with each one's ratio to in process
 // (aim, issue 32: the pool within 3x of in process) and the per-scenario overhead: the mean
 // set-up time of a scenario (summary.json's setup_s: from its start to its first step) and the
 // wall time per scenario and worker beyond the in-process run's. DDS rows are skipped while this
@@ -61,12 +62,14 @@ measurement run(const orch::study& st, const std::string& executor, int workers,
                        fmt::format("busride-bench-sweep-{}-{}-{}", ::getpid(), executor, workers);
   fs::remove_all(out);
   std::unique_ptr<orch::scenario_executor> exec;
-  if (executor == "dds" || executor == "pool") {
+  if (executor != "in-process") {
     orch::dds_executor_options d;
     d.busride = busride_exe();
     d.workers = workers;
     d.environment = orch::loopback_dds_environment();
-    exec = executor == "pool" ? orch::make_pool_executor(d) : orch::make_dds_executor(d);
+    // The four stages of a scenario in one pooled process (`sweep --colocate`).
+    if (executor == "pool-colocated") d.colocate = {"road,vehicle,occupant,evaluator"};
+    exec = executor == "dds" ? orch::make_dds_executor(d) : orch::make_pool_executor(d);
   } else {
     exec = orch::make_in_process_executor();
   }
@@ -157,6 +160,10 @@ BENCHMARK_CAPTURE(BM_DefaultStudy, pool, std::string("pool"))
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_DefaultStudy, pool_colocated, std::string("pool-colocated"))
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_DefaultStudy, dds, std::string("dds"))
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
@@ -183,7 +190,7 @@ int main(int argc, char** argv) {
   if (g_results.count(base)) {
     const auto& in = g_results[base];
     std::cout << fmt::format("Default study, 2 workers: in process {:.2f} s\n", in.wall_s);
-    for (const char* e : {"pool", "dds"}) {
+    for (const char* e : {"pool", "pool-colocated", "dds"}) {
       const auto key = fmt::format("default study, {} x2", e);
       if (!g_results.count(key)) continue;
       const auto& m = g_results[key];
@@ -191,7 +198,7 @@ int main(int argc, char** argv) {
       const double overhead =
           m.scenarios > 0 ? (m.wall_s - in.wall_s) * 2.0 / static_cast<double>(m.scenarios) : 0.0;
       std::cout << fmt::format(
-          "  {:<5} {:>6.2f} s, ratio to in process {:.2f}{}; per scenario: set-up {:.3f} s, "
+          "  {:<14} {:>6.2f} s, ratio to in process {:.2f}{}; per scenario: set-up {:.3f} s, "
           "{:.3f} s of wall per worker beyond in process\n",
           e, m.wall_s, in.wall_s > 0 ? m.wall_s / in.wall_s : 0.0,
           std::string(e) == "pool"
