@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "busride/common/error.hpp"
+#include "busride/distributed/pool.hpp"
 #include "busride/farm/sweep.hpp"
 #include "cli/command.hpp"
 
@@ -33,8 +34,10 @@ struct sweep_cli {
   std::string executor;  // default: dds when `busride run` exists, else in-process
   std::string dds;
   bool secure = false;
+  std::string pool = "on";
+  std::vector<std::string> colocate;
   bool timeseries = false;
-  int grant_window = 16;
+  int grant_window = 0;  // 0: orch::default_grant_window(dds)
   int retries = 1;
   bool no_report = false;
   std::string progress = "auto";
@@ -69,14 +72,23 @@ runner setup(CLI::App& app) {
          "or in-process (baseline); default dds when available")
       ->check(CLI::IsMember({"dds", "in-process"}));
   app.add_option("--dds", o->dds, "DDS vendor passed to `busride run` (fast | cyclone)");
+  app.add_option("--pool", o->pool,
+                 "dds: on = each worker keeps one warm set of component processes and runs its "
+                 "scenarios on it one after the other; off = a `busride run` with its own "
+                 "processes per scenario (also what --secure takes)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--colocate", o->colocate,
+                 "dds: run these stages of every scenario as one process (KIND,KIND,…; "
+                 "repeatable; as `busride run --colocate`)");
   app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
   app.add_flag("--secure", o->secure,
                "dds: each scenario's run with DDS Security (`busride run --secure`: a CA and "
                "certificates of its own)");
   app.add_option("--grant-window", o->grant_window,
-                 "dds: steps granted ahead for one-way runs (1 = strict lockstep; same results)")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
+                 "dds: steps granted ahead for one-way runs (1 = strict lockstep; same results; "
+                 "default 256, with --dds cyclone 16)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--retries", o->retries, "run a failed scenario again up to this many times")
       ->check(CLI::Range(0, 10))
       ->capture_default_str();
@@ -106,6 +118,10 @@ runner setup(CLI::App& app) {
     if (executor_name.empty()) executor_name = has_command("run") ? "dds" : "in-process";
     if (executor_name == "dds" && !has_command("run"))
       throw common::input_error("--executor", "dds needs `busride run`, which this build lacks");
+    if (!o->colocate.empty() && executor_name != "dds")
+      throw common::input_error("--colocate",
+                                "co-locates the processes of --executor dds (the in-process "
+                                "executor runs every stage in one process anyway)");
     if (o->secure && executor_name != "dds")
       throw common::input_error("--secure",
                                 "DDS Security needs --executor dds (the in-process "
@@ -117,8 +133,16 @@ runner setup(CLI::App& app) {
       d.vendor = o->dds;
       d.secure = o->secure;
       d.workers = o->workers;
-      d.grant_window = o->grant_window;
-      executor = orch::make_dds_executor(d);
+      d.grant_window = o->grant_window > 0 ? o->grant_window : orch::default_grant_window(o->dds);
+      for (const auto& g : o->colocate) {
+        (void)busride::common::colocation_group(g, "--colocate " + g);  // named before it starts
+        d.colocate.push_back(g);
+      }
+      // DDS Security makes a run's credentials per run: its runs keep their own processes.
+      if (o->pool == "on" && !o->secure)
+        executor = orch::make_pool_executor(d);
+      else
+        executor = orch::make_dds_executor(d);
     } else {
       executor = orch::make_in_process_executor();
     }

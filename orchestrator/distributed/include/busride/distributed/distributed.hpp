@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "busride/scenario/run_setup.hpp"
+#include "busride/chain/timeseries.hpp"
 #include "busride/dds/topics.hpp"
 #include "busride/dds/transport.hpp"
-#include "busride/chain/timeseries.hpp"
 #include "busride/runtime/lockstep.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "run_summary.pb.h"
 
 namespace busride::orchestration {
@@ -58,6 +58,7 @@ struct run_result {
   // From the first grant to the last step's completion by the end of the chain: wall_s without
   // the sinks' end of run (the evaluator's rating and metrics).
   double stepping_s = 0;
+  std::chrono::steady_clock::time_point first_grant{};  // when stepping began
   common::step_index steps = 0;
   // Grant-to-completion latency (one sample per grant: every step in strict lockstep).
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;

@@ -14,9 +14,12 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,9 +47,28 @@ class scenario_executor {
   virtual std::string name() const = 0;
   // Starts the scenario in a child process (a new process group) writing into `dir`, which
   // exists and is empty; `worker` is the slot in [0, workers). Returns the child's pid.
+  // (An executor that runs its scenarios otherwise overrides start, poll and stop instead.)
   virtual pid_t launch(const study_scenario& cell, const std::filesystem::path& dir, int worker,
-                       bool timeseries) = 0;
+                       bool timeseries);
+  // How the sweep drives a scenario; by default as the child process launch() returns.
+  // start: the scenario begins on `worker` (idle). poll: nullopt while it runs; once it has
+  // ended, "" when it succeeded (its files are then checked) or what went wrong.
+  virtual void start(const study_scenario& cell, const std::filesystem::path& dir, int worker,
+                     bool timeseries);
+  virtual std::optional<std::string> poll(int worker);
+  // Ends the scenarios still running on `workers` (an interrupted sweep): SIGTERM, then SIGKILL
+  // after grace_s.
+  virtual void stop(const std::vector<int>& workers, double grace_s);
+
+ private:
+  std::map<int, pid_t> pids_;  // worker → the child process of its scenario
 };
+
+// What a scenario's run leaves for the sweep's timing (timing.textproto, summary.json): the
+// CLOCK_MONOTONIC time of its first step and the seconds from there to its last step, in
+// dir/stepping.txt ("<ns> <s>").
+void write_stepping_file(const std::filesystem::path& dir,
+                         std::chrono::steady_clock::time_point first_step, double stepping_s);
 
 std::unique_ptr<scenario_executor> make_in_process_executor();
 
@@ -56,16 +78,26 @@ struct dds_executor_options {
   bool secure = false;            // `busride run --secure`: DDS Security, credentials per run
   int workers = 1;                // one distinct safe domain id per worker slot
   std::uint64_t domain_seed = 0;  // 0 = from the pid (two sweeps on a host get other domains)
-  // --grant-window of one-way scenarios (steps granted ahead, results identical, ~4x faster at
-  // 16 than strict lockstep); 0 = the run command's default. Two-way runs keep the default.
-  int grant_window = 16;
+  // --grant-window of one-way scenarios (steps granted ahead; the results are the same at any
+  // window; default_grant_window(vendor)). 0 = the run command's default. Two-way runs keep the
+  // default.
+  int grant_window = 256;
   // Environment of the children on top of this process's: by default the loopback-only
   // profiles of configs/dds (CYCLONEDDS_URI, FASTRTPS/FASTDDS_DEFAULT_PROFILES_FILE).
   std::vector<std::pair<std::string, std::string>> environment;
   // Further options of every `busride run` (e.g. calibrate's --floor-from-csv REC --floor-seat S).
   std::vector<std::string> extra_arguments;
+  // Stages run together in one process, each group as `busride run --colocate` takes it
+  // ("road,vehicle,occupant,evaluator").
+  std::vector<std::string> colocate;
 };
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options);
+// The grant window of a sweep's one-way scenarios with this --dds vendor (empty: Fast DDS): 256
+// for Fast DDS (the default study on its pools on 2 cores took half the wall time of 16, measured
+// side by side; 4096 stalled, 4x slower than 256); 16 for Cyclone, whose writers hold at most a
+// 512 kB high watermark unacknowledged (dds.md) and a 29-seat scenario's body responses of 256
+// steps are about that much.
+int default_grant_window(const std::string& vendor);
 // The loopback-only profile variables for child processes.
 std::vector<std::pair<std::string, std::string>> loopback_dds_environment();
 // Distinct safe DDS domain ids, one per worker.
