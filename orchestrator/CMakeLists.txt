@@ -5,8 +5,18 @@
 #   farm/         studies, sweeps, shards, merge, results files
 #   report/       the HTML report of a sweep
 #   optim/        design parameters by path, `busride optimize` and `busride calibrate` (NLopt)
+#   monitor/      the live view in the browser (`--monitor`): its own library, busride_monitor,
+#                 an HTTP server with no DDS that the run and the sweep hand snapshots
 # They form one library, busride_orchestration (the farm writes the report, the report reads
 # the farm's results).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # libcpp-httplib-dev
+add_library(busride_monitor STATIC monitor/src/monitor_server.cpp monitor/src/monitor_pages.cpp)
+target_include_directories(busride_monitor PUBLIC monitor/include)
+busride_warnings(busride_monitor)
+target_link_libraries(busride_monitor PUBLIC busride_common nlohmann_json::nlohmann_json
+  Threads::Threads PRIVATE PkgConfig::HTTPLIB)
+
 set(BUSRIDE_ORCHESTRATION_GROUPS chain distributed farm report optim)
 set(BUSRIDE_ORCHESTRATION_SOURCES "")
 foreach(group ${BUSRIDE_ORCHESTRATION_GROUPS})
@@ -22,7 +32,7 @@ target_compile_definitions(busride_orchestration PRIVATE BUSRIDE_CONFIG_DIR="${B
 target_link_libraries(busride_orchestration PUBLIC
   busride_road_stage busride_vehicle_stage busride_occupant_stage busride_evaluator_stage
   busride_sensors_stage busride_component_host busride_evaluator_component
-  busride_config_proto Eigen3::Eigen spdlog::spdlog fmt::fmt
+  busride_config_proto busride_monitor Eigen3::Eigen spdlog::spdlog fmt::fmt
   nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})
 
 # FMU export (its own libraries: the FMU's runtime links no orchestration, no DDS, no protobuf).

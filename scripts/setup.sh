@@ -27,6 +27,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps libssl-dev
   calculix-ccx
+  libcpp-httplib-dev libjs-chart.js  # --monitor: its HTTP server, and the page's plots (issue 29)
 )
 # Only the tests and scripts/fuzz.sh use these.
 test_packages=(

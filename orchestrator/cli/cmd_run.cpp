@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <thread>
 
 #include "busride/common/error.hpp"
 #include "busride/distributed/distributed.hpp"
+#include "busride/distributed/run_monitor.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/sensors/sensor_source.hpp"
 #include "cli/command.hpp"
@@ -44,6 +46,8 @@ struct run_cli {
   double spin_us = 0;
   bool side_by_side = false;
   std::vector<std::string> body_channels, body_tilts;
+  std::string monitor;
+  double monitor_linger_s = 0;
 };
 
 // KIND:TARGET=SOURCE
@@ -161,6 +165,13 @@ runner setup(CLI::App& app) {
   app.add_option("--spin-us", c->spin_us,
                  "with --realtime: busy-wait the last S microseconds before each grant instead "
                  "of sleeping (takes a core)");
+  app.add_option("--monitor", c->monitor,
+                 "[ADDRESS:]PORT: serve a live page of the run there (address default "
+                 "127.0.0.1; PORT 0: any free port, logged): floor and body plots, running "
+                 "a_w and VDV, latency, sensors, the final metrics; GET /api/state as JSON");
+  app.add_option("--monitor-linger-s", c->monitor_linger_s,
+                 "with --monitor: keep serving this long after the run ends")
+      ->capture_default_str();
   return [c, realtime] {
     orchestration::run_options o;
     o.setup.s = scenario_from_cli(c->scenario);
@@ -263,6 +274,30 @@ runner setup(CLI::App& app) {
     o.pin_cpus = c->pin_cpus;
     o.network = c->network;
     o.run_id = c->run_id;
+    if (!(c->monitor_linger_s >= 0) || !std::isfinite(c->monitor_linger_s) ||
+        c->monitor_linger_s > 86400)
+      throw common::input_error("--monitor-linger-s", "must be 0 to 86400 seconds");
+    if (c->monitor.empty() && c->monitor_linger_s > 0)
+      throw common::input_error("--monitor-linger-s", "needs --monitor");
+    // The monitor's socket is bound first: a port in use or an address that is not on this
+    // machine ends the run before any process is spawned. Its default address is loopback, so
+    // with --secure nothing of the run is readable off this machine unless an address is given.
+    std::optional<monitor::server> live;
+    std::optional<orchestration::run_monitor_feed> feed;
+    if (!c->monitor.empty()) {
+      live.emplace(monitor::parse_endpoint(c->monitor, "--monitor"), monitor::run_page(),
+                   "--monitor");
+      live->start();
+      spdlog::info("monitor: {}", live->url());
+      feed.emplace(*live);
+      o.monitor = &*feed;
+    }
+    auto linger = [&] {
+      if (!live || c->monitor_linger_s <= 0) return;
+      spdlog::info("monitor: serving {} for {} s more (--monitor-linger-s)", live->url(),
+                   c->monitor_linger_s);
+      std::this_thread::sleep_for(std::chrono::duration<double>(c->monitor_linger_s));
+    };
     std::filesystem::create_directories(c->out);
     const std::filesystem::path dir(c->out);
     std::optional<orchestration::csv_sink> series;
@@ -272,16 +307,21 @@ runner setup(CLI::App& app) {
     orchestration::run_result r;
     try {
       r = orchestration::run_distributed(o);
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
       // What the run did before it failed is kept: summary.json says how far it got and why,
       // and timeseries.csv.partial holds the rows already streamed.
       if (summary.status() == "failed")
         orchestration::write_summary_json(summary, dir / "summary.json");
+      if (feed) {
+        feed->failed(e.what(), summary);
+        linger();
+      }
       throw;
     }
     orchestration::write_metrics_csv(r.metrics, dir / "metrics.csv");
     summary.set_metrics_csv((dir / "metrics.csv").string());
     orchestration::write_summary_json(summary, dir / "summary.json");
+    if (feed) feed->complete(r.metrics, summary);  // after metrics.csv: the page shows that file
     spdlog::info("run {} (domain {}): {} steps in {:.3f} s ({:.1f} us/step), {} metrics in {}",
                  r.run_id, r.domain, r.steps, r.wall_s,
                  r.steps > 0 ? 1e6 * r.wall_s / static_cast<double>(r.steps) : 0.0,
@@ -318,6 +358,10 @@ runner setup(CLI::App& app) {
           s.component(), s.lines_received(), s.lines_garbled(), s.lines_dropped(),
           s.measured_rate_hz(), s.late_steps(), s.held_steps(), s.input_age().p50_us(),
           s.input_age().p99_us(), s.input_age().max_us(), s.drift_ppm());
+    if (live)
+      spdlog::info("monitor: {} frames, {} dropped by slow clients", live->frames_published(),
+                   live->dropped_frames());
+    linger();
     return exit_ok;
   };
 }

@@ -1,5 +1,5 @@
 # Orchestration, grouped as orchestrator/ is: the in-process chain, the distributed run, the
-# farm (studies, sweeps, results), the report and optimisation.
-foreach(dir chain distributed farm report optim)
+# farm (studies, sweeps, results), the report, optimisation and the live monitor.
+foreach(dir chain distributed farm report optim monitor)
   add_subdirectory(${dir})
 endforeach()

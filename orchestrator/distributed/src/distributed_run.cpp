@@ -21,6 +21,7 @@
 #include "busride/dds/security.hpp"
 #include "busride/distributed/distributed.hpp"
 #include "busride/distributed/process.hpp"
+#include "busride/distributed/run_monitor.hpp"
 #include "busride/evaluator/evaluator_stage.hpp"
 #include "busride/farm/results.hpp"
 #include "busride/runtime/listener_stepper.hpp"
@@ -349,6 +350,9 @@ void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::files
 run_result run_distributed(const run_options& o) {
   distributed_setup d = o.setup;
   validate(d);
+  // The monitor plots and rates the floor and body rows: the orchestrator reads them as it does
+  // for the time series (and the writers wait for it as a reader of theirs).
+  if (o.monitor) d.timeseries = true;
   // Input errors surface here, before anything is spawned.
   runtime::steps_on_receive_thread();  // a bad BUSRIDE_STEP_THREAD (the components read it too)
   const auto models = load_chain_models(d.s);
@@ -357,14 +361,20 @@ run_result run_distributed(const run_options& o) {
   check_sensor_inputs(d);
   const std::string executable = executable_path(o.executable);
   const dds::network_profile net = dds::load_network(o.network);
-  if (d.timeseries && !o.series)
+  if (o.setup.timeseries && !o.series)
     throw std::invalid_argument("run_distributed: a time series was asked for without a sink");
+  std::optional<timeseries_tee> tee;
+  timeseries_sink* series = o.series;
+  if (o.monitor)
+    series = o.series ? &tee.emplace(std::vector<timeseries_sink*>{o.series, o.monitor})
+                      : static_cast<timeseries_sink*>(o.monitor);
 
   run_result result;
   result.steps = steps;
   result.run_id = o.run_id.empty() ? "run-" + std::to_string(::getpid()) : o.run_id;
   result.domain = o.domain < 0 ? dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()))
                                : dds::validate_domain_id(o.domain, "--domain");
+  if (o.monitor) o.monitor->attach(d, result.run_id);
   auto vendor_of_kind = [&](const std::string& kind) {
     const auto it = o.vendor.find(kind);
     return it == o.vendor.end() ? o.default_vendor : it->second;
@@ -443,7 +453,7 @@ run_result run_distributed(const run_options& o) {
         bo[i].seat_force_n = b.seat_force_n;
       }
       fill_row(row, fl, bo);
-      o.series->row(common::step_time(next_row, d.s.step_ns), row);
+      series->row(common::step_time(next_row, d.s.step_ns), row);
       floors->inbox().release_before(next_row + 1);
       bodies->inbox().release_before(next_row + 1);
     }
@@ -469,6 +479,8 @@ run_result run_distributed(const run_options& o) {
     if (bodies) bodies->drain();
     if (streaming) stream_rows();
   });
+
+  if (o.monitor) co.add_drain([&] { o.monitor->tick(co); });
 
   dds::scenario_assignment a;
   a.run = result.run_id;
@@ -506,7 +518,7 @@ run_result run_distributed(const run_options& o) {
              bodies->matched() >= common::expected_body_writers(d);
     });
     if (d.timeseries) {
-      o.series->begin(signal_names(d.s, points));
+      series->begin(signal_names(d.s, points));
       streaming = true;
     }
     spdlog::info("run {} on domain {}: {} components ready, granting {} steps (window {})",
@@ -515,6 +527,7 @@ run_result run_distributed(const run_options& o) {
     co.run();
     const auto end = std::chrono::steady_clock::now();
     read_timing(result, co, start, end);
+    if (o.monitor) o.monitor->stepped(co);
     summary.set_wall_s(result.wall_s);
     fill_progress();
     for (const auto& l : d.sensors) {
@@ -536,7 +549,7 @@ run_result run_distributed(const run_options& o) {
             return next_row > steps;
           },
           "the floor and body time series");
-      o.series->end();
+      series->end();
     }
     co.shutdown();
     for (const auto& e : children.wait_all(std::chrono::seconds(5)))

@@ -53,14 +53,8 @@ std::string gp(const std::string& s) {
   return gnuplot_quote(s);
 }
 
-// ISO 2631-1 Annex C: colour of the mildest band the value falls in.
 std::string band_colour(double a_w) {
-  if (a_w < 0.315) return "#1a9850";
-  if (a_w < 0.5) return "#91cf60";
-  if (a_w < 0.8) return "#fee08b";
-  if (a_w < 1.25) return "#fc8d59";
-  if (a_w < 2.0) return "#d73027";
-  return "#7f0000";
+  return comfort_band_colour(a_w);
 }
 
 using plot = gnuplot_plot;
@@ -70,6 +64,15 @@ void write_text(const fs::path& path, const std::string& text) {
 }
 
 }  // namespace
+
+std::string comfort_band_colour(double a_w) {
+  if (a_w < 0.315) return "#1a9850";
+  if (a_w < 0.5) return "#91cf60";
+  if (a_w < 0.8) return "#fee08b";
+  if (a_w < 1.25) return "#fc8d59";
+  if (a_w < 2.0) return "#d73027";
+  return "#7f0000";
+}
 
 std::vector<double> floor_transmissibility(const std::string& vehicle_name, double x_m, double y_m,
                                            const std::vector<double>& f_hz) {

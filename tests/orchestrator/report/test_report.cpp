@@ -6,6 +6,7 @@
 #include <set>
 
 #include "busride/farm/sweep.hpp"
+#include "chromium.hpp"
 #include "skip_or_fail.hpp"
 #include "test_util.hpp"
 
@@ -42,12 +43,6 @@ sweeps {
 bool is_png(const fs::path& p) {
   const auto bytes = read_file(p);
   return bytes.size() > 100 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
-}
-
-fs::path find_chromium() {
-  for (const char* c : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
-    if (fs::exists(c)) return c;
-  return {};
 }
 
 }  // namespace
@@ -100,17 +95,16 @@ TEST_F(Report, EveryPlotIsAPngReferencedFromTheHtml) {
 }
 
 TEST_F(Report, OpensInHeadlessChromiumWithEveryImageLoaded) {
-  const auto chromium = find_chromium();
+  const auto chromium = busride::test::find_chromium();
   BUSRIDE_SKIP_OR_FAIL_IF(chromium.empty() ? "chromium is not installed" : "");
   const fs::path out = dir_->path / "out";
   busride::test::temp_dir profile("chromium-profile");
   std::string dom;
-  const int rc = busride::test::run_process(
-      {chromium.string(), "--headless", "--no-sandbox", "--disable-gpu",
-       "--disable-background-networking", "--disable-component-update", "--disable-sync",
-       "--no-first-run", "--disable-dev-shm-usage", "--user-data-dir=" + profile.path.string(),
-       "--virtual-time-budget=10000", "--dump-dom", "file://" + (out / "report.html").string()},
-      dom);
+  auto argv = busride::test::chromium_switches(profile.path);
+  argv.insert(argv.begin(), chromium.string());
+  argv.insert(argv.end(), {"--virtual-time-budget=10000", "--dump-dom",
+                           "file://" + (out / "report.html").string()});
+  const int rc = busride::test::run_process(argv, dom);
   ASSERT_EQ(rc, 0) << dom;
   // The page's own script counts complete images with naturalWidth > 0 on load.
   std::smatch m;

@@ -19,6 +19,7 @@
 namespace busride::orchestration {
 
 using common::distributed_setup;
+class run_monitor_feed;  // run_monitor.hpp
 
 // metrics.csv: seat,point,metric,value,unit (values %.17g).
 void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::filesystem::path& path);
@@ -46,6 +47,9 @@ struct run_options {
   // With setup.timeseries: where the floor and body rows go, step by step as they complete
   // (memory does not grow with the duration). end() is called after the last step.
   timeseries_sink* series = nullptr;
+  // `--monitor`: the live view, fed with the floor and body rows (the orchestrator reads them as
+  // for the time series) and the grant latency on the orchestrator's thread, never waiting.
+  run_monitor_feed* monitor = nullptr;
   // Filled as the run goes, also when it fails (status, error, what was done): summary.json.
   config::RunSummary* summary = nullptr;
 };

@@ -11,6 +11,10 @@
 
 namespace busride::orchestration {
 
+// ISO 2631-1 Annex C: the colour of the mildest comfort band a_w (m/s²) falls in, as the report
+// and the live monitor show it.
+std::string comfort_band_colour(double a_w);
+
 struct report_summary {
   std::filesystem::path html;
   std::vector<std::filesystem::path> plots;  // every PNG the HTML references

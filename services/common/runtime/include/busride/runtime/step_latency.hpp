@@ -11,7 +11,7 @@ namespace busride::runtime {
 
 class step_latency {
  public:
-  step_latency() : bins_(bin_count, 0) {}
+  step_latency() : bins_(bin_count, 0), blocks_(bin_count / block_bins, 0) {}
   // One step's latency in nanoseconds (negative values count as 0).
   void add(std::int64_t ns);
   std::uint64_t count() const { return count_; }
@@ -20,10 +20,17 @@ class step_latency {
   double quantile_us(double q) const;
   double max_us() const { return static_cast<double>(max_ns_) / 1e3; }
   double mean_us() const;
+  // Latencies below `us` microseconds, to the bin (a live view's histogram, busride run
+  // --monitor: a few thousand additions, so it can be asked for on the stepping thread).
+  std::uint64_t count_below_us(double us) const;
 
  private:
   static constexpr std::size_t bin_count = 1'000'000;  // 1 µs bins: 0 .. 1 s
   std::vector<std::uint32_t> bins_;
+  // Counts of 1000 bins each (1 ms): a quantile walks these, then one block's bins, instead of
+  // all 10^6 bins, so a running run can report its percentiles cheaply.
+  static constexpr std::size_t block_bins = 1000;
+  std::vector<std::uint64_t> blocks_;
   std::uint64_t count_ = 0;
   std::int64_t max_ns_ = 0;
   long double sum_ns_ = 0;
