@@ -6,12 +6,15 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "busride/common/error.hpp"
 #include "busride/farm/sweep.hpp"
+#include "busride/farm/sweep_monitor.hpp"
 #include "cli/command.hpp"
 
 namespace busride::cli {
@@ -37,6 +40,8 @@ struct sweep_cli {
   int retries = 1;
   bool no_report = false;
   std::string progress = "auto";
+  std::string monitor;
+  double monitor_linger_s = 0;
 };
 
 std::string format_duration(double s) {
@@ -79,6 +84,14 @@ runner setup(CLI::App& app) {
   app.add_flag("--no-report", o->no_report, "skip report.html");
   app.add_option("--progress", o->progress, "auto (bar on a terminal) | bar | lines | none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+  app.add_option("--monitor", o->monitor,
+                 "[ADDRESS:]PORT: serve a live page of the sweep there (address default "
+                 "127.0.0.1; PORT 0: any free port, logged): scenarios done, running and failed, "
+                 "ETA, workers, the comfort table and map, each finished scenario's plots; GET "
+                 "/api/state as JSON");
+  app.add_option("--monitor-linger-s", o->monitor_linger_s,
+                 "with --monitor: keep serving this long after the sweep ends")
+      ->capture_default_str();
   return [o] {
     namespace orch = busride::orchestration;
     const fs::path file = o->file.empty() ? orch::default_study_path() : fs::path(o->file);
@@ -92,6 +105,22 @@ runner setup(CLI::App& app) {
       throw common::input_error("--secure",
                                 "DDS Security needs --executor dds (the in-process "
                                 "executor runs no DDS at all)");
+    if (!(o->monitor_linger_s >= 0) || !std::isfinite(o->monitor_linger_s) ||
+        o->monitor_linger_s > 86400)
+      throw common::input_error("--monitor-linger-s", "must be 0 to 86400 seconds");
+    if (o->monitor.empty() && o->monitor_linger_s > 0)
+      throw common::input_error("--monitor-linger-s", "needs --monitor");
+    // Bound before any scenario starts: a port in use or an address not on this machine ends
+    // the sweep first. Loopback unless an address is given (so also with --secure).
+    std::optional<monitor::server> live;
+    std::optional<orch::sweep_monitor_feed> feed;
+    if (!o->monitor.empty()) {
+      live.emplace(monitor::parse_endpoint(o->monitor, "--monitor"), monitor::sweep_page(),
+                   "--monitor");
+      feed.emplace(*live, st, o->out, orch::shard_selection(st.scenarios.size(), part));
+      live->start();
+      std::cerr << "monitor: " << live->url() << "\n";
+    }
     std::unique_ptr<orch::scenario_executor> executor;
     if (executor_name == "dds") {
       orch::dds_executor_options d;
@@ -116,7 +145,9 @@ runner setup(CLI::App& app) {
     so.on_retry = [](const std::string& what) { std::cerr << "\nretrying " << what << "\n"; };
     std::string mode = o->progress;
     if (mode == "auto") mode = ::isatty(STDERR_FILENO) ? "bar" : "lines";
-    so.on_progress = [mode](const orch::sweep_progress& p) {
+    if (feed) so.on_launch = [&feed](const orch::sweep_progress& p) { feed->launched(p); };
+    so.on_progress = [mode, &feed](const orch::sweep_progress& p) {
+      if (feed) feed->progress(p);
       if (mode == "none") return;
       const double frac =
           p.total ? static_cast<double>(p.done + p.failed) / static_cast<double>(p.total) : 1.0;
@@ -150,6 +181,14 @@ runner setup(CLI::App& app) {
         part.count > 1 ? fmt::format(" (shard {}/{})", part.index, part.count) : "",
         executor->name(), o->workers, o->out);
     const auto outcome = orch::run_sweep(st, *executor, so);
+    if (feed) {
+      feed->complete(outcome);
+      if (o->monitor_linger_s > 0) {
+        std::cerr << fmt::format("monitor: serving {} for {} s more (--monitor-linger-s)\n",
+                                 live->url(), o->monitor_linger_s);
+        std::this_thread::sleep_for(std::chrono::duration<double>(o->monitor_linger_s));
+      }
+    }
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
     if (outcome.skipped)

@@ -263,7 +263,12 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
   sweep_progress progress;
   progress.total = outcome.selected;
   progress.skipped = progress.done = outcome.skipped;
-  auto report_progress = [&](const std::string& last) {
+  const int workers = std::max(1, o.workers);
+  progress.workers = workers;
+  progress.worker_done.assign(static_cast<std::size_t>(workers), 0);
+  progress.worker_running.assign(static_cast<std::size_t>(workers), "");
+  auto report_progress = [&](const std::string& last, bool ok = false) {
+    progress.last_ok = ok;
     progress.elapsed_s = std::chrono::duration<double>(clock_type::now() - start).count();
     const std::size_t ran = outcome.ran + outcome.failed;
     const std::size_t left = progress.total - progress.done - outcome.failed;
@@ -276,13 +281,13 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
   };
   report_progress("");
 
-  const int workers = std::max(1, o.workers);
   std::vector<job> running;
   std::vector<int> attempts(st.scenarios.size(), 0);
   std::vector<bool> busy(static_cast<std::size_t>(workers), false);
   auto stopped = [&] { return o.stop && o.stop->load(); };
 
   while (!stopped() && (!queue.empty() || !running.empty())) {
+    const std::size_t running_before = running.size();
     while (!queue.empty() && static_cast<int>(running.size()) < workers && !stopped()) {
       const std::size_t cell = queue.back();
       queue.pop_back();
@@ -310,9 +315,14 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
         continue;
       }
       busy[static_cast<std::size_t>(worker)] = true;
+      progress.worker_running[static_cast<std::size_t>(worker)] = c.spec.id;
       running.push_back({pid, cell, worker, dir});
     }
     progress.running = running.size();
+    if (running.size() > running_before && o.on_launch) {
+      progress.elapsed_s = std::chrono::duration<double>(clock_type::now() - start).count();
+      o.on_launch(progress);
+    }
 
     bool reaped = false;
     for (auto it = running.begin(); it != running.end();) {
@@ -350,9 +360,11 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
           keep_failure = e.what();
         }
       }
-      if (failure.empty() && keep_failure.empty()) {
+      const bool ok = failure.empty() && keep_failure.empty();
+      if (ok) {
         ++outcome.ran;
         ++progress.done;
+        ++progress.worker_done[static_cast<std::size_t>(it->worker)];
       } else if (!keep_failure.empty()) {
         std::error_code ec;
         fs::remove_all(it->dir, ec);
@@ -380,10 +392,11 @@ sweep_outcome run_sweep(const study& st, scenario_executor& executor, const swee
         outcome.failures.push_back(c.spec.id + ": " + failure + (log.empty() ? "" : "\n" + log));
       }
       busy[static_cast<std::size_t>(it->worker)] = false;
+      progress.worker_running[static_cast<std::size_t>(it->worker)].clear();
       const std::string id = c.spec.id;
       it = running.erase(it);
       progress.running = running.size();
-      report_progress(id);
+      report_progress(id, ok);
     }
     if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

@@ -160,14 +160,14 @@ server::server(const endpoint& at, std::string page, const std::string& option)
     res.set_content(page_, "text/html; charset=utf-8");
   });
   h.Get("/chart.js", [this](const httplib::Request&, httplib::Response& res) {
-    res.set_content(http_->chart_js, "application/javascript");
+    res.set_content(http_->chart_js, "application/javascript; charset=utf-8");
   });
   h.Get("/scenario", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(scenario_page(), "text/html; charset=utf-8");
   });
   h.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
-    res.set_content(state_json(), "application/json");
+    res.set_content(state_json(), "application/json; charset=utf-8");
   });
   h.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
     auto c = std::make_shared<client>();
@@ -212,8 +212,24 @@ void server::set_series(std::vector<std::string> names, double window_s) {
 }
 
 void server::mount(const std::string& prefix, const std::filesystem::path& dir) {
-  if (!http_->http.set_mount_point(prefix, dir.string()))
-    throw std::runtime_error("monitor: cannot serve " + dir.string() + " at " + prefix);
+  // The files of one folder level below `dir` (e.g. scenarios/ID/metrics.csv), read as they
+  // are now. Not httplib's mount point: that would compress a CSV of megabytes with brotli at
+  // its highest quality on every request (seconds of CPU the run or sweep needs).
+  const std::string route = prefix + R"(/([A-Za-z0-9_.+-]+)/([A-Za-z0-9_.+-]+))";
+  http_->http.Get(route, [dir](const httplib::Request& req, httplib::Response& res) {
+    const std::string folder = req.matches[1], name = req.matches[2];
+    const auto path = dir / folder / name;
+    std::error_code ec;
+    if (folder.starts_with(".") || name.starts_with(".") ||
+        !std::filesystem::is_regular_file(path, ec)) {
+      res.status = 404;
+      res.set_content("no such file", "text/plain");
+      return;
+    }
+    // Not a text/ type: httplib compresses those (and application/json, application/javascript
+    // without parameters), and these are sent as they are.
+    res.set_content(read_whole(path), "application/octet-stream");
+  });
 }
 
 void server::start() {

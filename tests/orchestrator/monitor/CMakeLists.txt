@@ -5,3 +5,7 @@ busride_test(test_run_monitor DDS REAL_TIME SOURCES test_run_monitor.cpp
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_run_monitor busride)
 target_include_directories(test_run_monitor PRIVATE ../distributed)
+busride_test(test_sweep_monitor SOURCES test_sweep_monitor.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_sweep_monitor busride)
+target_include_directories(test_sweep_monitor PRIVATE ../distributed)

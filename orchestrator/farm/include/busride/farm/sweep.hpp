@@ -78,8 +78,12 @@ struct sweep_progress {
   std::size_t failed = 0;
   std::size_t running = 0;
   double elapsed_s = 0;
-  double eta_s = -1;  // < 0 while unknown
-  std::string last;   // id of the scenario that just finished
+  double eta_s = -1;     // < 0 while unknown
+  std::string last;      // id of the scenario that just finished
+  bool last_ok = false;  // it finished with its results (not failed, not retried)
+  int workers = 1;
+  std::vector<std::size_t> worker_done;     // scenarios each worker slot finished in this run
+  std::vector<std::string> worker_running;  // the id each worker slot runs now ("": idle)
 };
 
 struct sweep_options {
@@ -89,9 +93,10 @@ struct sweep_options {
   bool all_timeseries = false;  // time series of every scenario, not just the report's
   bool report = true;           // write report.html (with plots) at the end
   std::function<void(const sweep_progress&)> on_progress;
-  std::function<void(const std::string&)> on_retry;  // "id: reason" of a scenario run again
-  const std::atomic<bool>* stop = nullptr;           // set (e.g. by SIGINT) to stop cleanly
-  double kill_grace_s = 3.0;                         // SIGTERM, then SIGKILL after this long
+  std::function<void(const sweep_progress&)> on_launch;  // scenarios were just started
+  std::function<void(const std::string&)> on_retry;      // "id: reason" of a scenario run again
+  const std::atomic<bool>* stop = nullptr;               // set (e.g. by SIGINT) to stop cleanly
+  double kill_grace_s = 3.0;                             // SIGTERM, then SIGKILL after this long
   int retries = 1;  // a failed scenario is run again this many times (e.g. a lost DDS lease)
 };
 

@@ -64,7 +64,8 @@ class server {
   // The names of the time series' columns after time_s, and how many seconds of rows are kept
   // for a client that connects (before start()).
   void set_series(std::vector<std::string> names, double window_s);
-  // Files under `dir` served at `prefix` (e.g. a sweep's scenario folders), before start().
+  // Files of the folders in `dir` served at PREFIX/FOLDER/FILE (a sweep's scenario folders),
+  // before start().
   void mount(const std::string& prefix, const std::filesystem::path& dir);
   // Serves on threads of its own from now on.
   void start();
