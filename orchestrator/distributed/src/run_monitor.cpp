@@ -1,6 +1,8 @@
 // The live monitor's view of a distributed run (run_monitor.hpp).
 #include "busride/distributed/run_monitor.hpp"
 
+#include <google/protobuf/text_format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,6 +24,18 @@ nlohmann::json metric_json(const std::string& seat, const std::string& point,
   return m;
 }
 
+nlohmann::json sensor_json(const config::SensorSummary& x) {
+  return {{"component", x.component()},
+          {"input_age_p50_us", x.input_age().p50_us()},
+          {"input_age_p99_us", x.input_age().p99_us()},
+          {"input_age_max_us", x.input_age().max_us()},
+          {"lines", x.lines_received()},
+          {"garbled", x.lines_garbled()},
+          {"dropped", x.lines_dropped()},
+          {"held", x.held_steps()},
+          {"late", x.late_steps()}};
+}
+
 int column_of(const std::vector<std::string>& names, const std::string& name) {
   const auto it = std::find(names.begin(), names.end(), name);
   return it == names.end() ? -1 : static_cast<int>(it - names.begin());
@@ -38,6 +52,8 @@ void run_monitor_feed::attach(const common::distributed_setup& d, const std::str
   step_ns_ = d.s.step_ns;
   fs_hz_ = 1e9 / static_cast<double>(d.s.step_ns);
   realtime_factor_ = d.realtime.factor;
+  for (const auto& l : d.sensors)
+    sensors_.emplace_back(l.id(), std::pair<std::string, nlohmann::json>{});
   body_weighting_ = evaluator::body_weighting_of(d.s);
   every_ = std::max<common::step_index>(1, 10'000'000 / d.s.step_ns);  // 10 ms
   server_.publish({base_state("starting"), {}});
@@ -173,6 +189,19 @@ void run_monitor_feed::tick(const runtime::coordinator& co) {
   pending_.state["granted"] = co.granted();
   pending_.state["metrics"] = running_metrics();
   add_latency(pending_.state, co);
+  nlohmann::json sensors = nlohmann::json::array();
+  for (auto& [id, cached] : sensors_) {
+    // A live source's figures so far, from its last progress report (parsed when it changes).
+    const auto& text = co.progress_message(id);
+    if (text != cached.first) {
+      cached.first = text;
+      config::SensorSummary summary;
+      if (google::protobuf::TextFormat::ParseFromString(text, &summary))
+        cached.second = sensor_json(summary);
+    }
+    if (!cached.second.is_null()) sensors.push_back(cached.second);
+  }
+  pending_.state["sensors"] = std::move(sensors);
   server_.try_publish(pending_);  // when busy: the rows wait for the next offer
 }
 
@@ -184,16 +213,7 @@ nlohmann::json summary_latency(const config::RunSummary& s) {
 }
 nlohmann::json sensors_json(const config::RunSummary& s) {
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& x : s.sensors())
-    out.push_back({{"component", x.component()},
-                   {"input_age_p50_us", x.input_age().p50_us()},
-                   {"input_age_p99_us", x.input_age().p99_us()},
-                   {"input_age_max_us", x.input_age().max_us()},
-                   {"lines", x.lines_received()},
-                   {"garbled", x.lines_garbled()},
-                   {"dropped", x.lines_dropped()},
-                   {"held", x.held_steps()},
-                   {"late", x.late_steps()}});
+  for (const auto& x : s.sensors()) out.push_back(sensor_json(x));
   return out;
 }
 }  // namespace

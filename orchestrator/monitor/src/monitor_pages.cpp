@@ -168,6 +168,7 @@ function showSensors(list) {
   const body = document.querySelector('#sensors tbody');
   body.innerHTML = '';
   document.getElementById('no-sensors').hidden = list.length > 0;
+  document.getElementById('sensors').hidden = list.length === 0;
   for (const s of list) {
     const tr = el('tr', {'data-sensor': s.component});
     tr.appendChild(el('td', {class: 'name'}, s.component));

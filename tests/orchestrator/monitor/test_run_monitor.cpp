@@ -6,6 +6,7 @@
 // machine exits 2 naming it before anything is spawned.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -66,6 +67,10 @@ json wait_for_status(int port, const std::string& status,
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return s;
+}
+
+json summary_of(const fs::path& out) {
+  return json::parse(slurp(out / "summary.json"));
 }
 
 using metric_key = std::tuple<std::string, std::string, std::string>;
@@ -158,10 +163,6 @@ TEST(RunMonitor, LivePagePlotsAdvancingStepsAndEndsWithTheMetricsOfMetricsCsv) {
   EXPECT_EQ(browser.evaluate(page, "document.getElementById('status').textContent"), "complete");
 }
 
-json summary_of(const fs::path& out) {
-  return json::parse(slurp(out / "summary.json"));
-}
-
 // Same run twice, once with a client that connects to the event stream and never reads: the
 // steps, the latency counts and the metrics are those of the run without a client, and the
 // frames that client missed are counted.
@@ -197,6 +198,63 @@ TEST(RunMonitor, StalledClientDoesNotSlowTheRunAndItsFramesAreCountedAsDropped) 
   EXPECT_EQ(slurp(dir / "alone" / "metrics.csv"), slurp(dir / "stalled" / "metrics.csv"));
   EXPECT_EQ(done.at("latency").at("count").get<std::uint64_t>(),
             count(b.at("step_latency").at("count")));
+}
+
+// A live floor sensor fed over UDP by the emulator: its lines and input age show while the run
+// goes (the sensor's progress reports), and at the end its figures are summary.json's.
+TEST(RunMonitor, LiveSensorFiguresShowWhileTheRunGoes) {
+  const auto dir = fresh_dir("monitor-sensor");
+  {
+    std::ofstream rec(dir / "floor.csv");
+    rec << "time_s,row3.floor.acc_z\n";
+    char line[64];
+    for (int ms = 0; ms <= 4000; ++ms) {
+      std::snprintf(line, sizeof line, "%d.%03d,%.9f\n", ms / 1000, ms % 1000,
+                    0.8 * std::sin(2 * M_PI * 4 * ms / 1000.0));
+      rec << line;
+    }
+    ASSERT_TRUE(rec.good());
+  }
+  const std::string udp = "127.0.0.1:" + std::to_string(45000 + (::getpid() % 2000) * 2);
+  running_busride run(
+      {"run", "--seats", "row3", "--duration-s", "4", "--sensor", "floor:row3=udp:" + udp,
+       "--realtime", "--monitor", "0", "--monitor-linger-s", "60", "--out", (dir / "out").string()},
+      dir / "log.txt");
+  const int port = run.port();
+  ASSERT_GT(port, 0) << slurp(dir / "log.txt");
+  for (auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+       slurp(dir / "log.txt").find("waiting for the header") == std::string::npos &&
+       std::chrono::steady_clock::now() < until;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  running_busride emulator(
+      {"emulate-device", "--from", (dir / "floor.csv").string(), "--to", "udp:" + udp},
+      dir / "emulator.log");
+  json live;
+  for (auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+       std::chrono::steady_clock::now() < until;
+       std::this_thread::sleep_for(std::chrono::milliseconds(50))) {
+    live = state_of(port);
+    if (live.value("status", "") == "running" && !live.at("sensors").empty() &&
+        live.at("sensors").at(0).at("lines").get<std::uint64_t>() > 0)
+      break;
+  }
+  ASSERT_EQ(live.value("status", ""), "running") << live.dump(1);
+  ASSERT_FALSE(live.at("sensors").empty()) << live.dump(1);
+  const auto& sensor = live.at("sensors").at(0);
+  EXPECT_EQ(sensor.at("component"), "sensor-floor-row3");
+  EXPECT_GT(sensor.at("lines").get<std::uint64_t>(), 0u);
+  EXPECT_LT(sensor.at("lines").get<std::uint64_t>(), 4001u);  // the run is not over
+  EXPECT_EQ(sensor.at("garbled"), 0);
+
+  const auto done = wait_for_status(port, "complete");
+  ASSERT_EQ(done.value("status", ""), "complete") << slurp(dir / "log.txt");
+  const auto summary = summary_of(dir / "out");
+  ASSERT_EQ(summary.at("sensors").size(), 1u);
+  EXPECT_EQ(done.at("sensors").at(0).at("lines").get<std::uint64_t>(),
+            std::stoull(summary.at("sensors").at(0).at("lines_received").get<std::string>()));
+  EXPECT_EQ(done.at("sensors").at(0).at("input_age_p99_us").get<double>(),
+            summary.at("sensors").at(0).at("input_age").at("p99_us").get<double>());
+  EXPECT_EQ(emulator.wait(std::chrono::seconds(30)), 0) << slurp(dir / "emulator.log");
 }
 
 // The listening sockets of the busride process, read from /proc: only ADDRESS:PORT.

@@ -295,6 +295,10 @@ void component_runtime::report_clock(common::time_ns offset_ns, double drift_ppm
   report(last, dds::step_status::clock, text);
 }
 
+void component_runtime::report_progress(const std::string& text) {
+  report(last_reported_, dds::step_status::progress, text);
+}
+
 void component_runtime::completed(common::step_index k) {
   if (!policy_) return;
   if (woke_ != clock::time_point{})
@@ -427,6 +431,10 @@ const std::string& coordinator::work_report(const std::string& component) const 
   return members_.at(component).work;
 }
 
+const std::string& coordinator::progress_message(const std::string& component) const {
+  return members_.at(component).progress;
+}
+
 void coordinator::pump(std::chrono::nanoseconds) {
   std::vector<dds::step_report> reports;
   std::vector<std::string> senders;
@@ -445,6 +453,9 @@ void coordinator::pump(std::chrono::nanoseconds) {
     switch (static_cast<dds::step_status>(r.status)) {
       case dds::step_status::work:
         m.work = r.message;
+        continue;
+      case dds::step_status::progress:
+        m.progress = r.message;
         continue;
       case dds::step_status::clock: {
         long long offset = 0;

@@ -106,12 +106,20 @@ class live_sensor {
       // Now and then, and at once when samples came earlier than the clock said (a source
       // running ahead waits only the margin).
       if (k % clock_every == 0 || clock_.offset_ns() < clock_sent_ - clock_resend_ns) send_clock();
+      // Four times a second, after the step's completion (off its path): the figures so far,
+      // which a monitored run shows live.
+      if (published - progress_sent_ >= progress_every_ns) {
+        progress_sent_ = published;
+        rt_.report_progress(summary_text());
+      }
     }
     rt_.finish(summary_text());
   }
 
  private:
   static constexpr common::step_index clock_every = 100;
+  static constexpr common::time_ns progress_every_ns = 250'000'000;
+  common::time_ns progress_sent_ = 0;
   static constexpr common::time_ns clock_resend_ns = 20'000;
 
   void send_clock() {

@@ -67,6 +67,8 @@ class run_monitor_feed final : public timeseries_sink {
   bool rating_ok_ = true;  // false once a value could not be rated (the evaluator will say why)
 
   nlohmann::json final_latency_;
+  // Per live sensor: its last progress text and that text as shown.
+  std::vector<std::pair<std::string, std::pair<std::string, nlohmann::json>>> sensors_;
   monitor::frame pending_;
   std::chrono::steady_clock::time_point last_offer_{};
 };

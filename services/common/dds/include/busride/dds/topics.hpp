@@ -110,7 +110,16 @@ struct step_report {
 // ("<p50_us> <p99_us> <max_us> <count>", see runtime::component_runtime::finish).
 // clock: a live source's clock (message "OFFSET_NS DRIFT_PPM": its sample at device time t after
 // its first arrived at OFFSET_NS + t·(1 + DRIFT_PPM·1e-6) on CLOCK_MONOTONIC; issue 25).
-enum class step_status : std::int32_t { ok = 0, failed = 1, finished = 2, work = 3, clock = 4 };
+// progress: a live source's figures so far, now and then (message: its SensorSummary in text
+// format, for `busride run --monitor`).
+enum class step_status : std::int32_t {
+  ok = 0,
+  failed = 1,
+  finished = 2,
+  work = 3,
+  clock = 4,
+  progress = 5
+};
 
 // Component → everyone (key: component): who is there and in which state (TRANSIENT_LOCAL, so
 // a late joiner still sees it).

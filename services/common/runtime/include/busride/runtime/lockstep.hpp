@@ -226,6 +226,9 @@ class component_runtime {
   // A live source's clock (see realtime_pacing): its sample at device time t arrives at
   // offset_ns + t·(1 + drift_ppm·1e-6) on CLOCK_MONOTONIC.
   void report_clock(common::time_ns offset_ns, double drift_ppm);
+  // A live source's figures so far (free text; the orchestrator keeps the last one: see
+  // coordinator::progress_message).
+  void report_progress(const std::string& text);
   // Step k is published: report it when the policy says so.
   void completed(common::step_index k);
   // Reports its step work latency (from a wait() that let a step go on to its completed(): the
@@ -330,6 +333,8 @@ class coordinator {
   // The component's own step work latency as it reported it ("p50 p99 max count" in µs), then its
   // process's peak resident memory in KiB; empty before it finished.
   const std::string& work_report(const std::string& component) const;
+  // The last progress report of `component` (a live source's figures so far); empty before.
+  const std::string& progress_message(const std::string& component) const;
   // "vehicle at step 12" for a component, as used in failure messages.
   std::string where(const std::string& component) const;
   const std::vector<std::string>& components() const { return components_; }
@@ -351,6 +356,7 @@ class coordinator {
     bool finished = false;
     std::string message;
     std::string work;
+    std::string progress;
     std::int64_t pid = 0;
     // A live source's clock (realtime_pacing::clocked_by), once reported.
     bool clocked = false;
