@@ -215,7 +215,20 @@ TEST(RunMonitor, LiveSensorFiguresShowWhileTheRunGoes) {
     }
     ASSERT_TRUE(rec.good());
   }
-  const std::string udp = "127.0.0.1:" + std::to_string(45000 + (::getpid() % 2000) * 2);
+  // A UDP port the kernel says is free now (not one of a fixed range DDS may use too).
+  int udp_port = 0;
+  {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    ::inet_pton(AF_INET, "127.0.0.1", &sa.sin_addr);
+    socklen_t len = sizeof sa;
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa), 0);
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+    udp_port = ntohs(sa.sin_port);
+    ::close(fd);
+  }
+  const std::string udp = "127.0.0.1:" + std::to_string(udp_port);
   running_busride run(
       {"run", "--seats", "row3", "--duration-s", "4", "--sensor", "floor:row3=udp:" + udp,
        "--realtime", "--monitor", "0", "--monitor-linger-s", "60", "--out", (dir / "out").string()},
