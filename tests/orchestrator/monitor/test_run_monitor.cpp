@@ -109,12 +109,13 @@ TEST(RunMonitor, LivePagePlotsAdvancingStepsAndEndsWithTheMetricsOfMetricsCsv) {
   const auto chromium = find_chromium();
   BUSRIDE_SKIP_OR_FAIL_IF(chromium.empty() ? "chromium is not installed" : "");
   const auto dir = fresh_dir("monitor-live");
-  running_busride run({"run", "--seats", "row3", "--duration-s", "6", "--realtime", "--monitor",
+  // The browser first: its start-up is then outside the run's few seconds.
+  devtools_browser browser(chromium, dir / "profile", dir / "chromium.log");
+  running_busride run({"run", "--seats", "row3", "--duration-s", "8", "--realtime", "--monitor",
                        "0", "--monitor-linger-s", "60", "--out", (dir / "out").string()},
                       dir / "log.txt");
   const int port = run.port();
   ASSERT_GT(port, 0) << slurp(dir / "log.txt");
-  devtools_browser browser(chromium, dir / "profile", dir / "chromium.log");
   const auto page = browser.open("http://127.0.0.1:" + std::to_string(port) + "/");
 
   // Two readings of the live DOM a second and a half apart, both while the run is running.

@@ -79,6 +79,8 @@ TEST(SweepMonitor, LivePageFillsInAndEndsWithTheRowsOfResultsCsv) {
     study << study_text;
     ASSERT_TRUE(study.good());
   }
+  // The browser first: its start-up is then outside the sweep's few seconds.
+  devtools_browser browser(chromium, dir / "profile", dir / "chromium.log");
   child ch = start({"sweep", (dir / "study.textproto").string(), "--executor", "in-process",
                     "--workers", "1", "--timeseries", "--no-report", "--progress", "none",
                     "--monitor", "0", "--monitor-linger-s", "60", "--out", (dir / "out").string()},
@@ -97,7 +99,6 @@ TEST(SweepMonitor, LivePageFillsInAndEndsWithTheRowsOfResultsCsv) {
     port = monitor_port(slurp(dir / "log.txt"));
   ASSERT_GT(port, 0) << slurp(dir / "log.txt");
 
-  devtools_browser browser(chromium, dir / "profile", dir / "chromium.log");
   const auto page = browser.open("http://127.0.0.1:" + std::to_string(port) + "/");
   int first = -1;
   auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
