@@ -234,6 +234,10 @@ void server::mount(const std::string& prefix, const std::filesystem::path& dir) 
 
 void server::start() {
   thread_ = std::thread([this] { http_->http.listen_after_bind(); });
+  // Until the server runs, httplib's stop() would do nothing and the thread would then serve
+  // for ever: a run that fails at once must still end.
+  for (int i = 0; i < 5000 && !http_->http.is_running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 bool server::try_publish(frame& f) {
