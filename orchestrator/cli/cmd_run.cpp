@@ -287,9 +287,9 @@ runner setup(CLI::App& app) {
     if (!c->monitor.empty()) {
       live.emplace(monitor::parse_endpoint(c->monitor, "--monitor"), monitor::run_page(),
                    "--monitor");
+      feed.emplace(*live);
       live->start();
       spdlog::info("monitor: {}", live->url());
-      feed.emplace(*live);
       o.monitor = &*feed;
     }
     auto linger = [&] {

@@ -43,6 +43,12 @@ int column_of(const std::vector<std::string>& names, const std::string& name) {
 
 }  // namespace
 
+run_monitor_feed::run_monitor_feed(monitor::server& server) : server_(server) {
+  monitor::frame f;
+  f.state = base_state("starting");
+  server_.publish(std::move(f));
+}
+
 void run_monitor_feed::attach(const common::distributed_setup& d, const std::string& run_id) {
   run_id_ = run_id;
   scenario_ = d.s.id;
@@ -56,7 +62,9 @@ void run_monitor_feed::attach(const common::distributed_setup& d, const std::str
     sensors_.emplace_back(l.id(), std::pair<std::string, nlohmann::json>{});
   body_weighting_ = evaluator::body_weighting_of(d.s);
   every_ = std::max<common::step_index>(1, 10'000'000 / d.s.step_ns);  // 10 ms
-  server_.publish({base_state("starting"), {}});
+  monitor::frame f;
+  f.state = base_state("starting");
+  server_.publish(std::move(f));
 }
 
 void run_monitor_feed::begin(const std::vector<std::string>& names) {
@@ -120,11 +128,11 @@ void run_monitor_feed::row(common::time_ns t, std::span<const double> values) {
   }
 }
 
-nlohmann::json run_monitor_feed::running_metrics() const {
+// The running ratings of every seat's channels (the evaluator's own accumulators and rows).
+nlohmann::json rate_columns(const auto& columns) {
   nlohmann::json out = nlohmann::json::array();
-  if (!rating_ok_) return out;
   try {
-    for (const auto& c : columns_) {
+    for (const auto& c : columns) {
       for (std::size_t p = 0; p < c.body.size(); ++p) {
         if (c.body[p].samples() < 2) continue;
         for (const auto& m : evaluator::rate_body_point(c.seat, c.points[p].first, c.body[p]))
@@ -139,6 +147,50 @@ nlohmann::json run_monitor_feed::running_metrics() const {
   }
   return out;
 }
+
+nlohmann::json run_monitor_feed::running_metrics_json() const {
+  return rating_ok_ ? rate_columns(columns_) : nlohmann::json::array();
+}
+
+// What one offer shows, as numbers and copies of the accumulators taken on the orchestrator's
+// thread; state() rates them and builds the JSON on an HTTP thread (monitor::frame::make_state):
+// that work, done on the orchestrator's thread between two grants, is what an offer costs most.
+struct run_monitor_feed::offer {
+  nlohmann::json base;  // kind, run, scenario, steps, step_s, realtime_factor (made once)
+  common::step_index step = 0, granted = 0;
+  std::shared_ptr<const std::vector<seat_columns>> columns;  // shared by the offers of 200 ms
+  bool rating_ok = true;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+  std::uint64_t count = 0;
+  std::vector<std::uint64_t> below;  // latencies below each of latency_edges_us
+  std::int64_t overruns = 0;
+  std::optional<double> worst_lateness_ms;
+  std::vector<nlohmann::json> sensors;
+
+  nlohmann::json state() const {
+    nlohmann::json s = base;
+    s["status"] = "running";
+    s["step"] = step;
+    s["granted"] = granted;
+    s["metrics"] = rating_ok && columns ? rate_columns(*columns) : nlohmann::json::array();
+    nlohmann::json histogram = nlohmann::json::array();
+    std::uint64_t last = 0;
+    for (std::size_t i = 0; i < below.size(); ++i) {
+      histogram.push_back({{"upper_us", latency_edges_us[i]}, {"count", below[i] - last}});
+      last = below[i];
+    }
+    if (count > last) histogram.push_back({{"upper_us", nullptr}, {"count", count - last}});
+    s["latency"] = {{"p50_us", p50_us},
+                    {"p99_us", p99_us},
+                    {"max_us", max_us},
+                    {"count", count},
+                    {"histogram", std::move(histogram)}};
+    s["overruns"] = overruns;
+    if (worst_lateness_ms) s["worst_lateness_ms"] = *worst_lateness_ms;
+    s["sensors"] = sensors;
+    return s;
+  }
+};
 
 nlohmann::json run_monitor_feed::base_state(const std::string& status) const {
   return {{"kind", "run"},
@@ -185,11 +237,30 @@ void run_monitor_feed::tick(const runtime::coordinator& co) {
   const auto now = std::chrono::steady_clock::now();
   if (now - last_offer_ < offer_period) return;
   last_offer_ = now;
-  pending_.state = base_state("running");
-  pending_.state["granted"] = co.granted();
-  pending_.state["metrics"] = running_metrics();
-  add_latency(pending_.state, co);
-  nlohmann::json sensors = nlohmann::json::array();
+  if (offer_base_.is_null()) {
+    offer_base_ = base_state("running");
+    for (const char* k : {"status", "step", "metrics", "latency", "overruns", "sensors"})
+      offer_base_.erase(k);
+  }
+  auto o = std::make_shared<offer>();
+  o->base = offer_base_;
+  o->step = std::max<common::step_index>(0, last_step_);
+  o->granted = co.granted();
+  // The accumulators (their running windows: kilobytes each) are copied five times a second;
+  // the offers in between show the same ratings.
+  if (!columns_copy_ || ticks_++ % 4 == 0)
+    columns_copy_ = std::make_shared<const std::vector<seat_columns>>(columns_);
+  o->columns = columns_copy_;
+  o->rating_ok = rating_ok_;
+  const auto& l = co.latency();
+  o->p50_us = l.quantile_us(0.50);
+  o->p99_us = l.quantile_us(0.99);
+  o->max_us = l.max_us();
+  o->count = l.count();
+  for (const double edge : latency_edges_us) o->below.push_back(l.count_below_us(edge));
+  o->overruns = co.overruns();
+  if (realtime_factor_ > 0 && l.count() > 0)
+    o->worst_lateness_ms = static_cast<double>(co.max_lateness_ns()) / 1e6;
   for (auto& [id, cached] : sensors_) {
     // A live source's figures so far, from its last progress report (parsed when it changes).
     const auto& text = co.progress_message(id);
@@ -199,9 +270,9 @@ void run_monitor_feed::tick(const runtime::coordinator& co) {
       if (google::protobuf::TextFormat::ParseFromString(text, &summary))
         cached.second = sensor_json(summary);
     }
-    if (!cached.second.is_null()) sensors.push_back(cached.second);
+    if (!cached.second.is_null()) o->sensors.push_back(cached.second);
   }
-  pending_.state["sensors"] = std::move(sensors);
+  pending_.make_state = [o] { return o->state(); };
   server_.try_publish(pending_);  // when busy: the rows wait for the next offer
 }
 
@@ -244,7 +315,7 @@ void run_monitor_feed::failed(const std::string& error, const config::RunSummary
   f.rows = std::move(pending_.rows);
   f.state = base_state("failed");
   f.state["error"] = error;
-  f.state["metrics"] = running_metrics();
+  f.state["metrics"] = running_metrics_json();
   f.state["latency"] = summary_latency(summary);
   f.state["overruns"] = summary.overruns();
   f.state["sensors"] = sensors_json(summary);

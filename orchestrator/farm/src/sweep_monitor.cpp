@@ -117,7 +117,9 @@ void sweep_monitor_feed::publish(const sweep_progress& p, const std::string& sta
                        {"comfort_map", std::move(map)},
                        {"failures", failures_},
                        {"results", results_}};
-  server_.publish({std::move(state), {}});
+  monitor::frame f;
+  f.state = std::move(state);
+  server_.publish(std::move(f));
 }
 
 void sweep_monitor_feed::complete(const sweep_outcome& outcome) {

@@ -244,6 +244,7 @@ bool server::try_publish(frame& f) {
   std::unique_lock lk(state_mutex_, std::try_to_lock);
   if (!lk.owns_lock()) return false;
   std::swap(state_, f.state);  // the old state is freed outside the lock, below
+  std::swap(state_maker_, f.make_state);
   for (auto& r : f.rows) {
     if (r.empty()) continue;
     rows_.emplace_back(++row_sequence_, std::move(r));
@@ -255,12 +256,14 @@ bool server::try_publish(frame& f) {
   published_.notify_all();
   f.rows.clear();
   f.state = nlohmann::json::object();
+  f.make_state = nullptr;
   return true;
 }
 
 void server::publish(frame f) {
   std::unique_lock lk(state_mutex_);
   std::swap(state_, f.state);
+  std::swap(state_maker_, f.make_state);
   for (auto& r : f.rows)
     if (!r.empty()) rows_.emplace_back(++row_sequence_, std::move(r));
   while (rows_.size() > 1 && rows_.back().second.front() - rows_.front().second.front() > window_s_)
@@ -299,6 +302,17 @@ void server::client_gone(const std::shared_ptr<client>& c) {
   clients_.erase(c);
 }
 
+void server::materialize() const {
+  if (!state_maker_) return;
+  auto make = std::move(state_maker_);
+  state_maker_ = nullptr;
+  try {
+    state_ = make();
+  } catch (const std::exception& e) {
+    state_ = {{"status", "unknown"}, {"monitor_error", e.what()}};
+  }
+}
+
 server::snapshot server::copy_since(std::uint64_t version_seen, std::uint64_t row_seen, bool wait) {
   std::unique_lock lk(state_mutex_);
   if (wait)
@@ -306,6 +320,7 @@ server::snapshot server::copy_since(std::uint64_t version_seen, std::uint64_t ro
                         [&] { return version_.load() > version_seen || stopping_.load(); });
   snapshot s;
   s.version = version_.load();
+  materialize();
   s.state = state_;
   for (const auto& [seq, row] : rows_)
     if (seq > row_seen) s.rows.push_back(row);
@@ -317,6 +332,7 @@ std::string server::state_json() const {
   nlohmann::json j;
   {
     std::lock_guard lk(state_mutex_);
+    materialize();
     j = state_;
   }
   j["frames"] = version_.load();

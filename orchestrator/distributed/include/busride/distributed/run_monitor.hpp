@@ -5,6 +5,7 @@
 // without waiting for it (monitor::server::try_publish; a frame the server cannot take now keeps
 // its rows for the next offer).
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,7 +22,8 @@ namespace busride::orchestration {
 
 class run_monitor_feed final : public timeseries_sink {
  public:
-  explicit run_monitor_feed(monitor::server& server) : server_(server) {}
+  // Shows status "starting" at once (before server.start(): no client sees an empty state).
+  explicit run_monitor_feed(monitor::server& server);
 
   // The run as it will go (run_distributed, before any process starts): status "starting".
   void attach(const common::distributed_setup& d, const std::string& run_id);
@@ -38,9 +40,9 @@ class run_monitor_feed final : public timeseries_sink {
   void failed(const std::string& error, const config::RunSummary& summary);
 
  private:
+  struct offer;  // what one frame shows, copied on the orchestrator's thread (run_monitor.cpp)
   nlohmann::json base_state(const std::string& status) const;
   void add_latency(nlohmann::json& state, const runtime::coordinator& co) const;
-  nlohmann::json running_metrics() const;
 
   monitor::server& server_;
   std::string run_id_, scenario_;
@@ -67,6 +69,10 @@ class run_monitor_feed final : public timeseries_sink {
   bool rating_ok_ = true;  // false once a value could not be rated (the evaluator will say why)
 
   nlohmann::json final_latency_;
+  nlohmann::json running_metrics_json() const;
+  nlohmann::json offer_base_;                                      // the facts every offer repeats
+  std::shared_ptr<const std::vector<seat_columns>> columns_copy_;  // the offers' accumulators
+  std::uint64_t ticks_ = 0;
   // Per live sensor: its last progress text and that text as shown.
   std::vector<std::pair<std::string, std::pair<std::string, nlohmann::json>>> sensors_;
   monitor::frame pending_;

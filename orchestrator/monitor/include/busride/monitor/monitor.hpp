@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -49,6 +50,10 @@ const std::string& scenario_page();  // /scenario?id=ID: one finished scenario o
 struct frame {
   nlohmann::json state = nlohmann::json::object();
   std::vector<std::vector<double>> rows;
+  // When set, the state is what this returns, called on an HTTP thread when a client first
+  // needs it: a producer on a step path only moves the numbers it captured, and the JSON is
+  // built off that path.
+  std::function<nlohmann::json()> make_state;
 };
 
 class server {
@@ -106,9 +111,13 @@ class server {
   std::filesystem::path chart_js_;
   std::thread thread_;
 
+  // The state, made from state_maker_ first where one was handed over (under state_mutex_).
+  void materialize() const;
+
   mutable std::mutex state_mutex_;  // the producer only ever try_locks it
   std::condition_variable published_;
-  nlohmann::json state_ = nlohmann::json::object();
+  mutable nlohmann::json state_ = nlohmann::json::object();
+  mutable std::function<nlohmann::json()> state_maker_;
   std::deque<std::pair<std::uint64_t, std::vector<double>>> rows_;  // (sequence, row)
   std::uint64_t row_sequence_ = 0;
   std::vector<std::string> series_names_;
