@@ -227,8 +227,8 @@ for i in $(seq "$shards"); do
   grep -q "busride sweep shard $i/$shards" "$out/logs/shard-"*.out ||
     fail "no task ran shard $i/$shards"
 done
-# The product's default executor is dds: DDS processes ran inside the Slurm tasks.
-grep -q "executor ${executor:-dds}," "$out/logs/shard-1.out" || fail "shard 1 did not run with executor ${executor:-dds}"
+# The product's default executor is dds (on warm pools): DDS processes ran inside the Slurm tasks.
+grep -Eq "executor ${executor:-dds}( \(pool\))?," "$out/logs/shard-1.out" || fail "shard 1 did not run with executor ${executor:-dds}"
 
 # Each shard holds a part only; together, the unsharded run byte for byte.
 rows=$(($(wc -l <"$tmp/unsharded/results.csv") - 1))
