@@ -2,7 +2,7 @@
 # lockstep runtime, the scenario and run description, and the component process host
 # (subfolders, added when present).
 add_library(busride_common STATIC src/config_dir.cpp src/cpu_affinity.cpp src/error.cpp
-                                  src/process.cpp src/text_config.cpp)
+                                  src/process.cpp src/text_config.cpp src/vendor_code.cpp)
 target_include_directories(busride_common PUBLIC include)
 # config_dir(): the source tree's configs/ for a build tree; an installed executable finds the
 # installed copy relative to itself (bin/ -> share/busride/configs).

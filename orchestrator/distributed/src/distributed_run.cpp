@@ -259,6 +259,9 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
       if (work >> allocs >> counted && counted >= 0) {
         part.set_step_allocations(static_cast<std::uint64_t>(allocs));
         part.set_steps_counted(static_cast<std::uint64_t>(counted));
+        long long vendor = 0;
+        if (work >> vendor && vendor >= 0)
+          part.set_vendor_step_allocations(static_cast<std::uint64_t>(vendor));
       }
     }
   }

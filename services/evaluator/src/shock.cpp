@@ -60,7 +60,11 @@ void check(const shock_options& o) {
          std::to_string(o.days_per_year));
 }
 
-spine_sdof::spine_sdof() {
+struct spine_sdof::inputs {
+  Eigen::VectorXd u0 = Eigen::VectorXd::Zero(1), u1 = Eigen::VectorXd::Zero(1);
+};
+
+spine_sdof::spine_sdof() : inputs_(std::make_unique<inputs>()) {
   const double w = omega_n(), z = spine_xy_damping;
   linear::state_space ss;
   ss.a = Eigen::Matrix2d{{0.0, 1.0}, {-w * w, -2.0 * z * w}};
@@ -74,9 +78,9 @@ spine_sdof::spine_sdof(spine_sdof&&) noexcept = default;
 spine_sdof& spine_sdof::operator=(spine_sdof&&) noexcept = default;
 
 double spine_sdof::process(double a_seat) {
-  const Eigen::VectorXd u0 = Eigen::VectorXd::Constant(1, u_prev_);
-  const Eigen::VectorXd u1 = Eigen::VectorXd::Constant(1, a_seat);
-  stepper_->advance(u0, u1);
+  inputs_->u0.setConstant(1, u_prev_);
+  inputs_->u1.setConstant(1, a_seat);
+  stepper_->advance(inputs_->u0, inputs_->u1);
   u_prev_ = a_seat;
   const auto& x = stepper_->state();
   const double w = omega_n();

@@ -46,33 +46,36 @@ occupant_simulator::occupant_simulator(const occupant_model& model, linear::inte
   }
 }
 
-Eigen::VectorXd occupant_simulator::input_of(const floor_motion& floor) const {
+void occupant_simulator::input_of(const floor_motion& floor, Eigen::VectorXd& u) const {
   auto require_finite = [](double v, const char* field) {
     if (!std::isfinite(v))
       throw common::input_error("floor_motion." + std::string(field), "non-finite floor input");
   };
   if (mode_ == input_mode::floor_acceleration) {
     require_finite(floor.z_ddot_mps2, "z_ddot_mps2");
-    return Eigen::VectorXd::Constant(1, floor.z_ddot_mps2);
+    u.setConstant(1, floor.z_ddot_mps2);
+    return;
   }
   require_finite(floor.z_m, "z_m");
   require_finite(floor.z_dot_mps, "z_dot_mps");
-  return Eigen::Vector2d(floor.z_m, floor.z_dot_mps);
+  u.resize(2);
+  u << floor.z_m, floor.z_dot_mps;
 }
 
-body_response occupant_simulator::respond(const Eigen::VectorXd& u) const {
-  Eigen::VectorXd y = outputs_.c * stepper_->state() + outputs_.d * u;
+void occupant_simulator::respond(const Eigen::VectorXd& u, body_response& r) {
+  // The same evaluation as constructing a vector from the expression (y = C·x, then y += D·u).
+  auto& y = y_;
+  y.noalias() = outputs_.c * stepper_->state() + outputs_.d * u;
   // The bump stop's force is not in the linear read-out: it accelerates the seat and pushes
   // the floor.
   if (stop_) y += stop_gain_ * stop_->force(stop_->c.dot(stepper_->state()) + stop_->d.dot(u));
-  body_response r;
   r.acc_mps2.assign(y.data(), y.data() + y.size() - 1);
   r.seat_force_n = y(y.size() - 1);
-  return r;
 }
 
 body_response occupant_simulator::initial(const floor_motion& floor) {
-  const Eigen::VectorXd u = input_of(floor);
+  Eigen::VectorXd u;
+  input_of(floor, u);
   const auto n = stepper_->state().size() / 2;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
   if (mode_ == input_mode::floor_displacement) {
@@ -82,14 +85,24 @@ body_response occupant_simulator::initial(const floor_motion& floor) {
   }
   stepper_->reset(x);
   last_floor_ = floor;
-  return respond(u);
+  body_response r;
+  respond(u, r);
+  return r;
 }
 
 body_response occupant_simulator::advance(const floor_motion& begin, const floor_motion& end) {
-  const Eigen::VectorXd u_end = input_of(end);
-  stepper_->advance(input_of(begin), u_end);
+  body_response r;
+  advance_into(begin, end, r);
+  return r;
+}
+
+void occupant_simulator::advance_into(const floor_motion& begin, const floor_motion& end,
+                                      body_response& out) {
+  input_of(end, u_end_);
+  input_of(begin, u_begin_);
+  stepper_->advance(u_begin_, u_end_);
   last_floor_ = end;
-  return respond(u_end);
+  respond(u_end_, out);
 }
 
 Eigen::VectorXd occupant_simulator::relative_state() const {

@@ -42,14 +42,22 @@ Eigen::VectorXd vehicle_simulator::initial_outputs(const Eigen::VectorXd& u0) co
 
 Eigen::VectorXd vehicle_simulator::advance(const Eigen::VectorXd& u_begin,
                                            const Eigen::VectorXd& u_end) {
+  Eigen::VectorXd y;
+  advance(u_begin, u_end, y);
+  return y;
+}
+
+void vehicle_simulator::advance(const Eigen::VectorXd& u_begin, const Eigen::VectorXd& u_end,
+                                Eigen::VectorXd& y) {
   check_input(u_begin, "u_begin");
   check_input(u_end, "u_end");
-  Eigen::VectorXd end = u_end;
+  end_ = u_end;
   // Explicit coupling: the seat force known at t_k acts over the whole interval.
-  if (two_way_) end.tail(end.size() - road_inputs_) = u_begin.tail(end.size() - road_inputs_);
-  stepper_->advance(u_begin, end);
+  if (two_way_) end_.tail(end_.size() - road_inputs_) = u_begin.tail(end_.size() - road_inputs_);
+  stepper_->advance(u_begin, end_);
   ++steps_;
-  return outputs_.c * stepper_->state() + outputs_.d * end;
+  // The same evaluation as constructing y from the expression (Eigen: y = C·x, then y += D·u).
+  y.noalias() = outputs_.c * stepper_->state() + outputs_.d * end_;
 }
 
 }  // namespace busride::vehicle

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "busride/runtime/alloc_counter.hpp"
 #include "busride/runtime/grant_policy.hpp"
 #include "busride/runtime/step_inbox.hpp"
 
@@ -97,6 +99,51 @@ TEST(StepInbox, MatchesByKeyAndStepNotByArrival) {
   in.put("row3", 1, 7.0);  // a late sample of a consumed step is dropped
   EXPECT_FALSE(in.has("row3", 1));
   EXPECT_THROW(in.at("front", 5), std::logic_error);
+}
+
+// Samples far ahead of the floor (a leading road, a sink's slack) and releases that jump over many
+// steps: every sample stays filed under its own step, whatever the storage's length.
+TEST(StepInbox, KeepsSamplesFarAheadAndForgetsOnlyWhatIsReleased) {
+  runtime::step_inbox<double> in;
+  for (common::step_index k = 0; k < 1000; k += 7) in.put("row3", k, 0.5 * k);
+  in.put("row3", 5000, -1.0);
+  in.put("front", 3, 3.0);
+  for (common::step_index k = 0; k < 1000; ++k) EXPECT_EQ(in.has("row3", k), k % 7 == 0) << k;
+  EXPECT_EQ(in.at("row3", 994), 497.0);
+  EXPECT_EQ(in.at("row3", 5000), -1.0);
+  EXPECT_EQ(in.size(), 1000u / 7 + 1 + 1 + 1);
+  in.release_before(500);
+  EXPECT_FALSE(in.has("front", 3));
+  EXPECT_FALSE(in.has("row3", 497));
+  EXPECT_EQ(in.at("row3", 504), 252.0);
+  EXPECT_EQ(in.size(), (994u - 504) / 7 + 1 + 1);
+  in.release_before(4999);
+  EXPECT_EQ(in.size(), 1u);
+  EXPECT_EQ(in.at("row3", 5000), -1.0);
+  in.put("row3", 5000 + 1024, 2.0);  // a power of two after the kept one: both kept
+  EXPECT_EQ(in.at("row3", 5000), -1.0);
+  EXPECT_EQ(in.at("row3", 6024), 2.0);
+  EXPECT_EQ(in.size(), 2u);
+}
+
+// Issue 25: once its keys are known and it holds as many steps as it will, filing, finding and
+// releasing a step allocates nothing, also for values with a vector (a slot keeps its capacity).
+TEST(StepInbox, AStepAllocatesNothingOnceWarm) {
+  if (!runtime::alloc_counting()) GTEST_SKIP() << "not counted in a sanitizer build";
+  runtime::step_inbox<std::vector<double>> in;
+  const std::vector<std::string> seats{"front_passenger_window_seat", "row3_aisle_seat_left"};
+  const std::vector<double> value(12, 0.25);
+  auto step = [&](common::step_index k) {
+    for (const auto& seat : seats) in.put(seat, k + 8, value);  // 8 steps ahead
+    for (const auto& seat : seats) EXPECT_EQ(in.at(seat, k).size(), 12u);
+    in.release_before(k + 1);
+  };
+  for (const auto& seat : seats)
+    for (common::step_index k = 0; k < 8; ++k) in.put(seat, k, value);
+  for (common::step_index k = 0; k < 200; ++k) step(k);  // warm-up: every slot filled once
+  const auto before = runtime::thread_allocations();
+  for (common::step_index k = 200; k < 1200; ++k) step(k);
+  EXPECT_EQ(runtime::thread_allocations() - before, 0u);
 }
 
 }  // namespace

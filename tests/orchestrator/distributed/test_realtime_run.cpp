@@ -77,39 +77,55 @@ TEST(RealtimeRun, SummaryHasTheRealTimeFactorOfEachSecondWindow) {
   EXPECT_LE(lo, hi);
 }
 
-// Every process kind reports the heap allocations on its steps after warm-up (the runtime's
-// counter): road, vehicle, occupant, evaluator, a floor sensor and a device sink, each over the
-// steps 1000 .. last. (Issue 25 wants 0 there; the DDS take path still allocates per sample —
-// docs/realtime-stalls.md names the stacks — so this checks the counting, not yet the zero.)
-TEST(RealtimeRun, EveryProcessKindReportsItsAllocationsPerStepAfterWarmUp) {
+// Issue 25: no heap allocation on the step path after warm-up. Every process kind — road,
+// vehicle, occupant, evaluator, a floor sensor and a device sink, one-way and two-way, and a host
+// of co-located stages — counts the allocations on its stepping thread from each step's wake-up
+// to its report (the runtime's malloc hook, alloc_counter.hpp) over the steps 1000 .. last: there
+// are none, on either vendor.
+TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
   const auto dir = fresh_dir("rt-allocs");
   std::string log;
+  const std::vector<std::string> scenario{"--seats", "front_passenger,row3", "--duration-s", "1.5",
+                                          "--realtime"};
   ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--timeseries",
                  "--out", (dir / "model").string()},
                 dir, log),
             0)
       << log;
-  ASSERT_EQ(run({"run", "--seats", "front_passenger,row3", "--duration-s", "1.5", "--realtime",
-                 "--floor-from-csv", (dir / "model" / "timeseries.csv").string(), "--floor-seat",
-                 "row3", "--output-to", "body:row3=file:" + (dir / "body.csv").string(), "--out",
-                 (dir / "out").string()},
-                dir, log),
-            0)
-      << log;
-  const auto s = read_json(dir / "out" / "summary.json");
-  const auto steps = std::stoll(s.at("steps").get<std::string>());
-  std::set<std::string> kinds;
-  for (const auto& c : s.at("components")) {
-    const auto kind = c.at("kind").get<std::string>();
-    kinds.insert(kind);
-    EXPECT_EQ(std::stoll(c.at("steps_counted").get<std::string>()), steps - 999) << c.dump();
-    const auto allocs = std::stoll(c.at("step_allocations").get<std::string>());
-    EXPECT_GE(allocs, 0);
-    std::printf("%-24s %lld allocations over %lld steps after warm-up\n",
-                c.at("component").get<std::string>().c_str(), allocs, steps - 999);
-  }
-  for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
-    EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"beside a sensor and a sink",
+       {"--floor-from-csv", (dir / "model" / "timeseries.csv").string(), "--floor-seat", "row3",
+        "--output-to", "body:row3=file:" + (dir / "body.csv").string()}},
+      {"two-way", {"--coupling", "two-way"}},
+      {"co-located two-way",
+       {"--coupling", "two-way", "--colocate", "road,vehicle,occupant,evaluator"}},
+  };
+  for (const std::string vendor : {"cyclone", "fast"})
+    for (const auto& [name, extra] : cases) {
+      SCOPED_TRACE(vendor + " " + name);
+      auto args = std::vector<std::string>{"run"};
+      args.insert(args.end(), scenario.begin(), scenario.end());
+      args.insert(args.end(), extra.begin(), extra.end());
+      for (const std::string a : {"--dds", vendor, "--out", (dir / "out").string()})
+        args.push_back(a);
+      ASSERT_EQ(run(args, dir, log), 0) << log;
+      const auto s = read_json(dir / "out" / "summary.json");
+      const auto steps = std::stoll(s.at("steps").get<std::string>());
+      std::set<std::string> kinds;
+      for (const auto& c : s.at("components")) {
+        kinds.insert(c.at("kind").get<std::string>());
+        const auto counted = std::stoll(c.at("steps_counted").get<std::string>());
+        if (counted == 0) GTEST_SKIP() << "allocations are not counted in this build";
+        EXPECT_EQ(counted, steps - 999) << c.dump();
+        const auto allocs = std::stoll(c.at("step_allocations").get<std::string>());
+        EXPECT_EQ(allocs, 0) << c.at("component").get<std::string>() << " allocated " << allocs
+                             << " times over " << counted
+                             << " steps after warm-up (BUSRIDE_ALLOC_TRAP=N prints where)";
+      }
+      if (name == cases[0].first)
+        for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
+          EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
+    }
 }
 
 // The closed loop of a rig (issue 25): a device sends a floor sample per 1 ms into the run's

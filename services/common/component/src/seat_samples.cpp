@@ -47,11 +47,10 @@ void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in) {
 }
 
 void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
-                common::time_ns step_ns) {
+                common::time_ns step_ns, dds::wheel_input& one) {
   const auto steps = steps_of(s.steps, "WheelInput", s.k, "road");
   if (s.steps == 1) {
-    const auto k = s.k;
-    in.put("", k, std::move(s));
+    in.put("", s.k, s);
     return;
   }
   const auto contacts = s.elevation_m.size() / steps;
@@ -60,7 +59,6 @@ void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
   check_length(s.elevation_rate_mps.size(), contacts * steps, "WheelInput",
                "elevation_rate_mps (steps × contacts)", s.k, "road");
   for (std::size_t st = 0; st < steps; ++st) {
-    dds::wheel_input one;
     one.run = s.run;
     one.k = s.k + static_cast<std::int64_t>(st);
     one.time_ns = common::step_time(one.k, step_ns);
@@ -69,7 +67,8 @@ void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
     one.elevation_m.assign(s.elevation_m.begin() + from, s.elevation_m.begin() + to);
     one.elevation_rate_mps.assign(s.elevation_rate_mps.begin() + from,
                                   s.elevation_rate_mps.begin() + to);
-    in.put("", one.k, std::move(one));
+    one.steps = 1;
+    in.put("", one.k, one);
   }
 }
 
@@ -92,8 +91,12 @@ void body_filer::operator()(dds::body_response& s, runtime::step_inbox<seat_body
   if (with_floor)
     check_length(s.floor_acc_mps2.size(), steps * 3 * n, "BodyResponse",
                  "floor_acc_mps2 (steps × seats × 3)", s.k, s.source);
-  if (s.point != seen_) {  // a publisher names its points once for good: map them once
-    index_.clear();
+  if (last_ >= maps_.size() || maps_[last_].first != s.point) {
+    last_ = 0;
+    while (last_ < maps_.size() && maps_[last_].first != s.point) ++last_;
+  }
+  if (last_ == maps_.size()) {  // a list of points not seen before: map it once
+    std::vector<std::size_t> index;
     for (const auto& want : points_) {
       const auto it = std::find(s.point.begin(), s.point.end(), want);
       if (it == s.point.end()) {
@@ -102,16 +105,17 @@ void body_filer::operator()(dds::body_response& s, runtime::step_inbox<seat_body
         throw common::input_error("BodyResponse from '" + s.source + "'",
                                   "has no point '" + want + "' (it has: " + has + ")");
       }
-      index_.push_back(static_cast<std::size_t>(it - s.point.begin()));
+      index.push_back(static_cast<std::size_t>(it - s.point.begin()));
     }
-    seen_ = s.point;
+    maps_.emplace_back(s.point, std::move(index));
   }
-  seat_body b;
+  const auto& index = maps_[last_].second;
+  auto& b = one_;
   for (std::size_t st = 0; st < steps; ++st)
     for (std::size_t i = 0; i < n; ++i) {
       const auto v = st * n + i;  // this seat at this step
       b.acc_mps2.clear();
-      for (const auto j : index_) b.acc_mps2.push_back(s.acc_mps2[v * m + j]);
+      for (const auto j : index) b.acc_mps2.push_back(s.acc_mps2[v * m + j]);
       b.seat_force_n = s.seat_force_n[v];
       b.has_floor = with_floor;
       if (with_floor)

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "busride/common/vendor_code.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/transport.hpp"
 
@@ -28,6 +29,7 @@ struct participant::notifier {
   std::shared_ptr<const std::function<void()>> data_hook;
 
   void notify_data() {
+    common::own_code ours;  // a vendor may call this inside its write (local delivery)
     std::shared_ptr<const std::function<void()>> hook;
     {
       std::lock_guard lock(mutex);
@@ -73,6 +75,8 @@ std::unique_ptr<participant> make_fast_participant(int domain_id, const std::str
 std::unique_ptr<participant> make_cyclone_participant(int domain_id, const std::string& name,
                                                       const participant_options& options);
 std::string guid_hex(const unsigned char* bytes, std::size_t n);
+// The same into `out`, in place (no allocation once it has held a GUID prefix).
+void guid_hex(const unsigned char* bytes, std::size_t n, std::string& out);
 // True while the process rewrites wildcard binds to loopback (src/loopback_bind.cpp). Calling it
 // also links that file into every program that creates a participant.
 bool wildcard_binds_go_to_loopback();

@@ -176,13 +176,18 @@ std::string resolve_profile(vendor v, const std::string& explicit_profile) {
 }
 
 std::string guid_hex(const unsigned char* bytes, std::size_t n) {
-  static const char* digits = "0123456789abcdef";
   std::string s;
-  for (std::size_t i = 0; i < n; ++i) {
-    s += digits[bytes[i] >> 4];
-    s += digits[bytes[i] & 15];
-  }
+  guid_hex(bytes, n, s);
   return s;
+}
+
+void guid_hex(const unsigned char* bytes, std::size_t n, std::string& out) {
+  static const char* digits = "0123456789abcdef";
+  out.resize(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out[2 * i] = digits[bytes[i] >> 4];
+    out[2 * i + 1] = digits[bytes[i] & 15];
+  }
 }
 
 }  // namespace detail

@@ -43,7 +43,8 @@ class exact_stepper final : public stepper {
     detail::check_vector(u_end, gamma0_.cols(), "exact stepper", "input u_end");
     next_.noalias() = phi_ * x_;
     next_.noalias() += gamma0_ * u_begin;
-    next_.noalias() += gamma1_ * (u_end - u_begin);
+    du_ = u_end - u_begin;  // what Eigen would evaluate into a temporary for the product
+    next_.noalias() += gamma1_ * du_;
     x_.swap(next_);
   }
 
@@ -54,6 +55,7 @@ class exact_stepper final : public stepper {
   common::time_ns step_;
   Eigen::MatrixXd phi_, gamma0_, gamma1_;
   Eigen::VectorXd x_, next_;
+  Eigen::VectorXd du_;  // u_end − u_begin, reused step after step (no allocation on a step)
 };
 
 }  // namespace

@@ -3,8 +3,13 @@
 #include <execinfo.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+
+#include "busride/common/vendor_code.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define BUSRIDE_COUNT_ALLOCATIONS 0
@@ -21,19 +26,33 @@
 namespace {
 // initial-exec: a plain TLS slot, usable inside malloc itself (no lazy TLS allocation).
 __attribute__((tls_model("initial-exec"))) thread_local std::uint64_t allocations = 0;
+// ... of which inside a DDS vendor's code (common::vendor_code).
+__attribute__((tls_model("initial-exec"))) thread_local std::uint64_t vendor_allocations = 0;
 __attribute__((tls_model("initial-exec"))) thread_local bool trap = false;
 std::atomic<int> traps_left{0};  // stacks still to print in this process
 
 inline void count() {
   ++allocations;
+  const bool vendor = busride::common::in_vendor_code();
+  vendor_allocations += vendor;
   if (__builtin_expect(trap, false)) {
     trap = false;  // backtrace() may allocate on its first use: no recursion
     if (traps_left.fetch_sub(1) <= 0) return;
-    static const char head[] = "busride: heap allocation on the step path after warm-up at:\n";
-    (void)!::write(2, head, sizeof head - 1);
+    // Stack by stack in one write each, named by the process (several write to one log).
+    char text[8192];
+    int used = std::snprintf(text, sizeof text,
+                             "busride[%d]: heap allocation on the step path after warm-up%s at:\n",
+                             static_cast<int>(::getpid()), vendor ? " (in the DDS vendor)" : "");
     void* frames[48];
     const int n = ::backtrace(frames, 48);
-    ::backtrace_symbols_fd(frames, n, 2);
+    if (char** names = ::backtrace_symbols(frames, n)) {
+      for (int i = 0; i < n && used < static_cast<int>(sizeof text); ++i)
+        used += std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), "%s\n",
+                              names[i]);
+      std::free(names);
+    }
+    (void)!::write(2, text, static_cast<std::size_t>(std::min<int>(used, sizeof text)));
+    trap = true;  // every allocation of the step, until the stacks set are printed
   }
 }
 }  // namespace
@@ -93,6 +112,9 @@ bool alloc_counting() {
 }
 std::uint64_t thread_allocations() {
   return allocations;
+}
+std::uint64_t thread_vendor_allocations() {
+  return vendor_allocations;
 }
 void arm_alloc_trap(bool on) {
   trap = on && traps_left.load() > 0;

@@ -92,14 +92,14 @@ void component_runtime::announce(const std::string& state) {
 }
 
 void component_runtime::report(common::step_index k, dds::step_status status,
-                               const std::string& message) {
-  dds::step_report r;
-  r.component = id_;
-  r.run = run_;
-  r.step = k;
-  r.status = static_cast<std::int32_t>(status);
-  r.message = message;
-  reports_.write(r);
+                               std::string_view message) {
+  // One sample, its strings assigned in place: a report of a step allocates nothing.
+  report_.component = id_;
+  report_.run = run_;
+  report_.step = k;
+  report_.status = static_cast<std::int32_t>(status);
+  report_.message = message;
+  reports_.write(report_);
   last_reported_ = k;
 }
 
@@ -176,13 +176,12 @@ void component_runtime::probe_if_due() {
 
 void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, const char* topic,
                                     bool& probe_seen, bool step_grants) {
-  std::vector<dds::step_grant> batch;
-  std::vector<std::string> senders;
-  reader.take(batch, &senders);
+  auto& batch = grant_batch_;
+  reader.take(batch);
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const auto& g = batch[i];
     if (g.run != run_) continue;
-    guard_.check(orchestrator_role, senders[i], topic);
+    guard_.check(orchestrator_role, batch.sender(i), topic);
     if (g.up_to_step == grant_abort) throw run_failure(id_ + ": run aborted by the orchestrator");
     if (g.up_to_step == grant_shutdown)
       shutdown_ = true;
@@ -208,12 +207,32 @@ void component_runtime::pump(std::chrono::nanoseconds timeout) {
   }
 }
 
+void component_runtime::count_tail() {
+  if (!tail_counted_) return;
+  const auto vendor = thread_vendor_allocations() - vendor_alloc_base_;
+  step_allocs_ += thread_allocations() - alloc_base_ - vendor;
+  vendor_step_allocs_ += vendor;
+  tail_counted_ = false;
+}
+
 void component_runtime::step_path_begins() {
+  count_tail();
   alloc_base_ = thread_allocations();
+  vendor_alloc_base_ = thread_vendor_allocations();
   if (alloc_trap_ && last_reported_ >= alloc_warm_up_steps) arm_alloc_trap(true);
 }
 
+void component_runtime::step_path_ends() {
+  count_tail();
+  arm_alloc_trap(false);  // what the thread does next (the vendor's receive path) is no step's
+}
+
 void component_runtime::wait(const std::function<bool()>& pred, const std::string& what) {
+  wait(pred, [&what] { return what; });
+}
+
+void component_runtime::wait(const std::function<bool()>& pred,
+                             const std::function<std::string()>& what) {
   auto idle_deadline = clock::now() + timeouts_.idle;
   for (;;) {
     step_path_begins();
@@ -223,11 +242,12 @@ void component_runtime::wait(const std::function<bool()>& pred, const std::strin
       woke_ = clock::now();
       return;
     }
-    check_while_waiting([&] { return what; });
+    check_while_waiting(what);
+    step_path_ends();
     if (p_.wait_for_data(granted_ < 0 ? max_block : max_block * 4)) {
       idle_deadline = clock::now() + timeouts_.idle;
     } else if (clock::now() > idle_deadline) {
-      throw_idle(what);
+      throw_idle(what());
     }
   }
 }
@@ -263,10 +283,11 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
       const auto in = [&] { return ready(next); };
       if (!poll(in)) {
         before_wait();
-        wait(in, what(next));
+        wait(in, [&] { return what(next); });
       }
       step(next);
     }
+    step_path_ends();
     return;
   }
   listener_stepper stepper(
@@ -280,9 +301,11 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
           step(next);
           ++next;
         }
-        if (next > last) return;
-        check_while_waiting([&] { return what(next); });
-        before_wait();
+        if (next <= last) {
+          check_while_waiting([&] { return what(next); });
+          before_wait();
+        }
+        step_path_ends();
       },
       [&] { return next > last; });
   stepper.run(max_block * 4, timeouts_.idle, [&] { throw_idle(what(next)); });
@@ -300,11 +323,15 @@ void component_runtime::completed(common::step_index k) {
   if (woke_ != clock::time_point{})
     work_.add(std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - woke_).count());
   if (k >= alloc_warm_up_steps) {
-    step_allocs_ += thread_allocations() - alloc_base_;
+    const auto vendor = thread_vendor_allocations() - vendor_alloc_base_;
+    step_allocs_ += thread_allocations() - alloc_base_ - vendor;
+    vendor_step_allocs_ += vendor;
     ++steps_counted_;
   }
-  arm_alloc_trap(false);
-  alloc_base_ = thread_allocations();  // the next step of the same wake-up starts here
+  // What follows (writes after the report) counts with this step, until the next one starts.
+  alloc_base_ = thread_allocations();
+  vendor_alloc_base_ = thread_vendor_allocations();
+  tail_counted_ = k >= alloc_warm_up_steps;
   // A component that bounds the grant reports as the policy says; one whose progress follows
   // from a component downstream reports only now and then (status, failure messages).
   const bool due = pacing_.slack == 0
@@ -319,14 +346,15 @@ void component_runtime::finish(const std::string& message) {
   // With the process's peak resident memory (KiB): a run's memory must not grow with its length.
   rusage usage{};
   const long peak_kib = ::getrusage(RUSAGE_SELF, &usage) == 0 ? usage.ru_maxrss : 0;
-  // Then the heap allocations on its steps after warm-up and how many steps that was (-1 -1:
-  // not counted in this build).
+  // Then the heap allocations on its steps after warm-up, how many steps that was and those of
+  // the vendor's calls (-1 -1 -1: not counted in this build).
   const bool counted = alloc_counting();
-  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld %lld %lld", work_.quantile_us(0.5),
-                work_.quantile_us(0.99), work_.max_us(),
+  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld %lld %lld %lld",
+                work_.quantile_us(0.5), work_.quantile_us(0.99), work_.max_us(),
                 static_cast<unsigned long long>(work_.count()), peak_kib,
                 counted ? static_cast<long long>(step_allocs_) : -1LL,
-                counted ? static_cast<long long>(steps_counted_) : -1LL);
+                counted ? static_cast<long long>(steps_counted_) : -1LL,
+                counted ? static_cast<long long>(vendor_step_allocs_) : -1LL);
   report(last_reported_, dds::step_status::work, work);
   report(policy_ ? policy_->last_step() : last_reported_, dds::step_status::finished, message);
   announce("finished");
@@ -345,22 +373,31 @@ void component_runtime::fail(const std::string& message) {
 
 // ---------------------------------------------------------------- both sides
 
-void sender_guard::check(const std::string& role, const std::string& sender,
-                         const std::string& topic) {
-  const auto [it, bound] = owner_.try_emplace(role, sender);
-  if (bound || it->second == sender) return;
-  throw run_failure("run '" + run_ + "': two DDS participants write " + role + " on topic " +
-                    topic + ": " + describe(it->second) + " and " + describe(sender) +
+void sender_guard::check(std::string_view role, std::string_view name, std::string_view sender,
+                         std::string_view topic) {
+  const auto is = [&](const binding& b) { return b.role == role && b.name == name; };
+  if (hint_ >= bound_.size() || !is(bound_[hint_])) {
+    hint_ =
+        static_cast<std::size_t>(std::find_if(bound_.begin(), bound_.end(), is) - bound_.begin());
+    if (hint_ == bound_.size())
+      bound_.push_back({std::string(role), std::string(name), std::string(sender)});
+  }
+  const auto& owner = bound_[hint_].owner;
+  if (owner == sender) return;
+  const auto what =
+      name.empty() ? std::string(role) : std::string(role) + " '" + std::string(name) + "'";
+  throw run_failure("run '" + run_ + "': two DDS participants write " + what + " on topic " +
+                    std::string(topic) + ": " + describe(owner) + " and " + describe(sender) +
                     ". One of them is not part of this run (an intruder on domain " +
                     std::to_string(p_.domain_id()) +
                     " using this run's id); its samples are refused and the run stops rather "
                     "than mix them");
 }
 
-std::string sender_guard::describe(const std::string& sender) const {
-  const std::string name = p_.peer_name(sender);
+std::string sender_guard::describe(std::string_view sender) const {
+  const std::string name = p_.peer_name(std::string(sender));
   return (name.empty() ? std::string("an unnamed participant") : "'" + name + "'") + " (GUID " +
-         sender + ")";
+         std::string(sender) + ")";
 }
 
 // ---------------------------------------------------------------- orchestrator side
@@ -428,15 +465,14 @@ const std::string& coordinator::work_report(const std::string& component) const 
 }
 
 void coordinator::pump(std::chrono::nanoseconds) {
-  std::vector<dds::step_report> reports;
-  std::vector<std::string> senders;
-  reports_.take(reports, &senders);
+  auto& reports = report_batch_;
+  reports_.take(reports);
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const auto& r = reports[i];
     if (r.run != run_) continue;
     const auto it = members_.find(r.component);
     if (it == members_.end()) continue;
-    guard_.check("component '" + r.component + "'", senders[i], dds::topic::step_report);
+    guard_.check("component", r.component, reports.sender(i), dds::topic::step_report);
     auto& m = it->second;
     if (r.step == probe_step && r.status == static_cast<std::int32_t>(dds::step_status::ok)) {
       m.synced = true;
@@ -463,15 +499,14 @@ void coordinator::pump(std::chrono::nanoseconds) {
         m.done = std::max(m.done, r.step);
     }
   }
-  std::vector<dds::announcement> announcements;
-  senders.clear();
-  announcements_.take(announcements, &senders);
+  auto& announcements = announcement_batch_;
+  announcements_.take(announcements);
   for (std::size_t i = 0; i < announcements.size(); ++i) {
     const auto& a = announcements[i];
     if (a.run != run_) continue;
     const auto it = members_.find(a.component);
     if (it == members_.end()) continue;
-    guard_.check("component '" + a.component + "'", senders[i], dds::topic::announcement);
+    guard_.check("component", a.component, announcements.sender(i), dds::topic::announcement);
     it->second.pid = a.pid;
     if (a.state == "ready" || a.state == "running" || a.state == "finished")
       it->second.ready = true;

@@ -18,6 +18,7 @@ occupant_stage::occupant_stage(const common::scenario& s, const occupant_model& 
   outputs_.push_back({std::string(st::topic::seat_force), true, s.seats, {"force_z"}});
   body_.assign(s.seats.size() * point_names_.size(), 0.0);
   force_.assign(s.seats.size(), 0.0);
+  responses_.resize(s.seats.size());
 }
 
 namespace {
@@ -45,8 +46,10 @@ void occupant_stage::initialize(common::time_ns,
 
 void occupant_stage::do_step(common::time_ns, common::time_ns,
                              std::span<const ::busride::stage::input_values> in) {
-  for (std::size_t i = 0; i < seats_.size(); ++i)
-    publish(i, seats_[i]->advance(floor_item(in[0].begin, i), floor_item(in[0].end, i)));
+  for (std::size_t i = 0; i < seats_.size(); ++i) {
+    seats_[i]->advance_into(floor_item(in[0].begin, i), floor_item(in[0].end, i), responses_[i]);
+    publish(i, responses_[i]);
+  }
 }
 
 body_response occupant_stage::initial(int seat, const floor_motion& floor) {

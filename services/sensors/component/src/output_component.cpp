@@ -42,9 +42,20 @@ void stream_topic(runtime::component_runtime& rt, const common::distributed_setu
            runtime::grant_policy(d.grant_window, steps));
   sink->write(header + "\n", monotonic_now() + write_timeout);
   std::string line;
+  // What the wait looks for, in one capture: a std::function holds a lambda of up to two
+  // pointers without allocating (issue 25: a step allocates nothing).
+  struct wanted {
+    const runtime::step_inbox<V>& in;
+    const std::string& key;
+    const common::output_spec& o;
+    common::step_index k;
+  } want{in.inbox(), key, o, 0};
   for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return in.inbox().has(key, k); },
-            o.topic + " of " + o.seat + " at step " + std::to_string(k));
+    want.k = k;
+    rt.wait([&want] { return want.in.has(want.key, want.k); },
+            [&want] {
+              return want.o.topic + " of " + want.o.seat + " at step " + std::to_string(want.k);
+            });
     line.clear();
     append_time(line, common::step_time(k, d.s.step_ns));
     values(in.inbox().at(key, k), line);

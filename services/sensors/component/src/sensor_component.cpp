@@ -41,7 +41,8 @@ void run_floor_sensor(dds::participant& p, runtime::component_runtime& rt,
            },
            runtime::grant_policy(d.grant_window, steps));
   for (common::step_index k = 0; k <= steps; ++k) {
-    rt.wait([&] { return rt.granted() >= k; }, "the grant of step " + std::to_string(k));
+    rt.wait([&] { return rt.granted() >= k; },
+            [k] { return "the grant of step " + std::to_string(k); });
     sample.k = k;
     sample.time_ns = common::step_time(k, d.s.step_ns);
     sample.z_ddot_mps2[0] = stage.acceleration(k);
@@ -89,7 +90,8 @@ class live_sensor {
     send_clock();
 
     for (common::step_index k = 0; k <= steps; ++k) {
-      rt_.wait([&] { return rt_.granted() >= k; }, "the grant of step " + std::to_string(k));
+      rt_.wait([&] { return rt_.granted() >= k; },
+               [k] { return "the grant of step " + std::to_string(k); });
       const auto granted_at = monotonic_now();
       step_values(k, granted_at);
       publish(k);

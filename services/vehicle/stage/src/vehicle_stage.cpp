@@ -83,7 +83,11 @@ void vehicle_stage::do_step(common::time_ns, common::time_ns,
   assign(u_k_, in[0].begin);
   assign(u_k1_, in[0].end);
   if (two_way_) assign(f_k_, in[1].begin);
-  publish(advance(u_k_, u_k1_, f_k_));
+  // advance() without a vector made per step (issue 25): the same values, into reused ones.
+  input(u_k_, f_k_, in_k_);
+  input(u_k1_, f_k_, in_k1_);
+  simulator_.advance(in_k_, in_k1_, y_);
+  publish(y_);
 }
 
 std::span<const double> vehicle_stage::output(std::size_t port) const {
@@ -94,10 +98,19 @@ std::span<const double> vehicle_stage::output(std::size_t port) const {
 
 Eigen::VectorXd vehicle_stage::input(const Eigen::VectorXd& wheel_input,
                                      const Eigen::VectorXd& forces) const {
-  if (!two_way_) return wheel_input;
-  Eigen::VectorXd u(wheel_input.size() + forces.size());
-  u << wheel_input, forces;
+  Eigen::VectorXd u;
+  input(wheel_input, forces, u);
   return u;
+}
+
+void vehicle_stage::input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces,
+                          Eigen::VectorXd& u) const {
+  if (!two_way_) {
+    u = wheel_input;
+    return;
+  }
+  u.resize(wheel_input.size() + forces.size());
+  u << wheel_input, forces;
 }
 
 Eigen::VectorXd vehicle_stage::initial(const Eigen::VectorXd& wheel_input_0) {

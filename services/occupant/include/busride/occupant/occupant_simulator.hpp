@@ -23,6 +23,9 @@ class occupant_simulator final : public seat_dynamics {
   // Integrates [t_k, t_k + h] with the floor signals of the mode held first-order between
   // `begin` and `end`; returns the response at the end of the interval.
   body_response advance(const floor_motion& begin, const floor_motion& end) override;
+  // The same into `out`, reusing its vector and this seat's own vectors (no allocation).
+  void advance_into(const floor_motion& begin, const floor_motion& end,
+                    body_response& out) override;
 
   const std::vector<std::string>& point_names() const { return point_names_; }
   input_mode mode() const { return mode_; }
@@ -31,8 +34,8 @@ class occupant_simulator final : public seat_dynamics {
   Eigen::VectorXd relative_state() const;
 
  private:
-  Eigen::VectorXd input_of(const floor_motion& floor) const;
-  body_response respond(const Eigen::VectorXd& u) const;
+  void input_of(const floor_motion& floor, Eigen::VectorXd& u) const;
+  void respond(const Eigen::VectorXd& u, body_response& r);
 
   input_mode mode_;
   std::vector<std::string> point_names_;
@@ -41,6 +44,7 @@ class occupant_simulator final : public seat_dynamics {
   std::optional<linear::end_stop> stop_;  // the seat's bump stop, where the model has one
   Eigen::VectorXd stop_gain_;
   floor_motion last_floor_{};
+  Eigen::VectorXd u_begin_, u_end_, y_;  // a step's inputs and outputs, reused step after step
 };
 
 }  // namespace busride::occupant

@@ -37,6 +37,12 @@ class seat_dynamics {
   // Integrates [t_k, t_k + h] with the floor held first-order between `begin` and `end`;
   // returns the response at the end of the interval.
   virtual body_response advance(const floor_motion& begin, const floor_motion& end) = 0;
+  // advance() into `out`, whose vector a model may reuse step after step (issue 25: no heap
+  // allocation on a step); by default it is assigned what advance() returns.
+  virtual void advance_into(const floor_motion& begin, const floor_motion& end,
+                            body_response& out) {
+    out = advance(begin, end);
+  }
 };
 
 }  // namespace busride::occupant

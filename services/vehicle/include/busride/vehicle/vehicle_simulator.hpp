@@ -41,6 +41,8 @@ class vehicle_simulator {
   // Advances one step (road inputs as a first-order hold, seat forces held at u_begin) and
   // returns the floor motion at the end of the interval.
   Eigen::VectorXd advance(const Eigen::VectorXd& u_begin, const Eigen::VectorXd& u_end);
+  // The same into `y` (reused step after step: no allocation once it has its size).
+  void advance(const Eigen::VectorXd& u_begin, const Eigen::VectorXd& u_end, Eigen::VectorXd& y);
 
  private:
   void check_input(const Eigen::VectorXd& u, const char* what) const;
@@ -53,6 +55,7 @@ class vehicle_simulator {
   linear::second_order_system system_;
   linear::output_map outputs_;
   std::unique_ptr<linear::stepper> stepper_;
+  Eigen::VectorXd end_;  // the input held at the step's end, reused step after step
 };
 
 }  // namespace busride::vehicle

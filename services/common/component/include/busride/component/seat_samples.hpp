@@ -44,13 +44,20 @@ struct seat_body {
 // topic, the step and the source.
 void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in);
 void file_seats(dds::seat_force& s, runtime::step_inbox<double>& in);
-// Files each step of a wheel-input sample as a one-step sample under key "".
+// Files each step of a wheel-input sample as a one-step sample under key "". `one`: where each
+// step is put together (kept by the caller, so its vectors are reused sample after sample).
 void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
-                common::time_ns step_ns);
+                common::time_ns step_ns, dds::wheel_input& one);
+inline void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
+                       common::time_ns step_ns) {
+  dds::wheel_input one;
+  file_steps(s, in, step_ns, one);
+}
 // file_steps for a subscription's filer, at the run's step.
 inline auto wheel_steps_filer(common::time_ns step_ns) {
-  return [step_ns](dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in) {
-    file_steps(s, in, step_ns);
+  return [step_ns, one = dds::wheel_input{}](dds::wheel_input& s,
+                                             runtime::step_inbox<dds::wheel_input>& in) mutable {
+    file_steps(s, in, step_ns, one);
   };
 }
 
@@ -63,8 +70,11 @@ class body_filer {
 
  private:
   std::vector<std::string> points_;
-  std::vector<std::string> seen_;   // the point names of the last sample ...
-  std::vector<std::size_t> index_;  // ... and where each of points_ sits among them
+  // Per list of point names a publisher sent (one per occupant model), where each of points_
+  // sits in it: mapped once per list, not per sample.
+  std::vector<std::pair<std::vector<std::string>, std::vector<std::size_t>>> maps_;
+  std::size_t last_ = 0;  // the map used last
+  seat_body one_;         // each seat's value is put together here, its vector reused
 };
 
 // Samples of one step sized for `seats` (values zero), for a writer to fill and reuse step after

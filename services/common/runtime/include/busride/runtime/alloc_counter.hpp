@@ -15,6 +15,9 @@ namespace busride::runtime {
 bool alloc_counting();
 // Allocations made by the calling thread so far.
 std::uint64_t thread_allocations();
+// Those of them made inside a DDS vendor's code (common::vendor_code: the transport marks its
+// calls into the vendor libraries).
+std::uint64_t thread_vendor_allocations();
 // While armed, the calling thread's next allocation prints its stack to stderr, as long as
 // some of the `stacks` set for the process are left.
 void arm_alloc_trap(bool on);

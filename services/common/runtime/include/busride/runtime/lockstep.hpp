@@ -25,6 +25,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -122,13 +123,23 @@ class sender_guard {
   sender_guard(const dds::participant& p, std::string run) : p_(p), run_(std::move(run)) {}
   // Binds `role` to `sender` (a GUID prefix from dds::reader::take) on first sight; throws
   // run_failure when another participant already holds it. `topic` is for the message.
-  void check(const std::string& role, const std::string& sender, const std::string& topic);
+  void check(std::string_view role, std::string_view sender, std::string_view topic) {
+    check(role, {}, sender, topic);
+  }
+  // The same for the role "ROLE 'NAME'" (a seat, a component), built only for the message: a
+  // check of a role already bound allocates nothing (issue 25).
+  void check(std::string_view role, std::string_view name, std::string_view sender,
+             std::string_view topic);
 
  private:
-  std::string describe(const std::string& sender) const;
+  struct binding {
+    std::string role, name, owner;  // owner: the GUID prefix
+  };
+  std::string describe(std::string_view sender) const;
   const dds::participant& p_;
   std::string run_;
-  std::map<std::string, std::string> owner_;  // role -> GUID prefix
+  std::vector<binding> bound_;
+  std::size_t hint_ = 0;  // the binding found last
 };
 
 // A typed subscription of one run: every sample taken is filed into a step_inbox — by
@@ -143,9 +154,7 @@ class subscription {
                key_fn key) requires std::is_same_v<T, V>
       : subscription(p, topic, std::move(run),
                      file_fn([key = std::move(key)](T& s, step_inbox<V>& in) {
-                       const std::string k =
-                           key(s);  // before the move: argument order is unspecified
-                       in.put(k, s.k, std::move(s));
+                       in.put(key(s), s.k, s);
                      })) {}
   subscription(dds::participant& p, const std::string& topic, std::string run, file_fn file)
       : reader_(p.create_reader<T>(topic, dds::qos_kind::data)),
@@ -156,16 +165,14 @@ class subscription {
   // Files what arrived. Each seat of a batched topic (the whole topic for one without seats) has
   // one writer for the run (sender_guard): another participant's sample throws run_failure.
   void drain() {
-    batch_.clear();
-    senders_.clear();
-    reader_.take(batch_, &senders_);
+    reader_.take(batch_);
     for (std::size_t i = 0; i < batch_.size(); ++i) {
       auto& s = batch_[i];
       if (s.run != run_) continue;
       if constexpr (requires { s.seat.front().size(); }) {
-        for (const auto& seat : s.seat) guard_.check("seat '" + seat + "'", senders_[i], topic_);
+        for (const auto& seat : s.seat) guard_.check("seat", seat, batch_.sender(i), topic_);
       } else {
-        guard_.check("the topic", senders_[i], topic_);
+        guard_.check("the topic", batch_.sender(i), topic_);
       }
       file_(s, inbox_);
     }
@@ -180,8 +187,7 @@ class subscription {
   file_fn file_;
   sender_guard guard_;
   step_inbox<V> inbox_;
-  std::vector<T> batch_;
-  std::vector<std::string> senders_;
+  dds::sample_batch<T> batch_;  // reused take after take
 };
 
 class component_runtime {
@@ -205,6 +211,8 @@ class component_runtime {
   // Blocks until pred() holds. Throws run_failure on an abort grant, a failed or lost
   // orchestrator, or `timeouts.idle` without any sample; `what` names what is awaited.
   void wait(const std::function<bool()>& pred, const std::string& what);
+  // The same, with `what` built only when a message needs it (a step's wait allocates nothing).
+  void wait(const std::function<bool()>& pred, const std::function<std::string()>& what);
   // Steps first..last in order (a component's own steps, or its batches of steps): step(k) runs
   // once ready(k) holds (k's inputs are in and within the grant); before_wait() runs whenever the
   // next step is not ready (write a part-filled batch); what(k) names k's inputs for messages. The
@@ -234,16 +242,18 @@ class component_runtime {
   void finish(const std::string& message = {});
   const step_latency& work() const { return work_; }
   // Heap allocations on the stepping thread from the start of a step's wake-up to its
-  // completed(), summed over the steps after the first alloc_warm_up_steps (alloc_counter.hpp).
+  // completed(), summed over the steps after the first alloc_warm_up_steps (alloc_counter.hpp):
+  // busride's own, and apart from them those inside the DDS vendor's calls (common::vendor_code).
   static constexpr common::step_index alloc_warm_up_steps = 1000;
   std::uint64_t step_allocations() const { return step_allocs_; }
+  std::uint64_t vendor_step_allocations() const { return vendor_step_allocs_; }
   std::uint64_t steps_counted() const { return steps_counted_; }
   // Best effort: reports the failure and announces "failed".
   void fail(const std::string& message);
 
  private:
   void announce(const std::string& state);
-  void report(common::step_index k, dds::step_status status, const std::string& message);
+  void report(common::step_index k, dds::step_status status, std::string_view message);
   void pump(std::chrono::nanoseconds timeout);
   // Whether pred() holds now, after filing what has arrived; never blocks (run_steps asks it
   // before it would wait, so that what a component holds goes out first).
@@ -256,6 +266,8 @@ class component_runtime {
   // Files the samples of one grant topic; `step_grants`: this topic carries the step grants.
   void take_grants(dds::reader<dds::step_grant>& reader, const char* topic, bool& probe_seen,
                    bool step_grants);
+  dds::sample_batch<dds::step_grant> grant_batch_;  // reused by every take of the grants
+  dds::step_report report_;                         // reused by every report
 
   dds::participant& p_;
   std::string id_, kind_, run_;
@@ -281,9 +293,15 @@ class component_runtime {
   common::step_index last_reported_ = -1;
   step_latency work_;
   std::chrono::steady_clock::time_point woke_{};  // when the last wait() returned
-  void step_path_begins();                        // the thread's allocation count from here
-  std::uint64_t alloc_base_ = 0;
-  std::uint64_t step_allocs_ = 0, steps_counted_ = 0;
+  // The step path of the stepping thread's allocation count: from the start of a wake-up to the
+  // end of what follows a step's completed() (its writes after the report, flushed batches),
+  // which counts with that step; not what the vendor's thread does between wake-ups.
+  void step_path_begins();
+  void step_path_ends();
+  void count_tail();  // what followed the last completed() so far, if it is counted
+  bool tail_counted_ = false;
+  std::uint64_t alloc_base_ = 0, vendor_alloc_base_ = 0;
+  std::uint64_t step_allocs_ = 0, vendor_step_allocs_ = 0, steps_counted_ = 0;
   bool alloc_trap_ = false;  // BUSRIDE_ALLOC_TRAP
   bool started_ = false;     // the first grant of the run arrived (on either topic)
   bool shutdown_ = false;
@@ -322,6 +340,8 @@ class coordinator {
   void run();
   // Blocks until pred() holds (failures are watched as in run()).
   void wait(const std::function<bool()>& pred, const std::string& what);
+  // The same, with `what` built only when a message needs it (a step's wait allocates nothing).
+  void wait(const std::function<bool()>& pred, const std::function<std::string()>& what);
   void shutdown();  // grant_shutdown, waits for acknowledgement (bounded)
   void abort();     // grant_abort, best effort
 
@@ -381,7 +401,9 @@ class coordinator {
   dds::reader<dds::announcement> announcements_;
   dds::writer<dds::scenario_assignment> assignments_;
   dds::writer<dds::announcement> announce_;
-  std::map<std::string, member> members_;
+  std::map<std::string, member, std::less<>> members_;
+  dds::sample_batch<dds::step_report> report_batch_;  // reused by every take of the reports
+  dds::sample_batch<dds::announcement> announcement_batch_;
   sender_guard guard_;  // each member's reports and announcements: one participant
   std::vector<std::function<void()>> drains_;
   std::function<void()> watchdog_;

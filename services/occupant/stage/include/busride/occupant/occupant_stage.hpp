@@ -40,6 +40,7 @@ class occupant_stage final : public ::busride::stage::stage {
   std::vector<std::unique_ptr<seat_dynamics>> seats_;
   std::vector<std::string> point_names_;
   std::vector<double> body_, force_;  // the outputs, seat-major
+  std::vector<body_response> responses_;  // each seat's last, reused step after step
 };
 
 }  // namespace busride::occupant

@@ -49,11 +49,15 @@ class vehicle_stage final : public ::busride::stage::stage {
 
  private:
   Eigen::VectorXd input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces) const;
+  // input() into `u`, reused step after step.
+  void input(const Eigen::VectorXd& wheel_input, const Eigen::VectorXd& forces,
+             Eigen::VectorXd& u) const;
   void publish(const Eigen::VectorXd& outputs);
   vehicle_simulator simulator_;
   std::size_t mounts_;
   bool two_way_;
   Eigen::VectorXd u_k_, u_k1_, f_k_;  // the stage interface's inputs, reused step after step
+  Eigen::VectorXd in_k_, in_k1_, y_;  // the simulator's inputs and outputs, likewise
   std::vector<double> floor_;         // floor_motion output, seat-major
 };
 
