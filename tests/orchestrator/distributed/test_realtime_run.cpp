@@ -80,8 +80,10 @@ TEST(RealtimeRun, SummaryHasTheRealTimeFactorOfEachSecondWindow) {
 // Issue 25: no heap allocation on the step path after warm-up. Every process kind — road,
 // vehicle, occupant, evaluator, a floor sensor and a device sink, one-way and two-way, and a host
 // of co-located stages — counts the allocations on its stepping thread from each step's wake-up
-// to its report (the runtime's malloc hook, alloc_counter.hpp) over the steps 1000 .. last: there
-// are none, on either vendor.
+// to the end of what follows its report (the runtime's malloc hook, alloc_counter.hpp) over the
+// steps 1000 .. last: busride makes none, on either vendor. What the vendors' own write calls
+// allocate inside their libraries is counted apart (vendor_step_allocations) and printed; where
+// it comes from is in docs/realtime-stalls.md.
 TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
   const auto dir = fresh_dir("rt-allocs");
   std::string log;
@@ -101,13 +103,12 @@ TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
        {"--coupling", "two-way", "--colocate", "road,vehicle,occupant,evaluator"}},
   };
   for (const std::string vendor : {"cyclone", "fast"})
-    for (const auto& [name, extra] : cases) {
-      SCOPED_TRACE(vendor + " " + name);
+    for (const auto& [label, extra] : cases) {
+      SCOPED_TRACE(vendor + " " + label);
       auto args = std::vector<std::string>{"run"};
       args.insert(args.end(), scenario.begin(), scenario.end());
       args.insert(args.end(), extra.begin(), extra.end());
-      for (const std::string a : {"--dds", vendor, "--out", (dir / "out").string()})
-        args.push_back(a);
+      args.insert(args.end(), {"--dds", vendor, "--out", (dir / "out").string()});
       ASSERT_EQ(run(args, dir, log), 0) << log;
       const auto s = read_json(dir / "out" / "summary.json");
       const auto steps = std::stoll(s.at("steps").get<std::string>());
@@ -118,13 +119,17 @@ TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
         if (counted == 0) GTEST_SKIP() << "allocations are not counted in this build";
         EXPECT_EQ(counted, steps - 999) << c.dump();
         const auto allocs = std::stoll(c.at("step_allocations").get<std::string>());
-        EXPECT_EQ(allocs, 0) << c.at("component").get<std::string>() << " allocated " << allocs
-                             << " times over " << counted
+        const auto id = c.at("component").get<std::string>();
+        EXPECT_EQ(allocs, 0) << id << " allocated " << allocs << " times over " << counted
                              << " steps after warm-up (BUSRIDE_ALLOC_TRAP=N prints where)";
+        std::printf("%-8s %-26s %-32s %lld of busride, %s in the vendor's calls over %lld steps\n",
+                    vendor.c_str(), label.c_str(), id.c_str(), allocs,
+                    c.at("vendor_step_allocations").get<std::string>().c_str(), counted);
       }
-      if (name == cases[0].first)
+      if (label == cases[0].first) {
         for (const char* k : {"road", "vehicle", "occupant", "evaluator", "sensor", "sink"})
           EXPECT_TRUE(kinds.count(k)) << k << " missing from " << s.at("components").dump();
+      }
     }
 }
 

@@ -342,6 +342,9 @@ void component_runtime::completed(common::step_index k) {
 }
 
 void component_runtime::finish(const std::string& message) {
+  // The last step's path ended before the end of the run (its figures, the shutdown).
+  tail_counted_ = false;
+  arm_alloc_trap(false);
   char work[160];
   // With the process's peak resident memory (KiB): a run's memory must not grow with its length.
   rusage usage{};
