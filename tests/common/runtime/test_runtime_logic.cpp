@@ -126,8 +126,8 @@ TEST(StepInbox, KeepsSamplesFarAheadAndForgetsOnlyWhatIsReleased) {
   EXPECT_EQ(in.size(), 2u);
 }
 
-// Issue 25: once its keys are known and it holds as many steps as it will, filing, finding and
-// releasing a step allocates nothing, also for values with a vector (a slot keeps its capacity).
+// Issue 25: once it has seen its keys, filing, finding and releasing a step allocates nothing, also
+// for values with a vector (every slot starts as a copy of the first value and keeps its storage).
 TEST(StepInbox, AStepAllocatesNothingOnceWarm) {
   if (!runtime::alloc_counting()) GTEST_SKIP() << "not counted in a sanitizer build";
   runtime::step_inbox<std::vector<double>> in;
@@ -140,9 +140,8 @@ TEST(StepInbox, AStepAllocatesNothingOnceWarm) {
   };
   for (const auto& seat : seats)
     for (common::step_index k = 0; k < 8; ++k) in.put(seat, k, value);
-  for (common::step_index k = 0; k < 200; ++k) step(k);  // warm-up: every slot filled once
   const auto before = runtime::thread_allocations();
-  for (common::step_index k = 200; k < 1200; ++k) step(k);
+  for (common::step_index k = 0; k < 1000; ++k) step(k);
   EXPECT_EQ(runtime::thread_allocations() - before, 0u);
 }
 

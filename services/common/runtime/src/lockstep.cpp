@@ -176,12 +176,10 @@ void component_runtime::probe_if_due() {
 
 void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, const char* topic,
                                     bool& probe_seen, bool step_grants) {
-  auto& batch = grant_batch_;
-  reader.take(batch);
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const auto& g = batch[i];
+  const auto& g = grant_;
+  while (reader.take_one(grant_, &grant_sender_)) {
     if (g.run != run_) continue;
-    guard_.check(orchestrator_role, batch.sender(i), topic);
+    guard_.check(orchestrator_role, grant_sender_, topic);
     if (g.up_to_step == grant_abort) throw run_failure(id_ + ": run aborted by the orchestrator");
     if (g.up_to_step == grant_shutdown)
       shutdown_ = true;
@@ -468,14 +466,12 @@ const std::string& coordinator::work_report(const std::string& component) const 
 }
 
 void coordinator::pump(std::chrono::nanoseconds) {
-  auto& reports = report_batch_;
-  reports_.take(reports);
-  for (std::size_t i = 0; i < reports.size(); ++i) {
-    const auto& r = reports[i];
+  const auto& r = report_;
+  while (reports_.take_one(report_, &sender_)) {
     if (r.run != run_) continue;
     const auto it = members_.find(r.component);
     if (it == members_.end()) continue;
-    guard_.check("component", r.component, reports.sender(i), dds::topic::step_report);
+    guard_.check("component", r.component, sender_, dds::topic::step_report);
     auto& m = it->second;
     if (r.step == probe_step && r.status == static_cast<std::int32_t>(dds::step_status::ok)) {
       m.synced = true;
@@ -502,14 +498,12 @@ void coordinator::pump(std::chrono::nanoseconds) {
         m.done = std::max(m.done, r.step);
     }
   }
-  auto& announcements = announcement_batch_;
-  announcements_.take(announcements);
-  for (std::size_t i = 0; i < announcements.size(); ++i) {
-    const auto& a = announcements[i];
+  const auto& a = announcement_;
+  while (announcements_.take_one(announcement_, &sender_)) {
     if (a.run != run_) continue;
     const auto it = members_.find(a.component);
     if (it == members_.end()) continue;
-    guard_.check("component", a.component, announcements.sender(i), dds::topic::announcement);
+    guard_.check("component", a.component, sender_, dds::topic::announcement);
     it->second.pid = a.pid;
     if (a.state == "ready" || a.state == "running" || a.state == "finished")
       it->second.ready = true;

@@ -161,34 +161,6 @@ class writer {
   std::unique_ptr<detail::writer_impl> impl_;
 };
 
-// The samples one take() returned, with the GUID prefix of each one's writer participant. Taking
-// again reuses the samples and strings it holds: once it has held as many samples as a take
-// brings, of their sizes, a take allocates nothing (issue 25: the step path after warm-up).
-template <class T>
-class sample_batch {
- public:
-  std::size_t size() const { return n_; }
-  bool empty() const { return n_ == 0; }
-  T& operator[](std::size_t i) { return items_[i]; }
-  const T& operator[](std::size_t i) const { return items_[i]; }
-  const std::string& sender(std::size_t i) const { return senders_[i]; }
-  T* begin() { return items_.data(); }
-  T* end() { return items_.data() + n_; }
-  // Forgets the samples, keeping their storage for the next take.
-  void clear() { n_ = 0; }
-  // Room for `n` samples before any take (a reader's setup).
-  void reserve(std::size_t n) {
-    if (items_.size() < n) items_.resize(n), senders_.resize(n);
-  }
-
- private:
-  template <class>
-  friend class reader;
-  std::vector<T> items_;
-  std::vector<std::string> senders_;
-  std::size_t n_ = 0;
-};
-
 // Takes samples of T from one topic; never blocks (wait with participant::wait_for_data).
 template <class T>
 class reader {
@@ -197,6 +169,8 @@ class reader {
   // Takes the oldest valid sample into `out`; false when nothing is there. `sender`, when given,
   // receives the GUID prefix (hex, as in peer_event::guid) of the participant that wrote it:
   // what tells the samples of a run's own components from an intruder's with the same run id.
+  // Both are assigned in place: taking into the same sample and string again and again
+  // allocates nothing once they have held a sample of that size (issue 25).
   bool take_one(T& out, std::string* sender = nullptr) { return impl_->take_one(&out, sender); }
   // Appends every available sample to `out` (and, when given, its writer's participant GUID
   // prefix to `senders`, index for index); returns how many were appended.
@@ -211,16 +185,6 @@ class reader {
       ++n;
     }
     return n;
-  }
-  // Replaces `out`'s samples by every available one, read into the samples `out` already holds
-  // (see sample_batch); returns how many.
-  std::size_t take(sample_batch<T>& out) {
-    out.n_ = 0;
-    for (;;) {
-      if (out.n_ == out.items_.size()) out.reserve(out.n_ + 1 + out.n_ / 2);
-      if (!impl_->take_one(&out.items_[out.n_], &out.senders_[out.n_])) return out.n_;
-      ++out.n_;
-    }
   }
   int matched() const { return impl_->matched(); }
 

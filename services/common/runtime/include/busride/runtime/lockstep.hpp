@@ -164,15 +164,15 @@ class subscription {
         guard_(p, run_) {}
   // Files what arrived. Each seat of a batched topic (the whole topic for one without seats) has
   // one writer for the run (sender_guard): another participant's sample throws run_failure.
+  // One sample at a time, into the same sample: nothing is allocated once it has its size.
   void drain() {
-    reader_.take(batch_);
-    for (std::size_t i = 0; i < batch_.size(); ++i) {
-      auto& s = batch_[i];
+    auto& s = sample_;
+    while (reader_.take_one(s, &sender_)) {
       if (s.run != run_) continue;
       if constexpr (requires { s.seat.front().size(); }) {
-        for (const auto& seat : s.seat) guard_.check("seat", seat, batch_.sender(i), topic_);
+        for (const auto& seat : s.seat) guard_.check("seat", seat, sender_, topic_);
       } else {
-        guard_.check("the topic", batch_.sender(i), topic_);
+        guard_.check("the topic", sender_, topic_);
       }
       file_(s, inbox_);
     }
@@ -187,7 +187,8 @@ class subscription {
   file_fn file_;
   sender_guard guard_;
   step_inbox<V> inbox_;
-  dds::sample_batch<T> batch_;  // reused take after take
+  T sample_;            // every sample is taken into this one ...
+  std::string sender_;  // ... and its writer's GUID prefix into this
 };
 
 class component_runtime {
@@ -266,8 +267,9 @@ class component_runtime {
   // Files the samples of one grant topic; `step_grants`: this topic carries the step grants.
   void take_grants(dds::reader<dds::step_grant>& reader, const char* topic, bool& probe_seen,
                    bool step_grants);
-  dds::sample_batch<dds::step_grant> grant_batch_;  // reused by every take of the grants
-  dds::step_report report_;                         // reused by every report
+  dds::step_grant grant_;      // every grant is taken into this one ...
+  std::string grant_sender_;   // ... its writer's GUID prefix into this
+  dds::step_report report_;    // and every report written from this one
 
   dds::participant& p_;
   std::string id_, kind_, run_;
@@ -402,8 +404,9 @@ class coordinator {
   dds::writer<dds::scenario_assignment> assignments_;
   dds::writer<dds::announcement> announce_;
   std::map<std::string, member, std::less<>> members_;
-  dds::sample_batch<dds::step_report> report_batch_;  // reused by every take of the reports
-  dds::sample_batch<dds::announcement> announcement_batch_;
+  dds::step_report report_;  // every report is taken into this one, and every announcement ...
+  dds::announcement announcement_;
+  std::string sender_;  // ... its writer's GUID prefix into this
   sender_guard guard_;  // each member's reports and announcements: one participant
   std::vector<std::function<void()>> drains_;
   std::function<void()> watchdog_;

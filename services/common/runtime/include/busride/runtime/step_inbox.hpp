@@ -5,10 +5,12 @@
 // any order and ahead of time.
 //
 // Storage (issue 25: no heap allocation on the step path after warm-up): each key has a ring of
-// slots indexed by k, and a slot's value is assigned over the one it held, so once the keys are
-// known and the rings are as long as the steps kept at once, putting, finding and releasing
-// allocate nothing (a slot keeps its value's vectors and strings). A key is looked up by
-// comparing its text: a topic has a few keys (seats), and nothing is built to look one up.
+// slots indexed by k, and a slot's value is assigned over the one it held. A new ring's slots
+// all start as copies of the first sample put, so each already has its vectors' and strings'
+// storage: from then on putting, finding and releasing allocate nothing, as long as the steps
+// kept at once fit the ring (256: a sink's slack, a road's lead and a batch together; it doubles
+// when they do not). A key is looked up by comparing its text: a topic has a few keys (seats),
+// and nothing is built to look one up.
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -32,7 +34,7 @@ class step_inbox {
   // is ignored. Samples of steps already consumed (below the floor) are dropped.
   void put(std::string_view key, common::step_index k, const T& sample) {
     if (k < floor_) return;
-    auto& l = lane_for(key);
+    auto& l = lane_for(key, sample);
     for (;;) {
       auto& s = l.ring[index(l, k)];
       if (s.k == k) {
@@ -47,7 +49,7 @@ class step_inbox {
         ++count_;
         return;
       }
-      grow(l);  // the slot holds a step a ring's length away: make room for both
+      grow(l, sample);  // the slot holds a step a ring's length away: make room for both
     }
   }
   bool has(std::string_view key, common::step_index k) const { return find(key, k) != nullptr; }
@@ -84,7 +86,7 @@ class step_inbox {
 
  private:
   static constexpr common::step_index empty = INT64_MIN;
-  static constexpr std::size_t first_ring = 64;  // steps kept at once per key before it grows
+  static constexpr std::size_t first_ring = 256;  // steps kept at once per key before it grows
   struct slot {
     common::step_index k = empty;
     T value{};
@@ -107,15 +109,15 @@ class step_inbox {
     const auto i = lane_index(key);
     return i < lanes_.size() ? &lanes_[i] : nullptr;
   }
-  lane& lane_for(std::string_view key) {
+  lane& lane_for(std::string_view key, const T& like) {
     if (const auto i = lane_index(key); i < lanes_.size()) return lanes_[i];
-    lanes_.push_back({std::string(key), std::vector<slot>(first_ring)});
+    lanes_.push_back({std::string(key), std::vector<slot>(first_ring, slot{empty, like})});
     hint_ = lanes_.size() - 1;
     return lanes_.back();
   }
-  // Twice as long, each kept sample moved to its slot in the longer ring.
-  void grow(lane& l) {
-    std::vector<slot> longer(2 * l.ring.size());
+  // Twice as long, each kept sample moved to its slot in the longer ring, the others like `like`.
+  void grow(lane& l, const T& like) {
+    std::vector<slot> longer(2 * l.ring.size(), slot{empty, like});
     l.ring.swap(longer);
     for (auto& s : longer)
       if (s.k != empty) l.ring[index(l, s.k)] = std::move(s);
