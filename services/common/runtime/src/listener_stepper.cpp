@@ -96,6 +96,12 @@ listener_stepper::~listener_stepper() {
 
 void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
                            const std::function<void()>& stalled) {
+  run(tick, idle, stalled, {}, 0);
+}
+
+void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
+                           const std::function<void()>& stalled,
+                           const std::function<std::int64_t()>& next_ns, std::int64_t spin_ns) {
   using clock = std::chrono::steady_clock;
   auto seen = s_->arrivals.load();
   auto idle_deadline = clock::now() + idle;
@@ -103,10 +109,21 @@ void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanosecon
     s_->owner_tick.store(true);
     s_->kick();
     {
+      // steady_clock is CLOCK_MONOTONIC: a wait until an absolute time on it sleeps like
+      // clock_nanosleep(TIMER_ABSTIME), and still ends at once when the run does.
+      auto until = clock::now() + tick;
+      const std::int64_t due = next_ns ? next_ns() : -1;
+      const auto wake = clock::time_point(std::chrono::nanoseconds(due - spin_ns));
+      const bool to_due = due >= 0 && wake <= until;  // this tick is the next grant's
+      if (to_due) until = wake;
       std::unique_lock lock(s_->m);
-      s_->cv.wait_for(lock, tick, [&] { return s_->finished || s_->error; });
+      s_->cv.wait_until(lock, until, [&] { return s_->finished || s_->error; });
       if (s_->error) std::rethrow_exception(s_->error);
       if (s_->finished) return;
+      lock.unlock();
+      if (to_due && spin_ns > 0)
+        while (clock::now().time_since_epoch().count() < due) {
+        }
     }
     const auto now = clock::now();
     if (const auto a = s_->arrivals.load(); a != seen) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -766,9 +767,33 @@ void coordinator::run() {
                        [](const auto& m) { return m.second.finished; });
   };
   const std::string what = "every component to finish";
-  if (realtime_ || !steps_on_receive_thread()) {
-    // In real time the grants follow the clock, so this thread sleeps to each step's time.
+  if (!steps_on_receive_thread()) {
     wait(all_finished, what);
+  } else if (realtime_) {
+    // The reports are taken on the receive thread that delivered them (no wake-up of this thread
+    // between a step's report and the run seeing it: issue 25), and a grant that is due then goes
+    // out from there; this thread sleeps to each step's time on the absolute clock and grants it
+    // (spinning the last spin_ns), and runs the watchdog.
+    auto last_watchdog = clock::now() - watchdog_period;
+    std::atomic<common::time_ns> next_due{-1};
+    listener_stepper stepper(
+        p_,
+        [&](bool owner_tick) {
+          pump(max_block);
+          for (auto& d : drains_) d();
+          if (owner_tick && watchdog_ && clock::now() - last_watchdog >= watchdog_period) {
+            watchdog_();
+            last_watchdog = clock::now();
+          }
+          grant_if_due();
+          next_due.store(timed_ >= 0 && clock_known() && granted_ < policy_.last_step()
+                             ? due(granted_ + 1)
+                             : -1);
+        },
+        all_finished);
+    stepper.run(
+        watchdog_period, timeouts_.idle, [&] { throw_stalled(what); },
+        [&] { return next_due.load(); }, realtime_->spin_ns);
   } else {
     // Grants go out from the receive thread that delivered the report (listener_stepper); the
     // watchdog runs on this thread's ticks.

@@ -17,6 +17,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -45,6 +46,13 @@ class listener_stepper {
   // (in the exclusion) when no data arrived for `idle`: it throws, naming what was awaited.
   void run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
            const std::function<void()>& stalled);
+  // The same, but each owner tick is also due at `next_ns()` (CLOCK_MONOTONIC ns, read after
+  // every pass; < 0: none) when that comes before `tick`: it sleeps to spin_ns before it on the
+  // absolute clock and busy-waits the rest (a real-time run's next grant; issue 25). Passes that
+  // data calls for still run on the receive thread at once.
+  void run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
+           const std::function<void()>& stalled, const std::function<std::int64_t()>& next_ns,
+           std::int64_t spin_ns);
 
  private:
   struct shared;
