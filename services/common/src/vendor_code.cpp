@@ -10,17 +10,10 @@ bool in_vendor_code() {
   return vendor;
 }
 
-vendor_code::vendor_code() : was_(vendor) {
-  vendor = true;
+code_scope::code_scope(bool in_vendor) : was_(vendor) {
+  vendor = in_vendor;
 }
-vendor_code::~vendor_code() {
-  vendor = was_;
-}
-
-own_code::own_code() : was_(vendor) {
-  vendor = false;
-}
-own_code::~own_code() {
+code_scope::~code_scope() {
   vendor = was_;
 }
 

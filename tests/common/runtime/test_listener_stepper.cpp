@@ -121,6 +121,29 @@ TEST_P(stepper, NothingArrivingEndsTheRunAsStalled) {
   EXPECT_GE(owner_ticks, 1);  // the owner's own passes ran while it waited
 }
 
+// A real-time owner (issue 25): besides its ticks, its pass is due at next_ns(); with spin_ns it
+// never runs that pass before the due time, however early the sleep ends.
+TEST_P(stepper, APacedOwnerPassComesAtItsDueTimeNotBefore) {
+  link l(GetParam(), test_domain(3));
+  const auto now_ns = [] {
+    return std::chrono::steady_clock::now().time_since_epoch().count();
+  };
+  std::vector<std::int64_t> dues, seen;  // each due time set, and when the owner pass came
+  listener_stepper s(
+      *l.rp,
+      [&](bool owner_tick) {
+        if (!owner_tick) return;
+        seen.push_back(now_ns());
+        dues.push_back(now_ns() + 3'000'000);  // the next one 3 ms on
+      },
+      [&] { return seen.size() >= 5; });
+  s.run(
+      10s, 20s, [] { throw std::runtime_error("stalled"); },
+      [&] { return dues.empty() ? -1 : dues.back(); }, 500'000);
+  ASSERT_EQ(seen.size(), 5u);
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i], dues[i - 1]) << i;
+}
+
 INSTANTIATE_TEST_SUITE_P(vendors, stepper,
                          ::testing::Values(dds::vendor::fast, dds::vendor::cyclone),
                          [](const auto& i) { return std::string(dds::to_string(i.param)); });

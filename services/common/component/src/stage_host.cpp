@@ -484,7 +484,8 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
     writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(c), flows[f], relay)});
     // A topic no other process of the run reads (the stage it feeds is beside it) is on nobody's
     // way to the next step: it goes out after the report, off the grant-to-completion path.
-    if (expected_readers(flows[f].topic, d, process) == 0) writers.back().flow.before_report = false;
+    if (expected_readers(flows[f].topic, d, process) == 0)
+      writers.back().flow.before_report = false;
   }
   std::optional<dds::writer<dds::metric>> metrics;
   if (publishes_metrics)

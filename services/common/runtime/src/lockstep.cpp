@@ -351,8 +351,8 @@ void component_runtime::finish(const std::string& message) {
   // Then the heap allocations on its steps after warm-up, how many steps that was and those of
   // the vendor's calls (-1 -1 -1: not counted in this build).
   const bool counted = alloc_counting();
-  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld %lld %lld %lld",
-                work_.quantile_us(0.5), work_.quantile_us(0.99), work_.max_us(),
+  std::snprintf(work, sizeof work, "%.1f %.1f %.1f %llu %ld %lld %lld %lld", work_.quantile_us(0.5),
+                work_.quantile_us(0.99), work_.max_us(),
                 static_cast<unsigned long long>(work_.count()), peak_kib,
                 counted ? static_cast<long long>(step_allocs_) : -1LL,
                 counted ? static_cast<long long>(steps_counted_) : -1LL,

@@ -11,26 +11,23 @@ namespace busride::common {
 
 bool in_vendor_code();
 
-class vendor_code {
+// While it lives, the calling thread runs the vendor's code (`vendor` true) or busride's.
+class code_scope {
  public:
-  vendor_code();
-  ~vendor_code();
-  vendor_code(const vendor_code&) = delete;
-  vendor_code& operator=(const vendor_code&) = delete;
+  explicit code_scope(bool vendor);
+  ~code_scope();
+  code_scope(const code_scope&) = delete;
+  code_scope& operator=(const code_scope&) = delete;
 
  private:
   bool was_;
 };
 
-class own_code {
- public:
-  own_code();
-  ~own_code();
-  own_code(const own_code&) = delete;
-  own_code& operator=(const own_code&) = delete;
-
- private:
-  bool was_;
+struct vendor_code : code_scope {
+  vendor_code() : code_scope(true) {}
+};
+struct own_code : code_scope {
+  own_code() : code_scope(false) {}
 };
 
 }  // namespace busride::common

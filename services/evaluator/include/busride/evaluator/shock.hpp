@@ -66,7 +66,7 @@ class spine_sdof {
   // between the 160 Hz samples (the exact stepper of busride_linear); a_spine = −2ζω ṙ − ω² r.
   std::unique_ptr<linear::stepper> stepper_;
   double u_prev_ = 0;
-  struct inputs;                   // the stepper's inputs, reused sample after sample
+  struct inputs;                    // the stepper's inputs, reused sample after sample
   std::unique_ptr<inputs> inputs_;  // (no allocation per sample)
 };
 

@@ -267,9 +267,9 @@ class component_runtime {
   // Files the samples of one grant topic; `step_grants`: this topic carries the step grants.
   void take_grants(dds::reader<dds::step_grant>& reader, const char* topic, bool& probe_seen,
                    bool step_grants);
-  dds::step_grant grant_;      // every grant is taken into this one ...
-  std::string grant_sender_;   // ... its writer's GUID prefix into this
-  dds::step_report report_;    // and every report written from this one
+  dds::step_grant grant_;     // every grant is taken into this one ...
+  std::string grant_sender_;  // ... its writer's GUID prefix into this
+  dds::step_report report_;   // and every report written from this one
 
   dds::participant& p_;
   std::string id_, kind_, run_;
