@@ -1,6 +1,7 @@
 #include "busride/component/seat_samples.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <stdexcept>
 
 #include "busride/common/error.hpp"
@@ -26,10 +27,20 @@ std::size_t steps_of(std::int64_t steps, const char* topic, std::int64_t k,
   return static_cast<std::size_t>(steps);
 }
 
+// Room in a taken sample's per-step vectors for the most steps a sample may hold, `per_step`
+// values each: the reader takes every sample into the same one, so a longer batch later (a lag
+// under load) allocates nothing (issue 25).
+void reserve_steps(std::size_t per_step, std::initializer_list<std::vector<double>*> vectors) {
+  const auto most = per_step * static_cast<std::size_t>(max_steps_per_sample);
+  for (auto* v : vectors)
+    if (v->capacity() < most) v->reserve(most);
+}
+
 }  // namespace
 
 void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in) {
   const auto n = s.seat.size();
+  reserve_steps(n, {&s.z_m, &s.z_dot_mps, &s.z_ddot_mps2, &s.x_ddot_mps2, &s.y_ddot_mps2});
   const auto steps = steps_of(s.steps, "FloorMotion", s.k, s.source);
   const auto values = n * steps;
   check_length(s.z_m.size(), values, "FloorMotion", "z_m (steps × seats)", s.k, s.source);
@@ -49,6 +60,7 @@ void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in) {
 void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
                 common::time_ns step_ns, dds::wheel_input& one) {
   const auto steps = steps_of(s.steps, "WheelInput", s.k, "road");
+  reserve_steps(s.elevation_m.size() / steps, {&s.elevation_m, &s.elevation_rate_mps});
   if (s.steps == 1) {
     in.put("", s.k, s);
     return;
@@ -88,6 +100,9 @@ void body_filer::operator()(dds::body_response& s, runtime::step_inbox<seat_body
   check_length(s.seat_force_n.size(), steps * n, "BodyResponse", "seat_force_n (steps × seats)",
                s.k, s.source);
   const bool with_floor = !s.floor_acc_mps2.empty();
+  reserve_steps(n * m, {&s.acc_mps2});
+  reserve_steps(n, {&s.seat_force_n});
+  if (with_floor) reserve_steps(3 * n, {&s.floor_acc_mps2});
   if (with_floor)
     check_length(s.floor_acc_mps2.size(), steps * 3 * n, "BodyResponse",
                  "floor_acc_mps2 (steps × seats × 3)", s.k, s.source);

@@ -204,6 +204,9 @@ class port_writer {
   virtual void add(common::step_index k) = 0;
   virtual common::step_index steps() const = 0;
   virtual void write() = 0;  // what it holds, if anything
+  // Room for `steps` steps in its sample before the run (a batch that fills further under load
+  // then allocates nothing).
+  virtual void reserve(common::step_index steps) = 0;
 };
 
 // `fill(sample, slot)` puts the stage's latest values into step slot `slot` of the sample, after
@@ -225,6 +228,12 @@ class topic_writer final : public port_writer {
   void add(common::step_index k) override {
     fill_(sample_, add_step_(sample_, k));
     pending_ = true;
+  }
+  void reserve(common::step_index steps) override {
+    if constexpr (requires { sample_.steps; }) {
+      for (common::step_index k = 0; k < steps; ++k) add_step_(sample_, k);
+      clear_steps(sample_);
+    }
   }
   common::step_index steps() const override {
     if constexpr (requires { sample_.steps; })
@@ -482,6 +491,7 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
           relay = [&chain, c, i] { return chain.input(c, i).end; };
         }
     writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(c), flows[f], relay)});
+    writers.back().writer->reserve(flows[f].batch);
     // A topic no other process of the run reads (the stage it feeds is beside it) is on nobody's
     // way to the next step: it goes out after the report, off the grant-to-completion path.
     if (expected_readers(flows[f].topic, d, process) == 0)
