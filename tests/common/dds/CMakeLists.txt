@@ -4,6 +4,9 @@ add_executable(test_dds_peer test_dds_peer.cpp)
 busride_warnings(test_dds_peer)
 target_link_libraries(test_dds_peer PRIVATE busride_dds)
 
+# The transport's reader of serialized samples (internal to busride_dds), without participants.
+busride_test(test_cdr_reader SOURCES test_cdr_reader.cpp)
+target_include_directories(test_cdr_reader PRIVATE ${CMAKE_SOURCE_DIR}/services/common/dds/src)
 busride_test(test_dds_transport DDS SOURCES test_dds_transport.cpp LIBS busride_dds)
 target_compile_definitions(test_dds_transport PRIVATE BUSRIDE_DDS_PEER="$<TARGET_FILE:test_dds_peer>")
 add_dependencies(test_dds_transport test_dds_peer)
