@@ -1,6 +1,7 @@
 #include "busride/component/seat_samples.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <stdexcept>
 
 #include "busride/common/error.hpp"
@@ -26,10 +27,20 @@ std::size_t steps_of(std::int64_t steps, const char* topic, std::int64_t k,
   return static_cast<std::size_t>(steps);
 }
 
+// Room in a taken sample's per-step vectors for the most steps a sample may hold, `per_step`
+// values each: the reader takes every sample into the same one, so a longer batch later (a lag
+// under load) allocates nothing (issue 25).
+void reserve_steps(std::size_t per_step, std::initializer_list<std::vector<double>*> vectors) {
+  const auto most = per_step * static_cast<std::size_t>(max_steps_per_sample);
+  for (auto* v : vectors)
+    if (v->capacity() < most) v->reserve(most);
+}
+
 }  // namespace
 
 void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in) {
   const auto n = s.seat.size();
+  reserve_steps(n, {&s.z_m, &s.z_dot_mps, &s.z_ddot_mps2, &s.x_ddot_mps2, &s.y_ddot_mps2});
   const auto steps = steps_of(s.steps, "FloorMotion", s.k, s.source);
   const auto values = n * steps;
   check_length(s.z_m.size(), values, "FloorMotion", "z_m (steps × seats)", s.k, s.source);
@@ -47,11 +58,11 @@ void file_seats(dds::floor_motion& s, runtime::step_inbox<seat_floor>& in) {
 }
 
 void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
-                common::time_ns step_ns) {
+                common::time_ns step_ns, dds::wheel_input& one) {
   const auto steps = steps_of(s.steps, "WheelInput", s.k, "road");
+  reserve_steps(s.elevation_m.size() / steps, {&s.elevation_m, &s.elevation_rate_mps});
   if (s.steps == 1) {
-    const auto k = s.k;
-    in.put("", k, std::move(s));
+    in.put("", s.k, s);
     return;
   }
   const auto contacts = s.elevation_m.size() / steps;
@@ -60,7 +71,6 @@ void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
   check_length(s.elevation_rate_mps.size(), contacts * steps, "WheelInput",
                "elevation_rate_mps (steps × contacts)", s.k, "road");
   for (std::size_t st = 0; st < steps; ++st) {
-    dds::wheel_input one;
     one.run = s.run;
     one.k = s.k + static_cast<std::int64_t>(st);
     one.time_ns = common::step_time(one.k, step_ns);
@@ -69,7 +79,8 @@ void file_steps(dds::wheel_input& s, runtime::step_inbox<dds::wheel_input>& in,
     one.elevation_m.assign(s.elevation_m.begin() + from, s.elevation_m.begin() + to);
     one.elevation_rate_mps.assign(s.elevation_rate_mps.begin() + from,
                                   s.elevation_rate_mps.begin() + to);
-    in.put("", one.k, std::move(one));
+    one.steps = 1;
+    in.put("", one.k, one);
   }
 }
 
@@ -89,11 +100,18 @@ void body_filer::operator()(dds::body_response& s, runtime::step_inbox<seat_body
   check_length(s.seat_force_n.size(), steps * n, "BodyResponse", "seat_force_n (steps × seats)",
                s.k, s.source);
   const bool with_floor = !s.floor_acc_mps2.empty();
+  reserve_steps(n * m, {&s.acc_mps2});
+  reserve_steps(n, {&s.seat_force_n});
+  if (with_floor) reserve_steps(3 * n, {&s.floor_acc_mps2});
   if (with_floor)
     check_length(s.floor_acc_mps2.size(), steps * 3 * n, "BodyResponse",
                  "floor_acc_mps2 (steps × seats × 3)", s.k, s.source);
-  if (s.point != seen_) {  // a publisher names its points once for good: map them once
-    index_.clear();
+  if (last_ >= maps_.size() || maps_[last_].first != s.point) {
+    last_ = 0;
+    while (last_ < maps_.size() && maps_[last_].first != s.point) ++last_;
+  }
+  if (last_ == maps_.size()) {  // a list of points not seen before: map it once
+    std::vector<std::size_t> index;
     for (const auto& want : points_) {
       const auto it = std::find(s.point.begin(), s.point.end(), want);
       if (it == s.point.end()) {
@@ -102,16 +120,17 @@ void body_filer::operator()(dds::body_response& s, runtime::step_inbox<seat_body
         throw common::input_error("BodyResponse from '" + s.source + "'",
                                   "has no point '" + want + "' (it has: " + has + ")");
       }
-      index_.push_back(static_cast<std::size_t>(it - s.point.begin()));
+      index.push_back(static_cast<std::size_t>(it - s.point.begin()));
     }
-    seen_ = s.point;
+    maps_.emplace_back(s.point, std::move(index));
   }
-  seat_body b;
+  const auto& index = maps_[last_].second;
+  auto& b = one_;
   for (std::size_t st = 0; st < steps; ++st)
     for (std::size_t i = 0; i < n; ++i) {
       const auto v = st * n + i;  // this seat at this step
       b.acc_mps2.clear();
-      for (const auto j : index_) b.acc_mps2.push_back(s.acc_mps2[v * m + j]);
+      for (const auto j : index) b.acc_mps2.push_back(s.acc_mps2[v * m + j]);
       b.seat_force_n = s.seat_force_n[v];
       b.has_floor = with_floor;
       if (with_floor)

@@ -169,6 +169,8 @@ class reader {
   // Takes the oldest valid sample into `out`; false when nothing is there. `sender`, when given,
   // receives the GUID prefix (hex, as in peer_event::guid) of the participant that wrote it:
   // what tells the samples of a run's own components from an intruder's with the same run id.
+  // Both are assigned in place: taking into the same sample and string again and again
+  // allocates nothing once they have held a sample of that size (issue 25).
   bool take_one(T& out, std::string* sender = nullptr) { return impl_->take_one(&out, sender); }
   // Appends every available sample to `out` (and, when given, its writer's participant GUID
   // prefix to `senders`, index for index); returns how many were appended.
