@@ -35,7 +35,8 @@ test_packages=(
   socat nftables  # serial-device and lossy-network tests
   rt-tests  # cyclictest: the machine's wake-up latency beside bench_realtime's probe
   slurm-wlm munge python3-yaml  # tests/deploy
-  chromium  # the report test renders report.html
+  chromium  # the report and monitor tests render their pages in it
+  python3  # scripts/reproduction.sh and the reproduction_report test (standard library only)
 )
 [ "$target" = all ] && packages+=("${test_packages[@]}")
 phase_start=$SECONDS
