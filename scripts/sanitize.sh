@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the stage chain, an exported FMU's model (test_fmu_slave), the physics (the FE body's
 # CalculiX decks, matrix parsing and direct solution included), evaluator and in-process chain
-# test suites, the parsing of batched DDS samples
+# test suites, the parsing of batched DDS samples and of raw CDR bytes (test_cdr_reader)
 # (several steps and seats per sample), the grant logic, the CPU placement and the stepping on
 # DDS receive threads (listener_stepper, in one process) with AddressSanitizer and
 # UndefinedBehaviorSanitizer and runs them. (The DDS process tests run in the main suite; the
@@ -13,7 +13,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUSRIDE_ASAN_BUILD_DIR:-$here/build-asan}"
 targets=(test_linear road_tests test_vehicle test_fe_body test_occupant evaluator_tests test_chain
   test_seat_samples test_runtime_logic test_cpu_affinity test_listener_stepper test_stage_chain
-  test_fmu_slave)
+  test_fmu_slave test_cdr_reader)
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUSRIDE_SANITIZE=ON \
   -DBUSRIDE_BUILD_BENCHMARKS=OFF >/dev/null
 fuzz_targets=(fuzz_acceleration_csv fuzz_config_text fuzz_config_json fuzz_sensor_stream
