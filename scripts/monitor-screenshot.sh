@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's picture of `busride run --monitor`: a real real-time run (county29, ISO 8608 road
-# at 60 km/h, front passenger and row 3, 20 s at 1x real time) with the monitor on loopback, and
+# at 60 km/h, front passenger and row 3, 20 s at 1x real time, --rt-priority 50 so that the browser on
+# the same cores does not take its steps) with the monitor on loopback, and
 # headless Chromium's screenshot of the live page 10 s into it, written to docs/monitor.png.
 #
 #   scripts/monitor-screenshot.sh [OUT.png]
@@ -31,7 +32,7 @@ cleanup() {
 trap cleanup EXIT
 
 "$busride" run --preset county29 --road iso8608 --speed-kmh 60 --seats front_passenger,row3 \
-  --duration-s 20 --realtime --monitor 127.0.0.1:0 --monitor-linger-s 5 --out "$work/run" \
+  --duration-s 20 --realtime --rt-priority 50 --monitor 127.0.0.1:0 --monitor-linger-s 5 --out "$work/run" \
   >"$work/run.log" 2>&1 &
 run_pid=$!
 url=""
