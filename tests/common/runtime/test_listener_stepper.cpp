@@ -125,9 +125,7 @@ TEST_P(stepper, NothingArrivingEndsTheRunAsStalled) {
 // never runs that pass before the due time, however early the sleep ends.
 TEST_P(stepper, APacedOwnerPassComesAtItsDueTimeNotBefore) {
   link l(GetParam(), test_domain(3));
-  const auto now_ns = [] {
-    return std::chrono::steady_clock::now().time_since_epoch().count();
-  };
+  const auto now_ns = [] { return std::chrono::steady_clock::now().time_since_epoch().count(); };
   std::vector<std::int64_t> dues, seen;  // each due time set, and when the owner pass came
   listener_stepper s(
       *l.rp,

@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "busride/scenario/scenario.hpp"
 #include "busride/occupant/occupant_model.hpp"
 #include "busride/occupant/occupant_simulator.hpp"
+#include "busride/scenario/scenario.hpp"
 #include "busride/stage/stage.hpp"
 
 namespace busride::occupant {
@@ -39,7 +39,7 @@ class occupant_stage final : public ::busride::stage::stage {
   void publish(std::size_t seat, const body_response& r);
   std::vector<std::unique_ptr<seat_dynamics>> seats_;
   std::vector<std::string> point_names_;
-  std::vector<double> body_, force_;  // the outputs, seat-major
+  std::vector<double> body_, force_;      // the outputs, seat-major
   std::vector<body_response> responses_;  // each seat's last, reused step after step
 };
 
