@@ -275,11 +275,7 @@ runner setup(CLI::App& app) {
     o.pin_cpus = c->pin_cpus;
     o.network = c->network;
     o.run_id = c->run_id;
-    if (!(c->monitor_linger_s >= 0) || !std::isfinite(c->monitor_linger_s) ||
-        c->monitor_linger_s > 86400)
-      throw common::input_error("--monitor-linger-s", "must be 0 to 86400 seconds");
-    if (c->monitor.empty() && c->monitor_linger_s > 0)
-      throw common::input_error("--monitor-linger-s", "needs --monitor");
+    monitor::check_linger(c->monitor, c->monitor_linger_s);
     // The monitor's socket is bound first: a port in use or an address that is not on this
     // machine ends the run before any process is spawned. Its default address is loopback, so
     // with --secure nothing of the run is readable off this machine unless an address is given.

@@ -139,11 +139,7 @@ runner setup(CLI::App& app) {
       throw common::input_error("--secure",
                                 "DDS Security needs --executor dds (the in-process "
                                 "executor runs no DDS at all)");
-    if (!(o->monitor_linger_s >= 0) || !std::isfinite(o->monitor_linger_s) ||
-        o->monitor_linger_s > 86400)
-      throw common::input_error("--monitor-linger-s", "must be 0 to 86400 seconds");
-    if (o->monitor.empty() && o->monitor_linger_s > 0)
-      throw common::input_error("--monitor-linger-s", "needs --monitor");
+    monitor::check_linger(o->monitor, o->monitor_linger_s);
     // Bound before any scenario starts: a port in use or an address not on this machine ends
     // the sweep first. Loopback unless an address is given (so also with --secure).
     std::optional<monitor::server> live;

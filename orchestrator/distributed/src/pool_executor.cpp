@@ -217,18 +217,7 @@ class pool_executor final : public scenario_executor {
     // Its input closed, a pool process ends its components and exits.
     for (auto& w : workers_) close_fds(w);
     const auto deadline = clock_type::now() + std::chrono::seconds(3);
-    for (auto& w : workers_) {
-      while (w.pid > 0 && ::waitpid(w.pid, nullptr, WNOHANG) == 0) {
-        if (clock_type::now() > deadline) {
-          ::kill(-w.pid, SIGKILL);
-          ::waitpid(w.pid, nullptr, 0);
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      }
-      w.pid = -1;
-      close_fds(w);
-    }
+    for (auto& w : workers_) reap_by(w, deadline);
   }
   std::string name() const override { return "dds (pool)"; }
 
@@ -281,22 +270,9 @@ class pool_executor final : public scenario_executor {
       auto& w = slot(worker);
       if (w.pid > 0) ::kill(-w.pid, SIGTERM);
     }
-    const auto deadline = clock_type::now() + std::chrono::duration<double>(grace_s);
-    for (const int worker : workers) {
-      auto& w = slot(worker);
-      while (w.pid > 0 && ::waitpid(w.pid, nullptr, WNOHANG) == 0) {
-        if (clock_type::now() > deadline) {
-          ::kill(-w.pid, SIGKILL);
-          ::waitpid(w.pid, nullptr, 0);
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-      w.pid = -1;
-      w.busy = false;
-      w.buffer.clear();
-      close_fds(w);
-    }
+    const auto deadline = clock_type::now() + std::chrono::duration_cast<clock_type::duration>(
+                                                  std::chrono::duration<double>(grace_s));
+    for (const int worker : workers) reap_by(slot(worker), deadline);
   }
 
  private:
@@ -315,6 +291,22 @@ class pool_executor final : public scenario_executor {
     w.buffer.clear();
     close_fds(w);
     return status;
+  }
+  // Waits for a pool process until `deadline` (it was told to end), then SIGKILLs its group;
+  // the slot is free after.
+  static void reap_by(worker_process& w, clock_type::time_point deadline) {
+    while (w.pid > 0 && ::waitpid(w.pid, nullptr, WNOHANG) == 0) {
+      if (clock_type::now() > deadline) {
+        ::kill(-w.pid, SIGKILL);
+        ::waitpid(w.pid, nullptr, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    w.pid = -1;
+    w.busy = false;
+    w.buffer.clear();
+    close_fds(w);
   }
   worker_process& slot(int worker) {
     return workers_.at(static_cast<std::size_t>(worker) % workers_.size());

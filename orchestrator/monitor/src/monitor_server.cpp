@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -67,6 +68,13 @@ std::string read_whole(const std::filesystem::path& p) {
 }
 
 }  // namespace
+
+void check_linger(const std::string& monitor, double linger_s) {
+  if (!(linger_s >= 0) || !std::isfinite(linger_s) || linger_s > 86400)
+    throw common::input_error("--monitor-linger-s", "must be 0 to 86400 seconds");
+  if (monitor.empty() && linger_s > 0)
+    throw common::input_error("--monitor-linger-s", "needs --monitor");
+}
 
 endpoint parse_endpoint(const std::string& text, const std::string& option) {
   const std::string where = option + " " + text;

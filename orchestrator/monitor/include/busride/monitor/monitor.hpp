@@ -35,6 +35,10 @@ struct endpoint {
 // common::input_error naming `option` for a malformed text or a port outside 0..65535.
 endpoint parse_endpoint(const std::string& text, const std::string& option);
 
+// --monitor-linger-s of `run` and `sweep`: 0 to 86400 s, and above 0 only with a --monitor
+// (`monitor` is that option's text). Throws common::input_error naming --monitor-linger-s.
+void check_linger(const std::string& monitor, double linger_s);
+
 // Chart.js as Debian's libjs-chart.js installs it: BUSRIDE_CHART_JS if set, else
 // /usr/share/javascript/chart.js/chart.min.js (or chart.js). Throws common::input_error naming
 // `option` and the package when none is there.
