@@ -132,8 +132,6 @@ class live_sensor {
 
   // Road: the measured profile is what the leading contacts see; a contact further back sees it
   // (x_front − x) / speed later, as the road component samples one profile at every contact.
-  // The measured profile is what the leading contacts see; a contact further back sees it
-  // (x_front − x) / speed later, as the road component samples one profile at every contact.
   void set_contact_delays() {
     const auto& tyres = d_.contacts;
     double front = -1e300;
