@@ -350,6 +350,7 @@ struct run_context {
   std::function<void()> spawn;  // starts the run's processes; empty: they are running
   std::string group;
   bool pooled = false;  // the processes serve the next run: not waited for after the shutdown
+  std::optional<runtime::endpoint_marks> last_run;  // a pool's participant after its last run
 };
 
 // One run on an orchestrator participant that exists: assign, wait for the components, grant,
@@ -370,6 +371,8 @@ run_result run_on(const run_options& o, const distributed_setup& d, const chain_
   runtime::coordinator co(p, result.run_id, ids, runtime::grant_policy(d.grant_window, steps),
                           o.timeouts);
   if (!ctx.group.empty()) co.set_participant_group(ctx.group);
+  if (ctx.last_run) co.set_last_run(*ctx.last_run);
+  const auto created_before = p.endpoints_created();
   for (const auto& c : comps) co.set_pacing(c.id, component::pacing_of(c.kind));
   if (d.realtime.factor > 0) {
     runtime::realtime_pacing pace;
@@ -508,7 +511,9 @@ run_result run_on(const run_options& o, const distributed_setup& d, const chain_
           "the floor and body time series");
       series->end();
     }
-    co.shutdown();
+    co.shutdown(!ctx.pooled);
+    result.endpoints_created = p.endpoints_created() - created_before;
+    result.warm_start = co.warm_start();
     if (!ctx.pooled) {
       for (const auto& e : ctx.children.wait_all(std::chrono::seconds(5)))
         if (!e.clean()) spdlog::warn("component '{}' {} after the run", e.name, e.describe());
@@ -591,7 +596,7 @@ run_result run_distributed(const run_options& o) {
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
   child_processes children;
-  run_context ctx{*p, children, {}, {}, false};
+  run_context ctx{*p, children, {}, {}, false, std::nullopt};
   if (!o.connect)
     ctx.spawn = [&] {
       for (const auto& c : comps)
@@ -629,6 +634,8 @@ void component_pool::restart(const std::vector<std::vector<std::string>>& argv,
   group_ = o_.name + "-g" + std::to_string(generation_);
   p_ = dds::make_participant(orchestrator, o_.domain,
                              runtime::participant_name(runtime::orchestrator_id, group_));
+  p_->keep_endpoints();  // its runs' readers and writers, made once (transport.hpp)
+  last_run_.reset();
   for (std::size_t i = 0; i < argv.size(); ++i) {
     auto args = argv[i];
     const auto pool = std::find(args.begin(), args.end(), "--pool");
@@ -699,9 +706,11 @@ run_result component_pool::run(const distributed_setup& setup, timeseries_sink* 
   o.series = series;
   o.summary = summary;
   result.run_id = component::pool_run_id(group_, ++runs_);
-  run_context ctx{*p_, children_, {}, group_, true};
+  run_context ctx{*p_, children_, {}, group_, true, last_run_};
   try {
-    return run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
+    auto r = run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
+    last_run_ = runtime::marks_of(*p_);
+    return r;
   } catch (...) {
     stop();  // the next run starts afresh
     throw;

@@ -454,3 +454,74 @@ INSTANTIATE_TEST_SUITE_P(vendors, dds_lease,
                            return std::string(dds::to_string(info.param.local)) + "_watches_" +
                                   dds::to_string(info.param.peer);
                          });
+
+// ---------------------------------------------------------------------------------------------
+// Kept endpoints (participant::keep_endpoints, issue 32): a reader and writer made again after
+// their handles went are the same endpoints, still matched with the peer (no endpoint made, no
+// match changed, nothing to discover: matched at once); what the first reader left unread is not
+// handed to the second; samples written through the kept writer still reach the peer and come
+// back. Without keeping, the same calls make new endpoints.
+class dds_kept : public ::testing::TestWithParam<vendor_pair> {};
+
+TEST_P(dds_kept, endpoints_made_again_are_the_kept_ones_still_matched) {
+  const auto [local, remote] = GetParam();
+  const int domain = test_domain(50 + static_cast<int>(local) * 2 + static_cast<int>(remote));
+  child peer(peer_args(remote, domain, "kept-peer"));
+  ASSERT_GT(peer.pid(), 0);
+  auto p = dds::make_participant(local, domain, "kept-test");
+  p->keep_endpoints();
+  const auto to = to_peer(dds::topic::step_grant), from = from_peer(dds::topic::step_grant);
+  const auto echo = [&](dds::writer<dds::step_grant>& w, dds::reader<dds::step_grant>& r,
+                        const std::string& run) {
+    std::vector<dds::step_grant> got;
+    const auto deadline = std::chrono::steady_clock::now() + 15s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      w.write(dds::step_grant{run, 7});  // again until it comes back: the first may be lost
+      p->wait_until([&] { return r.take(got), !got.empty(); }, 200ms);
+      drop_probes(got);
+      std::erase_if(got, [&](const auto& g) { return g.run != run; });
+      if (!got.empty()) return got.front();
+    }
+    return dds::step_grant{};
+  };
+  std::uint64_t matches = 0;
+  {
+    auto w = p->create_writer<dds::step_grant>(to, dds::qos_kind::control);
+    auto r = p->create_reader<dds::step_grant>(from, dds::qos_kind::control);
+    EXPECT_EQ(p->endpoints_created(), 2u);
+    ASSERT_TRUE(p->wait_until([&] { return w.matched() >= 1 && r.matched() >= 1; }, 15s));
+    EXPECT_EQ(echo(w, r, "run-1"), (dds::step_grant{"run-1", 7}));
+    // One more echo of run 1 left unread in the reader when its handle goes.
+    w.write(dds::step_grant{"run-1", 8});
+    ASSERT_TRUE(p->wait_for_data(5s).data);
+    // Let the matches of the peer's side settle: none may change from here on.
+    p->wait_until([] { return false; }, 300ms);
+    matches = p->match_changes();
+  }
+  auto w = p->create_writer<dds::step_grant>(to, dds::qos_kind::control);
+  auto r = p->create_reader<dds::step_grant>(from, dds::qos_kind::control);
+  EXPECT_EQ(p->endpoints_created(), 2u) << "made new endpoints instead of taking the kept ones";
+  EXPECT_GE(w.matched(), 1) << "the kept writer is not matched at once";
+  EXPECT_GE(r.matched(), 1) << "the kept reader is not matched at once";
+  dds::step_grant left;
+  EXPECT_FALSE(r.take_one(left)) << "the last handle's sample " << left.run << "/"
+                                 << left.up_to_step << " reached the new one";
+  EXPECT_EQ(echo(w, r, "run-2"), (dds::step_grant{"run-2", 7}));
+  EXPECT_EQ(p->match_changes(), matches) << "a kept endpoint was matched again";
+
+  // The same on a participant that does not keep its endpoints: each handle is a new endpoint.
+  auto q = dds::make_participant(local, domain, "unkept-test");
+  { auto once = q->create_reader<dds::step_grant>(from, dds::qos_kind::control); }
+  auto again = q->create_reader<dds::step_grant>(from, dds::qos_kind::control);
+  EXPECT_EQ(q->endpoints_created(), 2u);
+}
+
+INSTANTIATE_TEST_SUITE_P(vendors, dds_kept,
+                         ::testing::Values(vendor_pair{dds::vendor::fast, dds::vendor::cyclone},
+                                           vendor_pair{dds::vendor::cyclone, dds::vendor::fast},
+                                           vendor_pair{dds::vendor::fast, dds::vendor::fast},
+                                           vendor_pair{dds::vendor::cyclone, dds::vendor::cyclone}),
+                         [](const auto& info) {
+                           return std::string(dds::to_string(info.param.local)) + "_with_" +
+                                  dds::to_string(info.param.peer);
+                         });

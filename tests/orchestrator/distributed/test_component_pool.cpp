@@ -188,12 +188,14 @@ busride::common::distributed_setup setup_of(const std::string& road_text, double
 struct outcome {
   std::vector<busride::dds::metric> metrics;
   busride::orchestration::timeseries series;
+  std::uint64_t endpoints_created = 0;  // by the orchestrator for this run
+  bool warm_start = false;
 };
 
 outcome run_on(orch::component_pool& pool, const busride::common::distributed_setup& d) {
   orch::timeseries_collector rows;
   auto r = pool.run(d, &rows);
-  return {std::move(r.metrics), std::move(rows.series())};
+  return {std::move(r.metrics), std::move(rows.series()), r.endpoints_created, r.warm_start};
 }
 
 // Equal to the bit: every metric and every sample of the series.
@@ -220,9 +222,12 @@ void expect_identical(const outcome& x, const outcome& y, const std::string& wha
 
 }  // namespace
 
-// A, B, A on one pool: the first and last A are bit-identical, nothing of B (another road,
-// speed and coupling) leaks into the second A; B on a fresh pool equals B on the used one. The
-// three runs share one set of processes.
+// A, A, B, A on one pool: the As are bit-identical, nothing of B (another road, speed and
+// coupling) leaks into the last A; B on a fresh pool equals B on the used one. The runs share one
+// set of processes and, after the first, its endpoints: the orchestrator makes none for them, and
+// the second A starts warm (every process on the endpoints and matches of the run before, so
+// without the probe handshake). B makes the seat-force endpoints of two-way coupling (so it is
+// not warm), which the last A keeps unused: it starts warm again.
 TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
   busride::test::use_loopback_profiles();
   const auto dir = fresh_dir("pool-aba");
@@ -239,11 +244,21 @@ TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
   const auto a1 = run_on(pool, a);
   const auto pids = pool.pids();
   EXPECT_EQ(pids.size(), 4u);  // road, vehicle, occupant, evaluator
+  EXPECT_GT(a1.endpoints_created, 0u);
+  EXPECT_FALSE(a1.warm_start) << "the first run on a pool has nothing to be warm from";
+  const auto a_again = run_on(pool, a);
+  EXPECT_EQ(a_again.endpoints_created, 0u) << "a second run made endpoints of its own";
+  EXPECT_TRUE(a_again.warm_start) << "a second run did not start on the first one's endpoints";
   const auto b1 = run_on(pool, b);
+  EXPECT_EQ(b1.endpoints_created, 0u);
+  EXPECT_FALSE(b1.warm_start) << "two-way coupling's new endpoints went unproven";
   const auto a2 = run_on(pool, a);
+  EXPECT_EQ(a2.endpoints_created, 0u);
+  EXPECT_TRUE(a2.warm_start);
   EXPECT_EQ(pool.pids(), pids) << "the pool started processes between scenarios";
   EXPECT_EQ(pool.generations(), 1u);
-  EXPECT_EQ(pool.runs(), 3u);
+  EXPECT_EQ(pool.runs(), 4u);
+  expect_identical(a1, a_again, "A then A");
   expect_identical(a1, a2, "A then A after B");
   pool.stop();
 

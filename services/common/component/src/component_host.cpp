@@ -69,14 +69,18 @@ std::string pool_run_id(const std::string& pool, std::uint64_t n) {
 namespace {
 
 // A pooled process: one participant for every run of the pool. Each run gets its own lockstep
-// runtime, stage, readers and writers (a run's samples carry its id, so nothing of an earlier run
-// is filed into the next), made on the participant every other process of the pool has long
-// discovered. It ends when the pool's orchestrator is gone (its lease or its end), or after a
-// failed run: a pool restarts its processes rather than trust a state a failure left behind.
+// runtime and stage on the participant every other process of the pool has long discovered, and
+// takes back the readers and writers of the run before (a run's samples carry its id, so nothing
+// of an earlier run is filed into the next); one on the endpoints and matches its last run left
+// starts warm (runtime::endpoint_marks). It ends when the pool's orchestrator is gone (its lease or
+// its end), or after a failed run: a pool restarts its processes rather than trust a state a
+// failure left behind.
 void host_pooled(const component_options& o, const component_body& body) {
   const std::string id = component_id(o);
   if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");
   auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.pool));
+  p->keep_endpoints();  // each run takes back the readers and writers of the one before
+  std::optional<runtime::endpoint_marks> last_run;
   auto assignments = p->create_reader<dds::scenario_assignment>(dds::topic::scenario_assignment,
                                                                 dds::qos_kind::state);
   runtime::sender_guard guard(*p, o.pool);  // the pool's orchestrator: one participant
@@ -115,12 +119,14 @@ void host_pooled(const component_options& o, const component_body& body) {
     done.insert(next->run);
     runtime::component_runtime rt(*p, id, o.kind, next->run, o.timeouts, pacing_of(o.kind));
     rt.set_participant_group(o.pool);
+    if (last_run) rt.set_last_run(*last_run);
     try {
       const auto d = common::decode_run_setup(next->config_text,
                                               "scenario assignment of run '" + next->run + "'");
       spdlog::debug("{}: pooled run {} on domain {}, {} steps", id, next->run, o.domain,
                     d.s.steps());
       body(*p, rt, d);
+      last_run = runtime::marks_of(*p);
     } catch (const std::exception& e) {
       rt.fail(e.what());
       throw;

@@ -24,6 +24,7 @@ struct participant::notifier {
   bool data = false;
   bool peers = false;
   std::uint64_t generation = 0;  // bumped by every event, so wait_until never misses one
+  std::uint64_t matches = 0;     // match changes of its endpoints (participant::match_changes)
   std::vector<peer_event> events;
   std::map<std::string, std::string> names;  // GUID prefix -> participant name, never erased
   std::shared_ptr<const std::function<void()>> data_hook;
@@ -40,10 +41,12 @@ struct participant::notifier {
     cv.notify_all();
     if (hook) (*hook)();
   }
-  void notify_status() {
+  // An endpoint of the participant matched or unmatched a peer.
+  void notify_match() {
     {
       std::lock_guard lock(mutex);
       ++generation;
+      ++matches;
     }
     cv.notify_all();
   }

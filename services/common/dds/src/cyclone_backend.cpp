@@ -167,10 +167,10 @@ void on_data(dds_entity_t, void* arg) {
   static_cast<participant::notifier*>(arg)->notify_data();
 }
 void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t, void* arg) {
-  static_cast<participant::notifier*>(arg)->notify_status();
+  static_cast<participant::notifier*>(arg)->notify_match();
 }
 void on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t, void* arg) {
-  static_cast<participant::notifier*>(arg)->notify_status();
+  static_cast<participant::notifier*>(arg)->notify_match();
 }
 
 struct core {

@@ -47,10 +47,10 @@ class listener final : public fdds::DomainParticipantListener {
   void on_data_available(fdds::DataReader*) override { n_->notify_data(); }
   void on_data_on_readers(fdds::Subscriber*) override { n_->notify_data(); }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus&) override {
-    n_->notify_status();
+    n_->notify_match();
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override {
-    n_->notify_status();
+    n_->notify_match();
   }
   void on_participant_discovery(fdds::DomainParticipant*,
                                 ParticipantDiscoveryInfo&& info) override {
@@ -255,9 +255,15 @@ class fast_writer final : public writer_impl {
   // Every reader that acknowledged has seen a heartbeat (participant::writers_in_sync); only a
   // Cyclone reader loses samples before that, so without one in the domain it is in sync. Called
   // from the thread that writes (probing), never concurrently with write().
+  // A writer kept from run to run (participant::keep_endpoints) proves itself again to a reader
+  // that matched since.
   bool in_sync() override {
-    if (in_sync_ || !written_ || !c_->cyclone_peer->load()) return true;
+    if (!written_ || !c_->cyclone_peer->load()) return true;
+    fdds::PublicationMatchedStatus st;
+    w_->get_publication_matched_status(st);
+    if (in_sync_ && st.total_count == synced_matches_) return true;
     in_sync_ = w_->wait_for_acknowledgments(Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
+    synced_matches_ = st.total_count;
     return in_sync_;
   }
 
@@ -287,6 +293,7 @@ class fast_writer final : public writer_impl {
   bool in_sync_ = false;
   bool stranded_possible_ = false;
   int32_t matches_seen_ = 0;
+  int32_t synced_matches_ = 0;  // the matches it had when last found in sync
 };
 
 template <class N>

@@ -4,8 +4,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <set>
+#include <tuple>
+#include <type_traits>
+#include <vector>
 
 #include "backend.hpp"
 #include "busride/common/config_dir.hpp"
@@ -57,14 +61,162 @@ writer_impl::~writer_impl() {
   std::lock_guard lock(registry_->mutex);
   registry_->live.erase(this);
 }
+
+// Takes and drops every sample a reader of `type` holds.
+void discard_samples(topic_type type, reader_impl& r) {
+  switch (type) {
+#define BUSRIDE_CASE(N, I)                 \
+  case topic_type::N: {                    \
+    N sample;                              \
+    while (r.take_one(&sample, nullptr)) { \
+    }                                      \
+    return;                                \
+  }
+    BUSRIDE_DDS_TOPICS(BUSRIDE_CASE)
+#undef BUSRIDE_CASE
+  }
+}
+
+// The endpoints a participant keeps (participant::keep_endpoints): the idle ones by what they
+// are, and how many endpoints it made. Shared with the handles, which may outlive the participant.
+struct endpoint_shelf {
+  using key = std::tuple<topic_type, std::string, qos_kind>;
+  std::mutex mutex;
+  bool keep = false;
+  bool closed = false;  // the participant is gone: a returned endpoint is deleted
+  std::uint64_t created = 0;
+  std::multimap<key, std::unique_ptr<writer_impl>> writers;
+  std::multimap<key, std::unique_ptr<reader_impl>> readers;
+
+  // An endpoint of `k`: a kept one if there is one, else a new one from make(); wrapped so that
+  // it comes back here when its handle goes (when keeping).
+  template <class kept, class impl, class make_fn>
+  static std::unique_ptr<impl> get(const std::shared_ptr<endpoint_shelf>& self,
+                                   std::multimap<key, std::unique_ptr<impl>> endpoint_shelf::*idle,
+                                   key k, const make_fn& make) {
+    std::unique_ptr<impl> e;
+    bool keep;
+    {
+      std::lock_guard lock(self->mutex);
+      keep = self->keep;
+      auto& from = (*self).*idle;
+      if (const auto it = keep ? from.find(k) : from.end(); it != from.end()) {
+        e = std::move(it->second);
+        from.erase(it);
+      }
+      // A run takes its endpoints back as it starts: what the idle readers queued meanwhile (a
+      // reader this run does not use, e.g. the time series of the run before) goes, so an idle
+      // reader never holds more than one run's samples.
+      if (keep)
+        for (auto& [key, r] : self->readers) discard_samples(std::get<0>(key), *r);
+    }
+    if (!e) {
+      e = make();
+      std::lock_guard lock(self->mutex);
+      ++self->created;
+    }
+    if (!keep) return e;
+    return std::make_unique<kept>(std::move(e), self, idle, std::move(k));
+  }
+};
+
+namespace {
+// The handle's side of a kept endpoint: forwards to it and, when the handle goes, puts it back.
+template <class impl>
+class kept_base : public impl {
+ public:
+  using idle_map = std::multimap<endpoint_shelf::key, std::unique_ptr<impl>>;
+  kept_base(std::unique_ptr<impl> e, std::shared_ptr<endpoint_shelf> shelf,
+            idle_map endpoint_shelf::*idle, endpoint_shelf::key k)
+      : e_(std::move(e)), shelf_(std::move(shelf)), idle_(idle), key_(std::move(k)) {}
+  ~kept_base() override {
+    std::unique_lock lock(shelf_->mutex);
+    if (shelf_->closed) {
+      lock.unlock();
+      e_.reset();  // the vendor's delete, outside our lock
+      return;
+    }
+    // What the run left in a reader is of no later run.
+    if constexpr (std::is_same_v<impl, reader_impl>) discard_samples(std::get<0>(key_), *e_);
+    ((*shelf_).*idle_).emplace(std::move(key_), std::move(e_));
+  }
+
+ protected:
+  std::unique_ptr<impl> e_;
+
+ private:
+  std::shared_ptr<endpoint_shelf> shelf_;
+  idle_map endpoint_shelf::*idle_;
+  endpoint_shelf::key key_;
+};
+class kept_writer final : public kept_base<writer_impl> {
+ public:
+  using kept_base::kept_base;
+  void write(const void* sample) override { e_->write(sample); }
+  int matched() const override { return e_->matched(); }
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+    return e_->wait_for_acks(timeout);
+  }
+  bool in_sync() override { return e_->in_sync(); }
+};
+class kept_reader final : public kept_base<reader_impl> {
+ public:
+  using kept_base::kept_base;
+  bool take_one(void* sample, std::string* sender) override { return e_->take_one(sample, sender); }
+  int matched() const override { return e_->matched(); }
+};
+}  // namespace
 }  // namespace detail
 
 participant::participant(vendor v, int domain_id, std::string name)
     : notifier_(std::make_shared<notifier>()),
       writers_(std::make_shared<detail::writer_registry>()),
+      shelf_(std::make_shared<detail::endpoint_shelf>()),
       vendor_(v),
       domain_id_(domain_id),
       name_(std::move(name)) {}
+
+participant::~participant() {
+  // The kept endpoints go with the participant (a handle still out deletes its own on return);
+  // deleted outside the shelf's lock, as the vendor's delete may wait for its listeners.
+  decltype(shelf_->writers) w;
+  decltype(shelf_->readers) r;
+  std::lock_guard lock(shelf_->mutex);
+  shelf_->closed = true;
+  w.swap(shelf_->writers);
+  r.swap(shelf_->readers);
+}
+
+void participant::keep_endpoints() {
+  std::lock_guard lock(shelf_->mutex);
+  shelf_->keep = true;
+}
+
+std::uint64_t participant::endpoints_created() const {
+  std::lock_guard lock(shelf_->mutex);
+  return shelf_->created;
+}
+
+std::uint64_t participant::match_changes() const {
+  std::lock_guard lock(notifier_->mutex);
+  return notifier_->matches;
+}
+
+std::unique_ptr<detail::writer_impl> participant::writer_for(detail::topic_type type,
+                                                             const std::string& topic_name,
+                                                             qos_kind qos) {
+  return detail::endpoint_shelf::get<detail::kept_writer>(
+      shelf_, &detail::endpoint_shelf::writers, {type, topic_name, qos},
+      [&] { return make_writer(type, topic_name, qos); });
+}
+
+std::unique_ptr<detail::reader_impl> participant::reader_for(detail::topic_type type,
+                                                             const std::string& topic_name,
+                                                             qos_kind qos) {
+  return detail::endpoint_shelf::get<detail::kept_reader>(
+      shelf_, &detail::endpoint_shelf::readers, {type, topic_name, qos},
+      [&] { return make_reader(type, topic_name, qos); });
+}
 
 std::unique_ptr<detail::writer_impl> participant::listed(std::unique_ptr<detail::writer_impl> w) {
   std::lock_guard lock(writers_->mutex);

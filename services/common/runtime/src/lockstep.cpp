@@ -134,6 +134,7 @@ void component_runtime::start(const std::function<bool()>& matched,
                               std::function<void()> probe, const grant_policy& policy) {
   policy_ = policy;
   probe_ = std::move(probe);
+  warm_ = last_run_ && marks_of(p_) == *last_run_;
   const auto deadline = clock::now() + timeouts_.start;
   auto all_matched = [&] {
     return matched() && control_.matched() >= 1 && (!grants_ || grants_->matched() >= 1) &&
@@ -144,6 +145,13 @@ void component_runtime::start(const std::function<bool()>& matched,
       throw run_failure(id_ + ": its peers did not all match within " +
                         seconds_text(timeouts_.start));
     p_.wait_until(all_matched, max_block * 4);
+  }
+  if (warm_) {
+    // One round of probes (a peer that is not warm waits for them; they go on until the run
+    // starts, as a cold component's do), then ready: nothing to prove (see endpoint_marks).
+    probe_if_due();
+    announce("ready");
+    return;
   }
   for (;;) {
     pump(max_block);
@@ -173,7 +181,7 @@ void component_runtime::probe_if_due() {
   // acknowledged (the check is sticky per writer).
   (void)p_.writers_in_sync();
   if (probe_) probe_();
-  report(probe_step, dds::step_status::ok, "probe");
+  report(probe_step, dds::step_status::ok, warm_ ? warm_probe_message : "probe");
 }
 
 void component_runtime::take_grants(dds::reader<dds::step_grant>& reader, const char* topic,
@@ -486,6 +494,7 @@ void coordinator::pump(std::chrono::nanoseconds) {
     auto& m = it->second;
     if (r.step == probe_step && r.status == static_cast<std::int32_t>(dds::step_status::ok)) {
       m.synced = true;
+      m.warm = r.message == warm_probe_message;
       continue;
     }
     switch (static_cast<dds::step_status>(r.status)) {
@@ -722,7 +731,15 @@ void coordinator::throw_stalled(const std::string& what) const {
                     what + " (" + status + ")");
 }
 
+bool coordinator::warm_start() const {
+  return warm_ &&
+         std::all_of(members_.begin(), members_.end(), [](const auto& m) { return m.second.warm; });
+}
+
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
+  // Its own endpoints as the last run left them: its probes go out as ever (a component that is
+  // not warm waits for them), and its writers are in sync from then (none matched since).
+  warm_ = last_run_ && marks_of(p_) == *last_run_;
   const auto n = static_cast<int>(members_.size());
   const auto leading = leading_sources();
   const auto sources =
@@ -824,12 +841,12 @@ void coordinator::run() {
   running_ = false;
 }
 
-void coordinator::shutdown() {
+void coordinator::shutdown(bool wait_for_acks) {
   dds::step_grant g;
   g.run = run_;
   g.up_to_step = grant_shutdown;
   control_.write(g);
-  control_.wait_for_acks(std::chrono::seconds(2));
+  if (wait_for_acks) control_.wait_for_acks(std::chrono::seconds(2));
 }
 
 void coordinator::abort() {

@@ -68,6 +68,10 @@ struct run_result {
   double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;
   std::uint64_t grants = 0;
   std::int64_t overruns = 0;  // real time only
+  // A pooled run (pool.hpp): readers and writers the orchestrator made for it (0 once its pool
+  // made them all), and whether it and every component started warm (runtime::endpoint_marks).
+  std::uint64_t endpoints_created = 0;
+  bool warm_start = false;
 };
 
 // Runs the scenario as processes. Throws common::input_error for bad input (before anything is

@@ -2,17 +2,21 @@
 // Warm component pools (issue 32): one orchestrator participant and one set of component
 // processes (`busride component KIND --pool NAME`) that run scenario after scenario. Each
 // scenario is a run of its own (a new run id "<pool>.<n>", its own lockstep runtime, stages set up
-// and initialized again, readers and writers of its own on the participants every process has
-// long discovered): no process is spawned, no participant created and none discovered per
-// scenario. The processes are replaced when a scenario needs other ones (another vendor, another
-// occupant FMU, other components), and after a failed run (a dead process, a lost lease, an
-// error): a pool never carries the state a failure left into the next run.
+// and initialized again) on the participants every process has long discovered, and on the
+// readers and writers the first run made and every run takes back (dds::participant::
+// keep_endpoints): no process is spawned, no participant or endpoint created and nothing
+// discovered per scenario, and a run on the endpoints and matches of the one before skips the
+// probe handshake (runtime::endpoint_marks). The processes are replaced when a scenario needs other
+// ones (another vendor, another occupant FMU, other components), and after a failed run (a dead
+// process, a lost lease, an error): a pool never carries the state a failure left into the next
+// run.
 #include <sys/types.h>
 
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +69,7 @@ class component_pool {
   std::string group_;  // "<name>-g<generation>": the current set's participant group
   std::string key_;    // what the current set was started for
   std::uint64_t generation_ = 0, runs_ = 0;
+  std::optional<runtime::endpoint_marks> last_run_;  // its participant after its last good run
 };
 
 // The sweep's DDS executor on warm pools: each worker slot keeps a pool in a process of its own

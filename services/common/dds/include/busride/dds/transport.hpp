@@ -43,7 +43,9 @@ vendor parse_vendor(const std::string& text);
 // Whether a writer counts a reader of its own participant among its matches: Fast DDS 2.9
 // matches and delivers locally; the Cyclone backend's readers ignore their own participant
 // (ignorelocal, for co-located stages).
-inline bool matches_own_participant(vendor v) { return v == vendor::fast; }
+inline bool matches_own_participant(vendor v) {
+  return v == vendor::fast;
+}
 const char* to_string(vendor v);
 
 // QoS families, identical on both vendors:
@@ -119,6 +121,7 @@ BUSRIDE_DDS_TOPIC_TYPE(scenario_assignment)
 #undef BUSRIDE_DDS_TOPIC_TYPE
 
 struct writer_registry;
+struct endpoint_shelf;
 
 // Type-erased endpoints: `sample` points at the vendor-neutral struct of the endpoint's type.
 class writer_impl {
@@ -194,17 +197,17 @@ class reader {
 
 class participant {
  public:
-  virtual ~participant() = default;
+  virtual ~participant();
   participant(const participant&) = delete;
   participant& operator=(const participant&) = delete;
 
   template <class T>
   writer<T> create_writer(const std::string& topic_name, qos_kind qos) {
-    return writer<T>(listed(make_writer(detail::topic_type_of<T>::value, topic_name, qos)));
+    return writer<T>(listed(writer_for(detail::topic_type_of<T>::value, topic_name, qos)));
   }
   template <class T>
   reader<T> create_reader(const std::string& topic_name, qos_kind qos) {
-    return reader<T>(make_reader(detail::topic_type_of<T>::value, topic_name, qos));
+    return reader<T>(reader_for(detail::topic_type_of<T>::value, topic_name, qos));
   }
 
   // Blocks (no polling) until a reader of this participant received data, a peer event was
@@ -237,6 +240,22 @@ class participant {
   // starts, components write probes until this holds.
   bool writers_in_sync();
 
+  // Warm pools (issue 32). From this call on, a reader or writer of this participant whose
+  // handle is destroyed stays on the participant, still matched, and the next create_reader or
+  // create_writer of the same type, topic and QoS takes it back instead of making a new
+  // endpoint: a process that serves run after run then makes its endpoints once, and no run
+  // after the first waits for endpoint discovery (SEDP). A kept reader drops what it holds when
+  // its handle goes, and every idle one when an endpoint is taken back (a run starting): samples
+  // of a run never reach a later one's handle through it, and an idle reader holds at most one
+  // run's samples. What arrives late is still the caller's to drop by its run id.
+  void keep_endpoints();
+  // Readers and writers made on this participant so far (an endpoint taken back from the kept
+  // ones is not made again), and the match changes (a remote or local endpoint matched or
+  // unmatched) its endpoints have seen: both unchanged over a run means the run started on the
+  // endpoints and matches of the one before.
+  std::uint64_t endpoints_created() const;
+  std::uint64_t match_changes() const;
+
   vendor which() const { return vendor_; }
   int domain_id() const { return domain_id_; }
   const std::string& name() const { return name_; }
@@ -256,8 +275,13 @@ class participant {
 
  private:
   std::unique_ptr<detail::writer_impl> listed(std::unique_ptr<detail::writer_impl> w);
+  std::unique_ptr<detail::writer_impl> writer_for(detail::topic_type type,
+                                                  const std::string& topic_name, qos_kind qos);
+  std::unique_ptr<detail::reader_impl> reader_for(detail::topic_type type,
+                                                  const std::string& topic_name, qos_kind qos);
 
   std::shared_ptr<detail::writer_registry> writers_;
+  std::shared_ptr<detail::endpoint_shelf> shelf_;  // the kept endpoints (keep_endpoints)
   vendor vendor_;
   int domain_id_;
   std::string name_;

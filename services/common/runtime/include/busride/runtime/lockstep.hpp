@@ -51,6 +51,20 @@ inline constexpr common::step_index grant_probe = -3;     // proves the grant pa
 // its inputs and a probe grant; it keeps probing until the first real grant. The orchestrator
 // repeats probe grants until every component is ready and each one's probe report arrived.
 
+// Warm starts (issue 32). A process of a warm pool keeps its readers and writers from run to
+// run (dds::participant::keep_endpoints). When a run starts on the very endpoints and matches
+// its participant had at the end of its last run — none made, none matched or unmatched since —
+// every path it uses was proven then and has stayed reliable: it writes one round of probes (for
+// a peer that is not warm) and is ready, without waiting for probes to come through.
+struct endpoint_marks {
+  std::uint64_t created = 0;  // dds::participant::endpoints_created
+  std::uint64_t matches = 0;  // dds::participant::match_changes
+  bool operator==(const endpoint_marks&) const = default;
+};
+inline endpoint_marks marks_of(const dds::participant& p) {
+  return {p.endpoints_created(), p.match_changes()};
+}
+
 // A run cannot go on: a component failed or vanished, the orchestrator aborted, a wait timed out.
 class run_failure : public std::runtime_error {
  public:
@@ -200,6 +214,11 @@ class component_runtime {
   // The participant-name group of the orchestrator whose lease it watches: the run (default), or
   // the pool a pooled component serves run after run (its participants named "<id>@<pool>").
   void set_participant_group(std::string group) { group_ = std::move(group); }
+  // The participant's marks at the end of its last completed run (see endpoint_marks): start()
+  // is then warm if nothing changed since.
+  void set_last_run(endpoint_marks marks) { last_run_ = marks; }
+  // Whether start() found the endpoints of the last run unchanged (and so did not wait for probes).
+  bool warm() const { return warm_; }
 
   // The scenario assignment of this run (TRANSIENT_LOCAL: it may have been published earlier).
   dds::scenario_assignment wait_assignment();
@@ -314,7 +333,12 @@ class component_runtime {
   bool started_ = false;     // the first grant of the run arrived (on either topic)
   bool shutdown_ = false;
   bool orchestrator_seen_ = false;
+  std::optional<endpoint_marks> last_run_;
+  bool warm_ = false;
 };
+
+// The message of a warm component's probe report (a cold one's is "probe").
+inline constexpr const char* warm_probe_message = "probe warm";
 
 class coordinator {
  public:
@@ -325,6 +349,11 @@ class coordinator {
   // The participant-name group of the members, whose lost leases fail the run: the run
   // (default), or the pool whose processes serve run after run ("<id>@<pool>").
   void set_participant_group(std::string group) { group_ = std::move(group); }
+  // The participant's marks at the end of its last completed run (see endpoint_marks).
+  void set_last_run(endpoint_marks marks) { last_run_ = marks; }
+  // After wait_ready: whether this participant and every component started warm (each on the
+  // endpoints and matches of its last run).
+  bool warm_start() const;
   // How `component` takes part (as its own runtime was told): whether it reads step grants and
   // how far it may lag before it holds the grant back (a pure sink such as an evaluator: off the
   // critical path, with a bound that keeps the transport's queues finite; a component upstream
@@ -353,8 +382,10 @@ class coordinator {
   void wait(const std::function<bool()>& pred, const std::string& what);
   // The same, with `what` built only when a message needs it (a step's wait allocates nothing).
   void wait(const std::function<bool()>& pred, const std::function<std::string()>& what);
-  void shutdown();  // grant_shutdown, waits for acknowledgement (bounded)
-  void abort();     // grant_abort, best effort
+  // grant_shutdown; waits for its acknowledgement (bounded) unless told not to: a pool's
+  // processes outlive the run and read it from the reliable reader they keep.
+  void shutdown(bool wait_for_acks = true);
+  void abort();  // grant_abort, best effort
 
   common::step_index last_reported(const std::string& component) const;
   const std::string& finish_message(const std::string& component) const;
@@ -381,6 +412,7 @@ class coordinator {
     pacing pace;
     bool ready = false;
     bool synced = false;  // its probe report arrived
+    bool warm = false;    // ... and said it started warm
     bool finished = false;
     std::string message;
     std::string work;
@@ -429,6 +461,8 @@ class coordinator {
   step_latency latency_;
   std::optional<std::chrono::steady_clock::time_point> last_step_completed_;
   bool running_ = false;
+  std::optional<endpoint_marks> last_run_;
+  bool warm_ = false;  // this participant's part of warm_start()
   std::optional<realtime_pacing> realtime_;
   std::optional<common::time_ns> t0_;
   std::optional<realtime_stats> stats_;
