@@ -85,7 +85,8 @@ runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--colocate", o->colocate,
                  "dds: run these stages of every scenario as one process (KIND,KIND,…; "
-                 "repeatable; as `busride run --colocate`)");
+                 "repeatable; as `busride run --colocate`); on a pool all four share one by "
+                 "default, `none`: each stage in a process of its own");
   app.add_flag("--timeseries", o->timeseries, "keep the time series of every scenario");
   app.add_flag("--secure", o->secure,
                "dds: each scenario's run with DDS Security (`busride run --secure`: a CA and "
@@ -160,9 +161,15 @@ runner setup(CLI::App& app) {
       d.workers = o->workers;
       d.grant_window = o->grant_window > 0 ? o->grant_window : orch::default_grant_window(o->dds);
       for (const auto& g : o->colocate) {
+        if (g == "none") {
+          d.separate = true;
+          continue;
+        }
         (void)busride::common::colocation_group(g, "--colocate " + g);  // named before it starts
         d.colocate.push_back(g);
       }
+      if (d.separate && !d.colocate.empty())
+        throw common::input_error("--colocate", "none runs every stage apart: give no group");
       // DDS Security makes a run's credentials per run: its runs keep their own processes.
       if (o->pool == "on" && !o->secure)
         executor = orch::make_pool_executor(d);

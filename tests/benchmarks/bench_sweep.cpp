@@ -7,12 +7,14 @@
 //     scenario after scenario), 1 and 2 workers;
 //   - through DDS with a process set per scenario (`busride run` per scenario, its component
 //     processes in the worker's own domain, loopback-only profiles), 1 and 2 workers;
-// then the whole default study on the three (and on pools whose four stages share one process,
-// `sweep --colocate`), 2 workers each, with each one's ratio to in process
-// (aim, issue 32: the pool within 3x of in process) and the per-scenario overhead: the mean
-// set-up time of a scenario (summary.json's setup_s: from its start to its first step) and the
-// wall time per scenario and worker beyond the in-process run's. DDS rows are skipped while this
-// build lacks `busride run`. BUSRIDE_BENCH_QUICK=1 skips the whole default study.
+// then the whole default study, 2 workers each, in process and, for Fast DDS and for Cyclone
+// DDS, on pools (by default their four stages share one process), on pools whose stages each
+// have a process of their own (`sweep --colocate none`) and with a process set per scenario
+// (`--pool off`), with each one's ratio to in process (aim, issue 32: the pool within 3x of in
+// process) and the per-scenario overhead: the mean set-up time of a scenario (summary.json's
+// setup_s: from its start to its first step) and the wall time per scenario and worker beyond
+// the in-process run's. DDS rows are skipped while this build lacks `busride run`.
+// BUSRIDE_BENCH_QUICK=1 skips the whole default study.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -57,9 +59,13 @@ struct measurement {
   double setup_s = 0, stepping_s = 0;  // means per scenario (summary.json)
 };
 
-measurement run(const orch::study& st, const std::string& executor, int workers, bool report) {
-  const fs::path out = fs::temp_directory_path() /
-                       fmt::format("busride-bench-sweep-{}-{}-{}", ::getpid(), executor, workers);
+// executor: in-process, pool (its stages co-located, the default), pool-separate or dds (a
+// process set per scenario); vendor: as `sweep --dds` (empty: Fast DDS), with its grant window.
+measurement run(const orch::study& st, const std::string& executor, int workers, bool report,
+                const std::string& vendor = "") {
+  const fs::path out =
+      fs::temp_directory_path() /
+      fmt::format("busride-bench-sweep-{}-{}{}-{}", ::getpid(), executor, vendor, workers);
   fs::remove_all(out);
   std::unique_ptr<orch::scenario_executor> exec;
   if (executor != "in-process") {
@@ -67,8 +73,9 @@ measurement run(const orch::study& st, const std::string& executor, int workers,
     d.busride = busride_exe();
     d.workers = workers;
     d.environment = orch::loopback_dds_environment();
-    // The four stages of a scenario in one pooled process (`sweep --colocate`).
-    if (executor == "pool-colocated") d.colocate = {"road,vehicle,occupant,evaluator"};
+    d.vendor = vendor;
+    d.grant_window = orch::default_grant_window(vendor);
+    d.separate = executor == "pool-separate";  // `sweep --colocate none`
     exec = executor == "dds" ? orch::make_dds_executor(d) : orch::make_pool_executor(d);
   } else {
     exec = orch::make_in_process_executor();
@@ -110,8 +117,9 @@ void BM_Sweep(benchmark::State& state, std::string executor, int workers) {
   g_results[fmt::format("{} x{}", executor, workers)] = m;
 }
 
-// The whole default study with 2 workers on one executor (the in-process run is the baseline).
-void BM_DefaultStudy(benchmark::State& state, std::string executor) {
+// The whole default study with 2 workers on one executor and vendor (the in-process run is the
+// baseline).
+void BM_DefaultStudy(benchmark::State& state, std::string executor, std::string vendor) {
   if (std::getenv("BUSRIDE_BENCH_QUICK")) {
     state.SkipWithError("BUSRIDE_BENCH_QUICK set");
     return;
@@ -122,10 +130,10 @@ void BM_DefaultStudy(benchmark::State& state, std::string executor) {
   }
   const auto st = orch::load_study(orch::default_study_path());
   measurement m;
-  for (auto _ : state) m = run(st, executor, 2, true);
+  for (auto _ : state) m = run(st, executor, 2, true, vendor);
   state.counters["wall_s"] = m.wall_s;
   state.counters["scenarios"] = static_cast<double>(m.scenarios);
-  g_results["default study, " + executor + " x2"] = m;
+  g_results["default study, " + executor + (vendor.empty() ? "" : " " + vendor) + " x2"] = m;
 }
 
 BENCHMARK_CAPTURE(BM_Sweep, in_process_1, std::string("in-process"), 1)
@@ -152,22 +160,22 @@ BENCHMARK_CAPTURE(BM_Sweep, dds_2, std::string("dds"), 2)
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_DefaultStudy, in_process, std::string("in-process"))
+BENCHMARK_CAPTURE(BM_DefaultStudy, in_process, std::string("in-process"), std::string())
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_DefaultStudy, pool, std::string("pool"))
-    ->Iterations(1)
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_DefaultStudy, pool_colocated, std::string("pool-colocated"))
-    ->Iterations(1)
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_DefaultStudy, dds, std::string("dds"))
-    ->Iterations(1)
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime();
+#define BUSRIDE_DEFAULT_STUDY(name, executor, vendor)                                  \
+  BENCHMARK_CAPTURE(BM_DefaultStudy, name, std::string(executor), std::string(vendor)) \
+      ->Iterations(1)                                                                  \
+      ->Unit(benchmark::kSecond)                                                       \
+      ->UseRealTime();
+BUSRIDE_DEFAULT_STUDY(pool_fast, "pool", "fast")
+BUSRIDE_DEFAULT_STUDY(pool_separate_fast, "pool-separate", "fast")
+BUSRIDE_DEFAULT_STUDY(dds_fast, "dds", "fast")
+BUSRIDE_DEFAULT_STUDY(pool_cyclone, "pool", "cyclone")
+BUSRIDE_DEFAULT_STUDY(pool_separate_cyclone, "pool-separate", "cyclone")
+BUSRIDE_DEFAULT_STUDY(dds_cyclone, "dds", "cyclone")
+#undef BUSRIDE_DEFAULT_STUDY
 
 }  // namespace
 
@@ -176,7 +184,8 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   std::cout << "\nSweep throughput (default grid at 40 and 80 km/h, 10 scenarios of 2 seats, 6 s "
-               "at 1 kHz; pool = DDS on a warm pool per worker, dds = a process set per "
+               "at 1 kHz; pool = DDS on a warm pool per worker, its stages in one process, "
+               "pool-separate = each stage in a process of its own, dds = a process set per "
                "scenario):\n";
   std::cout << fmt::format("  {:<30} {:>9} {:>9} {:>14} {:>13} {:>15}\n", "executor x workers",
                            "scenarios", "wall (s)", "scenarios/min", "setup/scen (s)",
@@ -190,22 +199,24 @@ int main(int argc, char** argv) {
   if (g_results.count(base)) {
     const auto& in = g_results[base];
     std::cout << fmt::format("Default study, 2 workers: in process {:.2f} s\n", in.wall_s);
-    for (const char* e : {"pool", "pool-colocated", "dds"}) {
-      const auto key = fmt::format("default study, {} x2", e);
-      if (!g_results.count(key)) continue;
-      const auto& m = g_results[key];
-      // Wall time beyond in process, per scenario and worker: what one scenario costs more.
-      const double overhead =
-          m.scenarios > 0 ? (m.wall_s - in.wall_s) * 2.0 / static_cast<double>(m.scenarios) : 0.0;
-      std::cout << fmt::format(
-          "  {:<14} {:>6.2f} s, ratio to in process {:.2f}{}; per scenario: set-up {:.3f} s, "
-          "{:.3f} s of wall per worker beyond in process\n",
-          e, m.wall_s, in.wall_s > 0 ? m.wall_s / in.wall_s : 0.0,
-          std::string(e) == "pool"
-              ? (m.wall_s <= 3.0 * in.wall_s ? " (aim <= 3: met)" : " (aim <= 3: not met)")
-              : "",
-          m.setup_s, overhead);
-    }
+    for (const char* v : {"fast", "cyclone"})
+      for (const char* e : {"pool", "pool-separate", "dds"}) {
+        const auto label = fmt::format("{} {}", e, v);
+        const auto key = fmt::format("default study, {} x2", label);
+        if (!g_results.count(key)) continue;
+        const auto& m = g_results[key];
+        // Wall time beyond in process, per scenario and worker: what one scenario costs more.
+        const double overhead =
+            m.scenarios > 0 ? (m.wall_s - in.wall_s) * 2.0 / static_cast<double>(m.scenarios) : 0.0;
+        std::cout << fmt::format(
+            "  {:<22} {:>6.2f} s, ratio to in process {:.2f}{}; per scenario: set-up {:.3f} s, "
+            "{:.3f} s of wall per worker beyond in process{}\n",
+            label, m.wall_s, in.wall_s > 0 ? m.wall_s / in.wall_s : 0.0,
+            std::string(e) == "pool"
+                ? (m.wall_s <= 3.0 * in.wall_s ? " (aim <= 3: met)" : " (aim <= 3: not met)")
+                : "",
+            m.setup_s, overhead, m.failed ? fmt::format(" ({} failed)", m.failed) : "");
+      }
   }
   return 0;
 }

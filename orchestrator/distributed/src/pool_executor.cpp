@@ -117,6 +117,9 @@ std::string run_one(component_pool& pool, const dds_executor_options& options, c
     apply_extra_arguments(options.extra_arguments, d);
     for (const auto& g : options.colocate)
       d.colocate.push_back(common::colocation_group(g, "--colocate " + g));
+    // A replayed floor (calibrate) stands in for the vehicle at its seat: its stages stay apart.
+    if (options.colocate.empty() && !options.separate && d.sensor_csv.empty())
+      d.colocate.push_back(common::colocation_group(pool_colocation, "the pool's co-location"));
     std::optional<csv_sink> series;
     if (timeseries) series.emplace(dir / "timeseries.csv");
     const auto r = pool.run(d, series ? &*series : nullptr, &summary);

@@ -19,6 +19,7 @@
 #include "busride/farm/results.hpp"
 #include "busride/farm/study.hpp"
 #include "busride/farm/sweep.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "test_run_helpers.hpp"
 
 namespace orch = busride::orchestration;
@@ -86,8 +87,9 @@ bool granting(const fs::path& out) {
 
 }  // namespace
 
-// results.csv of the default study (2 workers) through the pool, byte for byte that of a process
-// set per scenario and of the in-process executor; summary.json has each one's set-up time.
+// results.csv of the default study (2 workers) through the pool (its stages co-located, as by
+// default, and each in a process of its own), byte for byte that of a process set per scenario
+// and of the in-process executor; summary.json has each one's set-up time.
 TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   busride::test::use_loopback_profiles();
   const auto dir = fresh_dir("pool-default");
@@ -103,10 +105,18 @@ TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   auto local = orch::make_in_process_executor();
   const auto c = sweep_with(*local, st, dir / "local", 2);
   ASSERT_EQ(c.ran, st.scenarios.size());
+  // The default pool co-locates the four stages; this one runs each in a process of its own.
+  auto separate_options = dds_options(2);
+  separate_options.separate = true;
+  auto separate = orch::make_pool_executor(separate_options);
+  const auto e = sweep_with(*separate, st, dir / "separate", 2);
+  for (const auto& f : e.failures) ADD_FAILURE() << f;
+  ASSERT_EQ(e.ran, st.scenarios.size());
   const auto pooled = slurp(dir / "pool" / "results.csv");
   EXPECT_GT(pooled.size(), 1000u);
   EXPECT_EQ(pooled, slurp(dir / "processes" / "results.csv"));
   EXPECT_EQ(pooled, slurp(dir / "local" / "results.csv"));
+  EXPECT_EQ(pooled, slurp(dir / "separate" / "results.csv"));
   ASSERT_EQ(a.results.results_size(), static_cast<int>(st.scenarios.size()));
   for (const auto& r : a.results.results()) {
     EXPECT_GT(r.setup_s(), 0.0) << r.id();
@@ -117,15 +127,22 @@ TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   EXPECT_NE(json.find("\"stepping_s\""), std::string::npos);
 }
 
-// A pooled vehicle SIGKILLed by its pid during the second scenario: that scenario fails,
-// the pool starts a new set of processes, the scenario runs again and the sweep completes with
-// the in-process results.
-TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
+// A pooled process SIGKILLed by its pid during the second scenario (the vehicle among separate
+// processes; the one process of the four stages on a default, co-located pool): that scenario
+// fails, the pool starts a new set of processes, the scenario runs again and the sweep completes
+// with the in-process results.
+// `duration_s`: long enough for the killer to find the second scenario under way.
+void kill_and_retry(bool separate, const std::string& killed_kind, const std::string& label,
+                    double duration_s) {
   busride::test::use_loopback_profiles();
-  const auto dir = fresh_dir("pool-kill");
-  const auto st = small_study();
+  const auto dir = fresh_dir("pool-kill-" + label);
+  auto st = small_study();
+  for (auto& c : st.scenarios)
+    c.spec.duration_ns = static_cast<busride::common::time_ns>(duration_s * 1e9);
   ASSERT_EQ(st.scenarios.size(), 4u);
-  auto pool = orch::make_pool_executor(dds_options(1));
+  auto options = dds_options(1);
+  options.separate = separate;
+  auto pool = orch::make_pool_executor(options);
   const std::string name = "sweep" + std::to_string(::getpid()) + "w0-g";
   std::atomic<pid_t> killed{-1};
   std::atomic<bool> done{false};
@@ -134,7 +151,7 @@ TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
       // In the second scenario's run, once it is granting steps (its log says so): a kill
       // between two runs would only make the pool start afresh, with nothing to retry.
       if (finished_scenarios(dir / "pool") >= 1 && granting(dir / "pool")) {
-        const pid_t p = pooled_pid(name + "1", "vehicle");
+        const pid_t p = pooled_pid(name + "1", killed_kind);
         if (p > 0 && ::kill(p, SIGKILL) == 0) {
           killed.store(p);
           return;
@@ -152,21 +169,30 @@ TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
   const auto outcome = orch::run_sweep(st, *pool, o);
   done.store(true);
   killer.join();
-  ASSERT_GT(killed.load(), 0) << "the vehicle of the pool was never found";
+  ASSERT_GT(killed.load(), 0) << "the " << killed_kind << " of the pool was never found";
   for (const auto& f : outcome.failures) ADD_FAILURE() << f;
   EXPECT_EQ(outcome.ran, 4u);
   EXPECT_EQ(outcome.failed, 0u);
   ASSERT_EQ(outcome.retried, 1u);
   ASSERT_EQ(retries.size(), 1u);
-  EXPECT_NE(retries[0].find("vehicle"), std::string::npos) << retries[0];
-  // The second set of processes took over (the first one's vehicle is gone).
-  EXPECT_GT(pooled_pid(name + "2", "occupant"), 0) << "no second set of processes";
+  EXPECT_NE(retries[0].find(killed_kind), std::string::npos) << retries[0];
+  // The second set of processes took over (the first one's is gone).
+  EXPECT_GT(pooled_pid(name + "2", killed_kind), 0) << "no second set of processes";
   auto local = orch::make_in_process_executor();
   const auto ref = sweep_with(*local, st, dir / "local", 1);
   ASSERT_EQ(ref.ran, 4u);
   EXPECT_EQ(slurp(dir / "pool" / "results.csv"), slurp(dir / "local" / "results.csv"));
   pool.reset();  // ends the pool process and its components
-  EXPECT_LT(pooled_pid(name + "2", "occupant"), 0) << "a pooled process outlived its pool";
+  EXPECT_LT(pooled_pid(name + "2", killed_kind), 0) << "a pooled process outlived its pool";
+}
+
+TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
+  kill_and_retry(true, "vehicle", "separate", 6);
+}
+
+TEST(ComponentPool, AKilledColocatedPoolProcessIsRestartedAndItsScenarioRetried) {
+  kill_and_retry(false, busride::common::colocation_group(orch::pool_colocation, "the test"),
+                 "colocated", 40);
 }
 
 namespace {

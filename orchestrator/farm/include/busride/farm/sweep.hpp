@@ -88,9 +88,17 @@ struct dds_executor_options {
   // Further options of every `busride run` (e.g. calibrate's --floor-from-csv REC --floor-seat S).
   std::vector<std::string> extra_arguments;
   // Stages run together in one process, each group as `busride run --colocate` takes it
-  // ("road,vehicle,occupant,evaluator").
+  // ("road,vehicle,occupant,evaluator"). Empty on a pool (make_pool_executor): its four stages
+  // share one process (pool_colocation), unless `separate` or the runs replay a recorded floor.
   std::vector<std::string> colocate;
+  bool separate = false;  // `sweep --colocate none`: a pool's stages each in a process of its own
 };
+// What a pool co-locates when told nothing (issue 32): every stage of a scenario in one host
+// process. Its runs give the bytes of separate processes (the stages hand each other the same
+// values in the same order, as `busride simulate` does) at a fraction of the messages; the
+// sweep's one vendor serves all of them, and a pool refuses what would need them apart (live
+// sensors, output sinks, real time).
+inline constexpr const char* pool_colocation = "road,vehicle,occupant,evaluator";
 std::unique_ptr<scenario_executor> make_dds_executor(const dds_executor_options& options);
 // The grant window of a sweep's one-way scenarios with this --dds vendor (empty: Fast DDS): 256
 // for Fast DDS (the default study on its pools on 2 cores took half the wall time of 16, measured
