@@ -620,8 +620,11 @@ component_pool::~component_pool() {
 }
 
 void component_pool::stop() {
-  children_.terminate_all();
+  // The participant first, while its peers still acknowledge what it wrote: a Cyclone writer
+  // deleted with samples unacknowledged lingers (1 s by default), and its processes, killed
+  // first, never would.
   p_.reset();
+  children_.terminate_all();
   key_.clear();
 }
 

@@ -479,6 +479,12 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
     }
   std::vector<flow_writer> writers;
   for (std::size_t f = 0; f < flows.size(); ++f) {
+    // A topic no other process of the run reads (the stages it feeds are beside it): a pooled
+    // process does not publish it, since a reader some earlier run of the pool left matched
+    // (dds::participant::keep_endpoints) would take its samples for nothing and hold the writer
+    // back; a process of one run sends it after the report, off the grant-to-completion path.
+    const bool unread = expected_readers(flows[f].topic, d, process) == 0;
+    if (unread && rt.pooled()) continue;
     // The occupant's body responses carry the floor it was driven by when a sink rates it from
     // them (common::floor_relayed): its floor input's values at the step's end.
     floor_source relay;
@@ -492,10 +498,7 @@ void run_stages(dds::participant& p, runtime::component_runtime& rt,
         }
     writers.push_back({flows[f], publish(p, rt.run(), d, chain.at(c), flows[f], relay)});
     writers.back().writer->reserve(flows[f].batch);
-    // A topic no other process of the run reads (the stage it feeds is beside it) is on nobody's
-    // way to the next step: it goes out after the report, off the grant-to-completion path.
-    if (expected_readers(flows[f].topic, d, process) == 0)
-      writers.back().flow.before_report = false;
+    if (unread) writers.back().flow.before_report = false;
   }
   std::optional<dds::writer<dds::metric>> metrics;
   if (publishes_metrics)

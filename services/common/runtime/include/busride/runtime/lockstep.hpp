@@ -214,6 +214,8 @@ class component_runtime {
   // The participant-name group of the orchestrator whose lease it watches: the run (default), or
   // the pool a pooled component serves run after run (its participants named "<id>@<pool>").
   void set_participant_group(std::string group) { group_ = std::move(group); }
+  // Whether it serves a pool (its participant group is not its run).
+  bool pooled() const { return group_ != run_; }
   // The participant's marks at the end of its last completed run (see endpoint_marks): start()
   // is then warm if nothing changed since.
   void set_last_run(endpoint_marks marks) { last_run_ = marks; }
