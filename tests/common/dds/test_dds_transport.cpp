@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -497,6 +498,7 @@ TEST_P(dds_kept, endpoints_made_again_are_the_kept_ones_still_matched) {
     // Let the matches of the peer's side settle: none may change from here on.
     p->wait_until([] { return false; }, 300ms);
     matches = p->match_changes();
+    p->take_peer_events();
   }
   auto w = p->create_writer<dds::step_grant>(to, dds::qos_kind::control);
   auto r = p->create_reader<dds::step_grant>(from, dds::qos_kind::control);
@@ -507,7 +509,13 @@ TEST_P(dds_kept, endpoints_made_again_are_the_kept_ones_still_matched) {
   EXPECT_FALSE(r.take_one(left)) << "the last handle's sample " << left.run << "/"
                                  << left.up_to_step << " reached the new one";
   EXPECT_EQ(echo(w, r, "run-2"), (dds::step_grant{"run-2", 7}));
-  EXPECT_EQ(p->match_changes(), matches) << "a kept endpoint was matched again";
+  // Unless the peer's participant itself was lost meanwhile (its lease ran out on a loaded
+  // machine, and discovery matched its endpoints anew): that is a change a warm start must see.
+  const auto events = p->take_peer_events();
+  const bool peer_lost = std::any_of(events.begin(), events.end(), [](const auto& e) {
+    return e.kind == dds::peer_event_kind::lost;
+  });
+  if (!peer_lost) EXPECT_EQ(p->match_changes(), matches) << "a kept endpoint was matched again";
 
   // The same on a participant that does not keep its endpoints: each handle is a new endpoint.
   auto q = dds::make_participant(local, domain, "unkept-test");

@@ -246,30 +246,36 @@ void expect_identical(const outcome& x, const outcome& y, const std::string& wha
   EXPECT_EQ(differ, 0u) << what << ": samples that differ";
 }
 
-}  // namespace
-
 // A, A, B, A on one pool: the As are bit-identical, nothing of B (another road, speed and
 // coupling) leaks into the last A; B on a fresh pool equals B on the used one. The runs share one
 // set of processes and, after the first, its endpoints: the orchestrator makes none for them, and
 // the second A starts warm (every process on the endpoints and matches of the run before, so
 // without the probe handshake). B makes the seat-force endpoints of two-way coupling (so it is
 // not warm), which the last A keeps unused: it starts warm again.
-TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
+// `colocated`: the four stages in one process, as a sweep's pool has them by default; there B's
+// seat forces stay inside the process, so B makes no endpoint and starts warm too.
+void one_pool_runs(bool colocated) {
   busride::test::use_loopback_profiles();
-  const auto dir = fresh_dir("pool-aba");
-  const auto a = setup_of("sine { amplitude_m: 0.01 wavelength_m: 4 }", 20.0,
-                          busride::common::coupling::one_way);
-  const auto b = setup_of("sine { amplitude_m: 0.02 wavelength_m: 7 }", 60.0,
-                          busride::common::coupling::two_way);
+  const std::string label = colocated ? "colocated" : "separate";
+  const auto dir = fresh_dir("pool-aba-" + label);
+  auto a = setup_of("sine { amplitude_m: 0.01 wavelength_m: 4 }", 20.0,
+                    busride::common::coupling::one_way);
+  auto b = setup_of("sine { amplitude_m: 0.02 wavelength_m: 7 }", 60.0,
+                    busride::common::coupling::two_way);
+  if (colocated)
+    for (auto* d : {&a, &b})
+      d->colocate.push_back(busride::common::colocation_group(orch::pool_colocation, "the test"));
+  const std::uint64_t seed = static_cast<std::uint64_t>(::getpid()) * 7u + (colocated ? 2u : 0u);
   orch::pool_options po;
-  po.name = "aba" + std::to_string(::getpid());
-  po.domain = busride::dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()) * 7u);
+  po.name = "aba" + label + std::to_string(::getpid());
+  po.domain = busride::dds::pick_domain_id(seed);
   po.executable = busride::test::busride_exe;
   po.log_dir = dir;
   orch::component_pool pool(po);
   const auto a1 = run_on(pool, a);
   const auto pids = pool.pids();
-  EXPECT_EQ(pids.size(), 4u);  // road, vehicle, occupant, evaluator
+  // road, vehicle, occupant, evaluator; or the one process of the four
+  EXPECT_EQ(pids.size(), colocated ? 1u : 4u);
   EXPECT_GT(a1.endpoints_created, 0u);
   EXPECT_FALSE(a1.warm_start) << "the first run on a pool has nothing to be warm from";
   const auto a_again = run_on(pool, a);
@@ -277,23 +283,35 @@ TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
   EXPECT_TRUE(a_again.warm_start) << "a second run did not start on the first one's endpoints";
   const auto b1 = run_on(pool, b);
   EXPECT_EQ(b1.endpoints_created, 0u);
-  EXPECT_FALSE(b1.warm_start) << "two-way coupling's new endpoints went unproven";
+  EXPECT_EQ(b1.warm_start, colocated) << (colocated ? "B changed nothing, yet started cold"
+                                                    : "two-way coupling's new endpoints went "
+                                                      "unproven");
   const auto a2 = run_on(pool, a);
   EXPECT_EQ(a2.endpoints_created, 0u);
   EXPECT_TRUE(a2.warm_start);
   EXPECT_EQ(pool.pids(), pids) << "the pool started processes between scenarios";
   EXPECT_EQ(pool.generations(), 1u);
   EXPECT_EQ(pool.runs(), 4u);
-  expect_identical(a1, a_again, "A then A");
-  expect_identical(a1, a2, "A then A after B");
+  expect_identical(a1, a_again, label + ": A then A");
+  expect_identical(a1, a2, label + ": A then A after B");
   pool.stop();
 
-  po.name = "fresh" + std::to_string(::getpid());
-  po.domain = busride::dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()) * 7u + 1);
+  po.name = "fresh" + label + std::to_string(::getpid());
+  po.domain = busride::dds::pick_domain_id(seed + 1);
   orch::component_pool fresh(po);
   const auto b2 = run_on(fresh, b);
-  expect_identical(b1, b2, "B after A on a pool, B on a fresh pool");
+  expect_identical(b1, b2, label + ": B after A on a pool, B on a fresh pool");
   // And the two scenarios differ (the comparison could fail).
   ASSERT_EQ(a1.metrics.size(), b1.metrics.size());
   EXPECT_NE(a1.metrics[0].value, b1.metrics[0].value);
+}
+
+}  // namespace
+
+TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
+  one_pool_runs(false);
+}
+
+TEST(ComponentPool, ScenariosOnOneColocatedPoolEqualFreshProcessesBitForBit) {
+  one_pool_runs(true);
 }
