@@ -515,7 +515,9 @@ TEST_P(dds_kept, endpoints_made_again_are_the_kept_ones_still_matched) {
   const bool peer_lost = std::any_of(events.begin(), events.end(), [](const auto& e) {
     return e.kind == dds::peer_event_kind::lost;
   });
-  if (!peer_lost) EXPECT_EQ(p->match_changes(), matches) << "a kept endpoint was matched again";
+  if (!peer_lost) {
+    EXPECT_EQ(p->match_changes(), matches) << "a kept endpoint was matched again";
+  }
 
   // The same on a participant that does not keep its endpoints: each handle is a new endpoint.
   auto q = dds::make_participant(local, domain, "unkept-test");
