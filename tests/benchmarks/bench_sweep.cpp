@@ -187,12 +187,12 @@ int main(int argc, char** argv) {
                "at 1 kHz; pool = DDS on a warm pool per worker, its stages in one process, "
                "pool-separate = each stage in a process of its own, dds = a process set per "
                "scenario):\n";
-  std::cout << fmt::format("  {:<30} {:>9} {:>9} {:>14} {:>13} {:>15}\n", "executor x workers",
+  std::cout << fmt::format("  {:<40} {:>9} {:>9} {:>14} {:>13} {:>15}\n", "executor x workers",
                            "scenarios", "wall (s)", "scenarios/min", "setup/scen (s)",
                            "stepping/scen (s)");
   for (const auto& [name, m] : g_results)
     std::cout << fmt::format(
-        "  {:<30} {:>9} {:>9.2f} {:>14.1f} {:>13.3f} {:>15.3f}{}\n", name, m.scenarios, m.wall_s,
+        "  {:<40} {:>9} {:>9.2f} {:>14.1f} {:>13.3f} {:>15.3f}{}\n", name, m.scenarios, m.wall_s,
         m.wall_s > 0 ? 60.0 * static_cast<double>(m.scenarios) / m.wall_s : 0.0, m.setup_s,
         m.stepping_s, m.failed ? fmt::format("  ({} failed)", m.failed) : "");
   const std::string base = "default study, in-process x2";
