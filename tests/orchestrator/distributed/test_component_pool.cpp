@@ -19,6 +19,7 @@
 #include "busride/farm/results.hpp"
 #include "busride/farm/study.hpp"
 #include "busride/farm/sweep.hpp"
+#include "busride/scenario/run_setup.hpp"
 #include "test_run_helpers.hpp"
 
 namespace orch = busride::orchestration;
@@ -86,8 +87,9 @@ bool granting(const fs::path& out) {
 
 }  // namespace
 
-// results.csv of the default study (2 workers) through the pool, byte for byte that of a process
-// set per scenario and of the in-process executor; summary.json has each one's set-up time.
+// results.csv of the default study (2 workers) through the pool (its stages co-located, as by
+// default, and each in a process of its own), byte for byte that of a process set per scenario
+// and of the in-process executor; summary.json has each one's set-up time.
 TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   busride::test::use_loopback_profiles();
   const auto dir = fresh_dir("pool-default");
@@ -103,10 +105,18 @@ TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   auto local = orch::make_in_process_executor();
   const auto c = sweep_with(*local, st, dir / "local", 2);
   ASSERT_EQ(c.ran, st.scenarios.size());
+  // The default pool co-locates the four stages; this one runs each in a process of its own.
+  auto separate_options = dds_options(2);
+  separate_options.separate = true;
+  auto separate = orch::make_pool_executor(separate_options);
+  const auto e = sweep_with(*separate, st, dir / "separate", 2);
+  for (const auto& f : e.failures) ADD_FAILURE() << f;
+  ASSERT_EQ(e.ran, st.scenarios.size());
   const auto pooled = slurp(dir / "pool" / "results.csv");
   EXPECT_GT(pooled.size(), 1000u);
   EXPECT_EQ(pooled, slurp(dir / "processes" / "results.csv"));
   EXPECT_EQ(pooled, slurp(dir / "local" / "results.csv"));
+  EXPECT_EQ(pooled, slurp(dir / "separate" / "results.csv"));
   ASSERT_EQ(a.results.results_size(), static_cast<int>(st.scenarios.size()));
   for (const auto& r : a.results.results()) {
     EXPECT_GT(r.setup_s(), 0.0) << r.id();
@@ -117,15 +127,22 @@ TEST(ComponentPool, DefaultStudyThroughThePoolEqualsProcessesAndInProcess) {
   EXPECT_NE(json.find("\"stepping_s\""), std::string::npos);
 }
 
-// A pooled vehicle SIGKILLed by its pid during the second scenario: that scenario fails,
-// the pool starts a new set of processes, the scenario runs again and the sweep completes with
-// the in-process results.
-TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
+// A pooled process SIGKILLed by its pid during the second scenario (the vehicle among separate
+// processes; the one process of the four stages on a default, co-located pool): that scenario
+// fails, the pool starts a new set of processes, the scenario runs again and the sweep completes
+// with the in-process results.
+// `duration_s`: long enough for the killer to find the second scenario under way.
+void kill_and_retry(bool separate, const std::string& killed_kind, const std::string& label,
+                    double duration_s) {
   busride::test::use_loopback_profiles();
-  const auto dir = fresh_dir("pool-kill");
-  const auto st = small_study();
+  const auto dir = fresh_dir("pool-kill-" + label);
+  auto st = small_study();
+  for (auto& c : st.scenarios)
+    c.spec.duration_ns = static_cast<busride::common::time_ns>(duration_s * 1e9);
   ASSERT_EQ(st.scenarios.size(), 4u);
-  auto pool = orch::make_pool_executor(dds_options(1));
+  auto options = dds_options(1);
+  options.separate = separate;
+  auto pool = orch::make_pool_executor(options);
   const std::string name = "sweep" + std::to_string(::getpid()) + "w0-g";
   std::atomic<pid_t> killed{-1};
   std::atomic<bool> done{false};
@@ -134,7 +151,7 @@ TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
       // In the second scenario's run, once it is granting steps (its log says so): a kill
       // between two runs would only make the pool start afresh, with nothing to retry.
       if (finished_scenarios(dir / "pool") >= 1 && granting(dir / "pool")) {
-        const pid_t p = pooled_pid(name + "1", "vehicle");
+        const pid_t p = pooled_pid(name + "1", killed_kind);
         if (p > 0 && ::kill(p, SIGKILL) == 0) {
           killed.store(p);
           return;
@@ -152,21 +169,30 @@ TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
   const auto outcome = orch::run_sweep(st, *pool, o);
   done.store(true);
   killer.join();
-  ASSERT_GT(killed.load(), 0) << "the vehicle of the pool was never found";
+  ASSERT_GT(killed.load(), 0) << "the " << killed_kind << " of the pool was never found";
   for (const auto& f : outcome.failures) ADD_FAILURE() << f;
   EXPECT_EQ(outcome.ran, 4u);
   EXPECT_EQ(outcome.failed, 0u);
   ASSERT_EQ(outcome.retried, 1u);
   ASSERT_EQ(retries.size(), 1u);
-  EXPECT_NE(retries[0].find("vehicle"), std::string::npos) << retries[0];
-  // The second set of processes took over (the first one's vehicle is gone).
-  EXPECT_GT(pooled_pid(name + "2", "occupant"), 0) << "no second set of processes";
+  EXPECT_NE(retries[0].find(killed_kind), std::string::npos) << retries[0];
+  // The second set of processes took over (the first one's is gone).
+  EXPECT_GT(pooled_pid(name + "2", killed_kind), 0) << "no second set of processes";
   auto local = orch::make_in_process_executor();
   const auto ref = sweep_with(*local, st, dir / "local", 1);
   ASSERT_EQ(ref.ran, 4u);
   EXPECT_EQ(slurp(dir / "pool" / "results.csv"), slurp(dir / "local" / "results.csv"));
   pool.reset();  // ends the pool process and its components
-  EXPECT_LT(pooled_pid(name + "2", "occupant"), 0) << "a pooled process outlived its pool";
+  EXPECT_LT(pooled_pid(name + "2", killed_kind), 0) << "a pooled process outlived its pool";
+}
+
+TEST(ComponentPool, AKilledPooledComponentIsRestartedAndItsScenarioRetried) {
+  kill_and_retry(true, "vehicle", "separate", 6);
+}
+
+TEST(ComponentPool, AKilledColocatedPoolProcessIsRestartedAndItsScenarioRetried) {
+  kill_and_retry(false, busride::common::colocation_group(orch::pool_colocation, "the test"),
+                 "colocated", 40);
 }
 
 namespace {
@@ -188,12 +214,14 @@ busride::common::distributed_setup setup_of(const std::string& road_text, double
 struct outcome {
   std::vector<busride::dds::metric> metrics;
   busride::orchestration::timeseries series;
+  std::uint64_t endpoints_created = 0;  // by the orchestrator for this run
+  bool warm_start = false;
 };
 
 outcome run_on(orch::component_pool& pool, const busride::common::distributed_setup& d) {
   orch::timeseries_collector rows;
   auto r = pool.run(d, &rows);
-  return {std::move(r.metrics), std::move(rows.series())};
+  return {std::move(r.metrics), std::move(rows.series()), r.endpoints_created, r.warm_start};
 }
 
 // Equal to the bit: every metric and every sample of the series.
@@ -218,41 +246,72 @@ void expect_identical(const outcome& x, const outcome& y, const std::string& wha
   EXPECT_EQ(differ, 0u) << what << ": samples that differ";
 }
 
-}  // namespace
-
-// A, B, A on one pool: the first and last A are bit-identical, nothing of B (another road,
-// speed and coupling) leaks into the second A; B on a fresh pool equals B on the used one. The
-// three runs share one set of processes.
-TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
+// A, A, B, A on one pool: the As are bit-identical, nothing of B (another road, speed and
+// coupling) leaks into the last A; B on a fresh pool equals B on the used one. The runs share one
+// set of processes and, after the first, its endpoints: the orchestrator makes none for them, and
+// the second A starts warm (every process on the endpoints and matches of the run before, so
+// without the probe handshake). B makes the seat-force endpoints of two-way coupling (so it is
+// not warm), which the last A keeps unused: it starts warm again.
+// `colocated`: the four stages in one process, as a sweep's pool has them by default; there B's
+// seat forces stay inside the process, so B makes no endpoint and starts warm too.
+void one_pool_runs(bool colocated) {
   busride::test::use_loopback_profiles();
-  const auto dir = fresh_dir("pool-aba");
-  const auto a = setup_of("sine { amplitude_m: 0.01 wavelength_m: 4 }", 20.0,
-                          busride::common::coupling::one_way);
-  const auto b = setup_of("sine { amplitude_m: 0.02 wavelength_m: 7 }", 60.0,
-                          busride::common::coupling::two_way);
+  const std::string label = colocated ? "colocated" : "separate";
+  const auto dir = fresh_dir("pool-aba-" + label);
+  auto a = setup_of("sine { amplitude_m: 0.01 wavelength_m: 4 }", 20.0,
+                    busride::common::coupling::one_way);
+  auto b = setup_of("sine { amplitude_m: 0.02 wavelength_m: 7 }", 60.0,
+                    busride::common::coupling::two_way);
+  if (colocated)
+    for (auto* d : {&a, &b})
+      d->colocate.push_back(busride::common::colocation_group(orch::pool_colocation, "the test"));
+  const std::uint64_t seed = static_cast<std::uint64_t>(::getpid()) * 7u + (colocated ? 2u : 0u);
   orch::pool_options po;
-  po.name = "aba" + std::to_string(::getpid());
-  po.domain = busride::dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()) * 7u);
+  po.name = "aba" + label + std::to_string(::getpid());
+  po.domain = busride::dds::pick_domain_id(seed);
   po.executable = busride::test::busride_exe;
   po.log_dir = dir;
   orch::component_pool pool(po);
   const auto a1 = run_on(pool, a);
   const auto pids = pool.pids();
-  EXPECT_EQ(pids.size(), 4u);  // road, vehicle, occupant, evaluator
+  // road, vehicle, occupant, evaluator; or the one process of the four
+  EXPECT_EQ(pids.size(), colocated ? 1u : 4u);
+  EXPECT_GT(a1.endpoints_created, 0u);
+  EXPECT_FALSE(a1.warm_start) << "the first run on a pool has nothing to be warm from";
+  const auto a_again = run_on(pool, a);
+  EXPECT_EQ(a_again.endpoints_created, 0u) << "a second run made endpoints of its own";
+  EXPECT_TRUE(a_again.warm_start) << "a second run did not start on the first one's endpoints";
   const auto b1 = run_on(pool, b);
+  EXPECT_EQ(b1.endpoints_created, 0u);
+  EXPECT_EQ(b1.warm_start, colocated) << (colocated ? "B changed nothing, yet started cold"
+                                                    : "two-way coupling's new endpoints went "
+                                                      "unproven");
   const auto a2 = run_on(pool, a);
+  EXPECT_EQ(a2.endpoints_created, 0u);
+  EXPECT_TRUE(a2.warm_start);
   EXPECT_EQ(pool.pids(), pids) << "the pool started processes between scenarios";
   EXPECT_EQ(pool.generations(), 1u);
-  EXPECT_EQ(pool.runs(), 3u);
-  expect_identical(a1, a2, "A then A after B");
+  EXPECT_EQ(pool.runs(), 4u);
+  expect_identical(a1, a_again, label + ": A then A");
+  expect_identical(a1, a2, label + ": A then A after B");
   pool.stop();
 
-  po.name = "fresh" + std::to_string(::getpid());
-  po.domain = busride::dds::pick_domain_id(static_cast<std::uint64_t>(::getpid()) * 7u + 1);
+  po.name = "fresh" + label + std::to_string(::getpid());
+  po.domain = busride::dds::pick_domain_id(seed + 1);
   orch::component_pool fresh(po);
   const auto b2 = run_on(fresh, b);
-  expect_identical(b1, b2, "B after A on a pool, B on a fresh pool");
+  expect_identical(b1, b2, label + ": B after A on a pool, B on a fresh pool");
   // And the two scenarios differ (the comparison could fail).
   ASSERT_EQ(a1.metrics.size(), b1.metrics.size());
   EXPECT_NE(a1.metrics[0].value, b1.metrics[0].value);
+}
+
+}  // namespace
+
+TEST(ComponentPool, ScenariosOnOnePoolEqualFreshProcessesBitForBit) {
+  one_pool_runs(false);
+}
+
+TEST(ComponentPool, ScenariosOnOneColocatedPoolEqualFreshProcessesBitForBit) {
+  one_pool_runs(true);
 }
