@@ -33,6 +33,9 @@ namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 
+// How long a sample sent to a reliable reader counts as under way (fast_writer).
+constexpr uint32_t nack_suppression_ns = 10'000'000;
+
 Duration_t to_duration(std::chrono::nanoseconds ns) {
   const auto c = ns.count() < 0 ? 0 : ns.count();
   return Duration_t(static_cast<int32_t>(c / 1'000'000'000),
@@ -227,6 +230,13 @@ class fast_writer final : public writer_impl {
     wq.data_sharing().off();  // same wire path for every peer, whatever its vendor
     // Frequent heartbeats let reliable readers repair losses quickly (Fast DDS default: 3 s).
     wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
+    // A sample sent to a remote reliable reader restarts that reader's nack-suppression timer
+    // (ReaderProxy::from_unsent_to_status); with the default of 0 every write woke the event
+    // thread to run it at once, an extra thread on the step path of every process per step
+    // (docs/realtime-stalls.md §6). Held this long, the timer is already running for the writes
+    // that follow and they wake nothing; a NACK of a sample younger than this is not answered,
+    // which no reader sends before the next heartbeat (50 ms) anyway.
+    wq.reliable_writer_qos().times.nackSupressionDuration = Duration_t(0, nack_suppression_ns);
     wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;  // lowest latency on loopback
     wq.endpoint().history_memory_policy =
         eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;  // unbounded strings
