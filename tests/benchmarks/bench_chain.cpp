@@ -28,50 +28,13 @@
 #include "busride/distributed/distributed.hpp"
 
 #include "bench_util.hpp"
-#include "child_process.hpp"
+#include "ping_rtt.hpp"
 
 namespace {
 
 const std::string& exe = busride::bench::busride_exe;
+using busride::bench::ping_median_us;
 using busride::bench::use_loopback_profiles;
-
-// Median round trip (µs) of a reliable ping-pong between two busride processes; < 0 when the
-// ping failed.
-double ping_once_us(const std::string& ping_vendor, const std::string& pong_vendor, int domain) {
-  const std::string out = "/tmp/busride-bench-ping-" + std::to_string(::getpid()) + ".txt";
-  const auto d = std::to_string(domain);
-  using busride::test::spawn, busride::test::wait_for;
-  const auto pong =
-      spawn({exe, "dds-ping", "--role", "pong", "--dds", pong_vendor, "--domain", d}, {});
-  const auto ping = spawn({exe, "dds-ping", "--role", "ping", "--dds", ping_vendor, "--domain", d,
-                           "--count", "2000", "--warmup", "200"},
-                          out);
-  wait_for(ping, std::chrono::seconds(60));
-  wait_for(pong, std::chrono::seconds(15));
-  std::FILE* f = std::fopen(out.c_str(), "r");
-  double median = -1;
-  if (f) {
-    char line[512];
-    while (std::fgets(line, sizeof line, f))
-      if (const char* m = std::strstr(line, "median=")) median = std::atof(m + 7);
-    std::fclose(f);
-  }
-  std::remove(out.c_str());
-  return median;
-}
-
-// The same, tried up to three times on fresh domains: a Fast DDS writer's first samples to a
-// Cyclone reader can be lost for seconds after the match (services/common/dds transport.hpp),
-// which the ping reports as an echo not in time.
-double ping_median_us(const std::string& ping_vendor, const std::string& pong_vendor,
-                      int& domain_seed) {
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    const double rtt =
-        ping_once_us(ping_vendor, pong_vendor, busride::dds::pick_domain_id(domain_seed++));
-    if (rtt > 0) return rtt;
-  }
-  return -1;
-}
 
 // Simulated seconds per run: BUSRIDE_BENCH_CHAIN_S, default 10. A 3 s run (the default before)
 // carries start-up transients — first touches, discovery traffic — worth 5–23 % of its µs/step

@@ -12,7 +12,10 @@
 // floor sample per 1 ms into --sensor floor:row3=udp and a listener on --output-to
 // body:row3=udp, sample k sent → answer k received. Figures, never pass/fail; the aims of issue
 // 25 are printed beside them (bursts <= probe wake-ups later than 1 ms; worst lateness <= 2 x the
-// probe's maximum; input age p99 <= 3 ms; closed loop p99 <= 5 ms).
+// probe's maximum; input age p99 <= 3 ms; closed loop p99 <= 5 ms; grant-to-completion p99 <= 150
+// us co-located and <= 3 round trips with separate processes, the round trip being the median of
+// a `busride dds-ping` of the case's vendors before and after its run, under `chrt -f 50` in the
+// --rt-priority cases).
 // `--only TEXT` runs the cases whose label contains TEXT.
 #include <signal.h>
 #include <sys/wait.h>
@@ -32,6 +35,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "ping_rtt.hpp"
 #include "realtime_rig.hpp"
 
 namespace {
@@ -86,11 +90,17 @@ void print_header() {
   std::printf("%-30s | %-27s | %-44s | %-16s | %-20s\n", "case",
               "probe wake-up us p50/p99/max >1ms",
               "run grant->done us p50/p99/max overruns bursts worst", "aims: bursts lat",
-              "input age / loop us p50/p99/max");
+              "input age / loop us p50/p99/max; grant->done aim");
 }
 
+// The aim of a case's grant-to-completion p99 (issue 25).
+struct latency_aim {
+  double max_p99_us = 0;  // co-located: an absolute bound
+  double rtt_us = 0;      // separate processes: 3 round trips (< 0: the ping failed)
+};
+
 void print_row(const std::string& label, const figures& probe, const std::string& dir, int rc,
-               const figures* loop = nullptr) {
+               const figures* loop = nullptr, const latency_aim& aim = {}) {
   std::printf("%-30s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
               probe.max_us, probe.over_1ms);
   const auto text = slurp(dir + "/summary.json");
@@ -116,6 +126,14 @@ void print_row(const std::string& label, const figures& probe, const std::string
   if (loop)
     std::printf("loop %.0f/%.0f/%.0f (%zu answers)", loop->p50_us, loop->p99_us, loop->max_us,
                 loop->count);
+  const double p99 = num(lat, "p99_us");
+  if (aim.max_p99_us > 0)
+    std::printf("p99 <= %.0f us %s", aim.max_p99_us, p99 <= aim.max_p99_us ? "ok" : "MISS");
+  if (aim.rtt_us > 0)
+    std::printf("rtt %.0f us, p99 %.2f rtt (<= 3 %s)", aim.rtt_us, p99 / aim.rtt_us,
+                p99 <= 3 * aim.rtt_us ? "ok" : "MISS");
+  else if (aim.rtt_us < 0)
+    std::printf("rtt: the ping failed");
   std::printf("\n");
   std::fflush(stdout);
 }
@@ -160,6 +178,7 @@ int main(int argc, char** argv) {
   run(with(record, {"--seats", "row3", "--timeseries", "--out", dir + "/model"}),
       dir + "/model.log");
   const int port = 43000 + static_cast<int>(::getpid() % 500) * 2;
+  int domain_seed = ::getpid();
   const std::string udp = "127.0.0.1:" + std::to_string(port);
 
   for (const bool prio : {false, true}) {
@@ -176,12 +195,21 @@ int main(int argc, char** argv) {
         const std::string label = std::string(v[2]) + " " + coupling + tag;
         if (!wanted(label)) continue;
         const auto out = dir + "/case";
+        // The round trip of the case's vendors (the rest, the vehicle) at its priority, on
+        // either side of its run (the round trip of this VM drifts within minutes).
+        const int fifo = prio ? 50 : 0;
+        const double rtt_before = busride::bench::ping_median_us(v[0], v[1], domain_seed, fifo);
         wakeup_probe probe;
         const int rc =
             run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling", coupling,
                                       "--dds", v[0], "--dds-vehicle", v[1], "--out", out}),
                 out + ".log");
-        print_row(label, probe.stop(), out, rc);
+        const auto woke = probe.stop();
+        const double rtt_after = busride::bench::ping_median_us(v[0], v[1], domain_seed, fifo);
+        latency_aim aim;
+        aim.rtt_us = rtt_before > 0 && rtt_after > 0 ? (rtt_before + rtt_after) / 2
+                                                     : std::max(rtt_before, rtt_after);
+        print_row(label, woke, out, rc, nullptr, aim);
       }
     // Every stage in one process (--colocate): the grant goes orchestrator → host → orchestrator.
     for (const char* vendor : {"fast", "cyclone"})
@@ -194,7 +222,9 @@ int main(int argc, char** argv) {
                                                  coupling, "--dds", vendor, "--colocate",
                                                  "road,vehicle,occupant,evaluator", "--out", out}),
                            out + ".log");
-        print_row(label, probe.stop(), out, rc);
+        latency_aim aim;
+        aim.max_p99_us = 150;
+        print_row(label, probe.stop(), out, rc, nullptr, aim);
       }
     const auto sensor_case = with(with(road, rt), {"--seats", "row3", "--dds", "cyclone"});
     if (wanted("udp floor sensor" + tag)) {
