@@ -142,6 +142,34 @@ TEST_P(stepper, APacedOwnerPassComesAtItsDueTimeNotBefore) {
   for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i], dues[i - 1]) << i;
 }
 
+// A due time already past that the owner pass cannot serve (a real-time grant the chain holds
+// back) makes the owner wait for data, not loop: it took a whole CPU at real-time priority for as
+// long as a step was late. The owner passes while nothing arrives for 300 ms are its ticks
+// (100 ms), not thousands; the pass a sample calls for then ends the wait.
+TEST_P(stepper, AnOverdueOwnerPassWaitsForDataNotInALoop) {
+  link l(GetParam(), test_domain(4));
+  std::atomic<int> owner_passes{0};
+  std::atomic<bool> got{false};
+  dds::wheel_input sample;
+  listener_stepper s(
+      *l.rp,
+      [&](bool owner_tick) {
+        if (owner_tick) ++owner_passes;
+        if (l.in.take_one(sample)) got = true;
+      },
+      [&] { return got.load(); });
+  std::thread writer([&] {
+    std::this_thread::sleep_for(300ms);
+    l.write(1);
+  });
+  const auto past = std::chrono::steady_clock::now().time_since_epoch().count() - 1'000'000;
+  s.run(
+      100ms, 20s, [] { throw std::runtime_error("stalled"); }, [&] { return past; }, 0);
+  writer.join();
+  EXPECT_TRUE(got.load());
+  EXPECT_LE(owner_passes.load(), 10) << "the owner looped while its due time was past";
+}
+
 INSTANTIATE_TEST_SUITE_P(vendors, stepper,
                          ::testing::Values(dds::vendor::fast, dds::vendor::cyclone),
                          [](const auto& i) { return std::string(dds::to_string(i.param)); });

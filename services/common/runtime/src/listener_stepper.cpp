@@ -25,10 +25,12 @@ struct listener_stepper::shared {
   std::atomic<bool> closed{false};   // detached: no pass may start any more
   std::atomic<bool> stopped{false};  // done or failed: passes are over
   std::atomic<std::uint64_t> arrivals{0};
+  std::atomic<bool> owner_waits{false};  // for the next pass (its due time has passed)
   std::mutex m;
   std::condition_variable cv;
   bool finished = false;     // under m
   std::exception_ptr error;  // under m
+  std::uint64_t passes = 0;  // under m: passes ended while owner_waits
 
   void kick() {
     pending.store(true);
@@ -51,7 +53,16 @@ struct listener_stepper::shared {
     } catch (...) {
       err = std::current_exception();
     }
-    if (!fin && !err) return;
+    if (!fin && !err) {
+      if (owner_waits.load()) {
+        {
+          std::lock_guard lock(m);
+          ++passes;
+        }
+        cv.notify_all();
+      }
+      return;
+    }
     stopped.store(true);
     {
       std::lock_guard lock(m);
@@ -115,13 +126,29 @@ void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanosecon
       const std::int64_t due = next_ns ? next_ns() : -1;
       const auto wake = clock::time_point(std::chrono::nanoseconds(due - spin_ns));
       const bool to_due = due >= 0 && wake <= until;  // this tick is the next grant's
-      if (to_due) until = wake;
+      // Due already, after the pass above: what holds it back (a component not done with the
+      // step before) ends with data, on a receive thread's pass, which then serves it. Wait for
+      // that pass, not in a loop at once: at a real-time priority that loop took a whole CPU from
+      // the late component for as long as it was late (both did, on 2 CPUs, and a run lost its
+      // components' leases).
+      const bool overdue = to_due && clock::now().time_since_epoch().count() >= due;
+      if (to_due && !overdue) until = wake;
       std::unique_lock lock(s_->m);
-      s_->cv.wait_until(lock, until, [&] { return s_->finished || s_->error; });
+      if (overdue) {
+        const auto seen_passes = s_->passes;
+        s_->owner_waits.store(true);
+        // A pass that ended since next_ns() was read has changed it: no wait then.
+        if (next_ns() == due)
+          s_->cv.wait_until(lock, until,
+                            [&] { return s_->finished || s_->error || s_->passes != seen_passes; });
+        s_->owner_waits.store(false);
+      } else {
+        s_->cv.wait_until(lock, until, [&] { return s_->finished || s_->error; });
+      }
       if (s_->error) std::rethrow_exception(s_->error);
       if (s_->finished) return;
       lock.unlock();
-      if (to_due && spin_ns > 0)
+      if (to_due && !overdue && spin_ns > 0)
         while (clock::now().time_since_epoch().count() < due) {
         }
     }

@@ -48,8 +48,10 @@ class listener_stepper {
            const std::function<void()>& stalled);
   // The same, but each owner tick is also due at `next_ns()` (CLOCK_MONOTONIC ns, read after
   // every pass; < 0: none) when that comes before `tick`: it sleeps to spin_ns before it on the
-  // absolute clock and busy-waits the rest (a real-time run's next grant; issue 25). Passes that
-  // data calls for still run on the receive thread at once.
+  // absolute clock and busy-waits the rest (a real-time run's next grant; issue 25). A due time
+  // that an owner pass has not moved on (the step before it is not done) waits for the next pass
+  // data calls for, or `tick`, never in a loop. Passes that data calls for still run on the
+  // receive thread at once.
   void run(std::chrono::nanoseconds tick, std::chrono::nanoseconds idle,
            const std::function<void()>& stalled, const std::function<std::int64_t()>& next_ns,
            std::int64_t spin_ns);
