@@ -129,8 +129,7 @@ void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanosecon
       // Due already, after the pass above: what holds it back (a component not done with the
       // step before) ends with data, on a receive thread's pass, which then serves it. Wait for
       // that pass, not in a loop at once: at a real-time priority that loop took a whole CPU from
-      // the late component for as long as it was late (both did, on 2 CPUs, and a run lost its
-      // components' leases).
+      // the late component for as long as it was late (docs/realtime-stalls.md §6).
       const bool overdue = to_due && clock::now().time_since_epoch().count() >= due;
       if (to_due && !overdue) until = wake;
       std::unique_lock lock(s_->m);
