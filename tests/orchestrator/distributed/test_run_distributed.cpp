@@ -167,6 +167,36 @@ TEST(RunDistributed, StepsOnTheComponentsOwnThreadsEqualInProcess) {
                             {"--coupling", "two-way"}, "own-thread-two-way");
 }
 
+// The shipped Cyclone profile with writer-history watermarks far below one 16-step batch, named
+// for the processes a test starts (BUSRIDE_CYCLONEDDS_CONFIG, inherited), reset at the end.
+class tiny_cyclone_watermarks {
+ public:
+  explicit tiny_cyclone_watermarks(const std::filesystem::path& dir) {
+    std::string xml = slurp(BUSRIDE_SOURCE_DIR "/configs/dds/cyclonedds-loopback.xml");
+    const auto at = xml.find("</Domain>");
+    EXPECT_NE(at, std::string::npos);
+    xml.insert(at,
+               "  <Internal><Watermarks><WhcLow>256B</WhcLow><WhcHigh>1kB</WhcHigh>"
+               "<WhcHighInit>1kB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks>"
+               "</Internal>\n  ");
+    const auto path = dir / "cyclonedds-tiny-whc.xml";
+    std::ofstream(path) << xml;
+    ::setenv("BUSRIDE_CYCLONEDDS_CONFIG", path.c_str(), 1);
+  }
+  ~tiny_cyclone_watermarks() { ::unsetenv("BUSRIDE_CYCLONEDDS_CONFIG"); }
+};
+
+TEST(RunDistributed, ACycloneWriterAtItsHighMarkDoesNotStallTheStepsOnTheReceiveThread) {
+  // Steps run on the DDS receive thread (the default). A Cyclone writer at its writer-history
+  // high mark waits for acknowledgements that only that thread can take: such a write used to
+  // wait for itself and fail the run ("write on 'busride_body_response' failed: Timeout"). With
+  // a mark of 1 kB nearly every batch written finds its writer there, in every process.
+  const tiny_cyclone_watermarks tiny(fresh_dir("tiny-whc-profile"));
+  expect_matches_in_process({"--dds", "cyclone", "--grant-window", "16"}, {}, "tiny-whc-w16");
+  expect_matches_in_process({"--dds", "cyclone", "--grant-window", "1"}, {"--coupling", "two-way"},
+                            "tiny-whc-two-way");
+}
+
 TEST(RunDistributed, AnUnknownStepThreadIsNamedBeforeAnythingStarts) {
   const step_thread_env bad("listener");
   const auto dir = fresh_dir("bad-step-thread");

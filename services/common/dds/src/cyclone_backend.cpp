@@ -4,10 +4,16 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "backend.hpp"
 #include "busride/common/error.hpp"
@@ -55,16 +61,15 @@ std::shared_ptr<entity> domain_for(int domain_id, const std::string& config_file
                                                  slot.second);
     return d;
   }
-  // First (so a profile may still override it): the writer-history watermarks. Steps are written
-  // from the receive thread (runtime::listener_stepper), and a writer throttled at its high mark
-  // blocks that thread, which then cannot take the acknowledgements that free it ("write failed:
-  // Timeout"). A continuously writing Cyclone writer asks for acknowledgements only once half
-  // its high mark is unacknowledged (q_transmit.c), so the mark also sets how much every writer
-  // holds: at 16 MB each held 8 MB of samples, up to 100 MB per process, and the page faults of new
-  // samples cost 40 % of a strict step. 512 kB is acknowledged every 256 kB and leaves 256 kB for
-  // the acknowledgement to come back: about 1200 steps of a 2-seat floor motion, eight 16-step
-  // body batches of 29 seats. Not adaptive: each retransmission would cut the mark to 80 %
-  // (ddsi_writer_set_retransmitting), and on a lossy link it fell to 2 kB and throttled.
+  // First (so a profile may still override it): the writer-history watermarks. A continuously
+  // writing Cyclone writer asks for acknowledgements only once half its high mark is
+  // unacknowledged (q_transmit.c), so the mark sets how much every writer holds: at 16 MB each
+  // held 8 MB of samples, up to 100 MB per process, and the page faults of new samples cost 40 %
+  // of a strict step. 512 kB is acknowledged every 256 kB and leaves 256 kB for the
+  // acknowledgement to come back: about 1200 steps of a 2-seat floor motion, eight 16-step body
+  // batches of 29 seats. Not adaptive: each retransmission would cut the mark to 80 %
+  // (ddsi_writer_set_retransmitting), and on a lossy link it fell to 2 kB and throttled. A writer
+  // at its mark does not block a receive thread (write_queue).
   const std::string uri =
       "<CycloneDDS><Domain Id=\"any\"><Internal><Watermarks><WhcHigh>512kB</WhcHigh>"
       "<WhcHighInit>512kB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
@@ -80,8 +85,11 @@ std::shared_ptr<entity> domain_for(int domain_id, const std::string& config_file
   return e;
 }
 
+// How long a write may wait for its writer to get below its high mark before it fails.
+constexpr std::chrono::seconds max_blocking{5};
+
 void apply_qos(qos_kind q, dds_qos_t* qos) {
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(5));
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(max_blocking.count()));
   if (q == qos_kind::state) {
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
@@ -163,17 +171,170 @@ BUSRIDE_DDS_TOPICS(BUSRIDE_READ_SAMPLE)
 #undef BUSRIDE_READ_SAMPLE
 #undef BUSRIDE_READ
 
+// Cyclone listener calls under way on this thread: a write made inside one must not block
+// (write_queue).
+thread_local int in_listener = 0;
+struct listener_scope {
+  listener_scope() { ++in_listener; }
+  ~listener_scope() { --in_listener; }
+  listener_scope(const listener_scope&) = delete;
+  listener_scope& operator=(const listener_scope&) = delete;
+};
+
 void on_data(dds_entity_t, void* arg) {
+  const listener_scope in;
   static_cast<participant::notifier*>(arg)->notify_data();
 }
 void on_pub_matched(dds_entity_t, const dds_publication_matched_status_t, void* arg) {
+  const listener_scope in;
   static_cast<participant::notifier*>(arg)->notify_match();
 }
 void on_sub_matched(dds_entity_t, const dds_subscription_matched_status_t, void* arg) {
+  const listener_scope in;
   static_cast<participant::notifier*>(arg)->notify_match();
 }
 
+// A participant's writes that found their writer at its writer-history high mark, in order, and
+// the thread that writes them out.
+//
+// Cyclone blocks a write at the high mark until readers acknowledge, and the acknowledgements are
+// processed by the receive thread (recvUC). Steps run on that thread, inside a data listener
+// (runtime::listener_stepper): a step that blocked there waited for itself, and its write failed
+// after the blocking time ("write on 'busride_body_response' failed: Timeout"). So writers are
+// made with max_blocking_time 0: a write at the mark fails at once without effect (before the
+// sample is numbered, kept or delivered locally: write_sample_eot in q_transmit.c,
+// deliver_data_any in dds_write.c; local delivery cannot time out, resource limits are
+// unlimited). Such a write is queued here instead. Inside a listener it then returns at once;
+// any other thread waits for its sample to go out, as it waited in Cyclone before (flow control).
+// While anything is queued, every write of the participant queues behind it, so its samples keep
+// the order they were written in, across writers too. The thread retries the oldest sample each
+// time its writer's readers acknowledged (or every millisecond) for up to max_blocking, then fails
+// the participant's writes with Cyclone's error.
+class write_queue {
+ public:
+  using attempt = std::function<dds_return_t()>;
+  write_queue() = default;
+  write_queue(const write_queue&) = delete;
+  write_queue& operator=(const write_queue&) = delete;
+  ~write_queue() { stop(); }
+
+  // `now()` is a dds_write of the sample (without blocking); `later()` returns an attempt that
+  // owns a copy of it. `owner` is the writer, `w` its entity.
+  template <class Now, class Later>
+  void write(const void* owner, dds_entity_t w, const std::string& topic, Now&& now,
+             Later&& later) {
+    std::unique_lock lock(m_);
+    if (!failure_.empty()) throw std::runtime_error(failure_);
+    if (queue_.empty()) {
+      // Not under the lock: a write may deliver to another participant of this process, whose
+      // listener may write again.
+      lock.unlock();
+      const dds_return_t rc = now();
+      if (rc != DDS_RETCODE_TIMEOUT) {
+        if (rc < 0)
+          throw std::runtime_error("Cyclone: write on '" + topic + "' failed: " + rc_text(rc));
+        return;
+      }
+      lock.lock();
+      if (!failure_.empty()) throw std::runtime_error(failure_);
+    }
+    if (queue_.empty()) front_since_ = std::chrono::steady_clock::now();
+    queue_.push_back({owner, w, topic, later()});
+    const std::uint64_t seq = ++queued_;
+    if (!thread_.joinable()) thread_ = std::thread([this] { flush(); });
+    work_.notify_one();
+    if (in_listener > 0) return;
+    done_.wait(lock, [&] { return written_ >= seq || !failure_.empty(); });
+    if (written_ < seq) throw std::runtime_error(failure_);
+  }
+
+  // Waits until nothing of `owner` is queued (or `until`: false if something still is).
+  void drain(const void* owner) {
+    std::unique_lock lock(m_);
+    done_.wait(lock, [&] { return !holds(owner); });
+  }
+  bool drain(const void* owner, std::chrono::steady_clock::time_point until) {
+    std::unique_lock lock(m_);
+    return done_.wait_until(lock, until, [&] { return !holds(owner); });
+  }
+
+  // Writes out what is queued (each sample for up to max_blocking) and ends the thread.
+  void stop() {
+    {
+      std::lock_guard lock(m_);
+      stopping_ = true;
+    }
+    work_.notify_one();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  struct entry {
+    const void* owner;
+    dds_entity_t w;
+    std::string topic;
+    attempt write;
+  };
+
+  void flush() {
+    std::unique_lock lock(m_);
+    for (;;) {
+      work_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;
+      // The front stays queued while it is written, so that every other write queues behind it.
+      entry& e = queue_.front();
+      lock.unlock();
+      dds_return_t rc;
+      try {
+        rc = e.write();
+      } catch (const std::exception& x) {
+        lock.lock();
+        fail("Cyclone: write on '" + e.topic + "' failed: " + x.what());
+        continue;
+      }
+      lock.lock();
+      if (rc == DDS_RETCODE_TIMEOUT &&
+          std::chrono::steady_clock::now() < front_since_ + max_blocking) {
+        const dds_entity_t w = e.w;
+        lock.unlock();
+        dds_wait_for_acks(w, DDS_MSECS(1));
+        lock.lock();
+        continue;
+      }
+      if (rc < 0) {
+        fail("Cyclone: write on '" + e.topic + "' failed: " + rc_text(rc));
+        continue;
+      }
+      queue_.pop_front();
+      ++written_;
+      front_since_ = std::chrono::steady_clock::now();
+      done_.notify_all();
+    }
+  }
+
+  bool holds(const void* owner) const {  // under m_
+    return std::any_of(queue_.begin(), queue_.end(),
+                       [&](const entry& e) { return e.owner == owner; });
+  }
+
+  void fail(std::string what) {  // under m_: drops the queue, fails every write from now on
+    failure_ = std::move(what);
+    queue_.clear();
+    done_.notify_all();
+  }
+
+  std::mutex m_;
+  std::condition_variable work_, done_;
+  std::deque<entry> queue_;
+  std::uint64_t queued_ = 0, written_ = 0;
+  std::chrono::steady_clock::time_point front_since_;
+  std::string failure_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
 struct core {
+  write_queue writes;  // destroyed last: empty by then, every writer drains it
   std::shared_ptr<entity> domain;
   std::shared_ptr<participant::notifier> n;
   std::unique_ptr<entity> pp;
@@ -189,6 +350,7 @@ struct core {
 
 // Builtin DCPSParticipant reader: alive samples are discoveries, not-alive instances losses.
 void on_participant_data(dds_entity_t rd, void* arg) {
+  const listener_scope in;
   auto* c = static_cast<core*>(arg);
   void* samples[16] = {};
   dds_sample_info_t infos[16];
@@ -242,6 +404,8 @@ class cyc_writer final : public writer_impl {
     const dds_entity_t t = create_topic<N>(*c_, topic);
     qos_ptr qos;
     apply_qos(q, qos.q);
+    // Never blocks in Cyclone: a write at the high mark is retried by write_queue.
+    dds_qset_reliability(qos.q, DDS_RELIABILITY_RELIABLE, 0);
     listener_ptr l(c_->n.get());
     dds_lset_publication_matched(l.l, on_pub_matched);
     w_ = dds_create_writer(c_->pp->h, t, qos.q, l.l);
@@ -249,18 +413,19 @@ class cyc_writer final : public writer_impl {
       throw std::runtime_error("Cyclone: cannot create writer on '" + topic + "': " + rc_text(w_));
     topic_ = topic;
   }
-  ~cyc_writer() override { dds_delete(w_); }
+  ~cyc_writer() override {
+    // Queued samples go out first (write_queue gives up on one after max_blocking).
+    c_->writes.drain(this);
+    dds_delete(w_);
+  }
   void write(const void* sample) override {
-    typename cyc_type<N>::sample s{};
-    borrowed_.used = 0;
-    to_vendor(*static_cast<const N*>(sample), s, borrowed_);
-    dds_return_t rc;
-    {
-      common::vendor_code in_vendor;
-      rc = dds_write(w_, &s);
-    }
-    if (rc < 0)
-      throw std::runtime_error("Cyclone: write on '" + topic_ + "' failed: " + rc_text(rc));
+    const N& n = *static_cast<const N*>(sample);
+    c_->writes.write(
+        this, w_, topic_, [&] { return write_now(n, borrowed_); },
+        [&] {
+          return write_queue::attempt(
+              [this, copy = n, b = string_lists{}]() mutable { return write_now(copy, b); });
+        });
   }
   int matched() const override {
     dds_publication_matched_status_t st{};
@@ -268,13 +433,24 @@ class cyc_writer final : public writer_impl {
     return static_cast<int>(st.current_count);
   }
   bool wait_for_acks(std::chrono::nanoseconds t) override {
-    return dds_wait_for_acks(w_, static_cast<dds_duration_t>(t.count())) == DDS_RETCODE_OK;
+    const auto until = std::chrono::steady_clock::now() + t;
+    if (!c_->writes.drain(this, until)) return false;
+    const auto left = std::max(until - std::chrono::steady_clock::now(), t.zero());
+    return dds_wait_for_acks(w_, static_cast<dds_duration_t>(left.count())) == DDS_RETCODE_OK;
   }
   // A Cyclone reader takes a Cyclone writer's data only after its first heartbeat, and every
   // other reader repairs from the first sequence number on (participant::writers_in_sync).
   bool in_sync() override { return true; }
 
  private:
+  dds_return_t write_now(const N& n, string_lists& borrowed) {
+    typename cyc_type<N>::sample s{};
+    borrowed.used = 0;
+    to_vendor(n, s, borrowed);
+    common::vendor_code in_vendor;
+    return dds_write(w_, &s);
+  }
+
   std::shared_ptr<core> c_;
   dds_entity_t w_ = 0;
   std::string topic_;
