@@ -13,7 +13,8 @@
 // and the running pass goes round once more. So a pass never runs concurrently with another
 // and never re-enters (a write inside a pass may deliver locally and call the hook). Writes in a
 // pass must not block for long: a blocked receive thread cannot process the acknowledgements
-// that would free it (the Cyclone backend sets writer-history watermarks far above a window).
+// that would free it (the Cyclone backend queues a write that finds its writer at its
+// writer-history high mark instead of blocking inside a listener: write_queue).
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
