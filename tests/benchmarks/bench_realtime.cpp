@@ -2,7 +2,10 @@
 // of county29, ISO 8608 class C at 60 km/h, for S seconds per case (60 by default; --seconds S
 // or BUSRIDE_BENCH_REALTIME_S), each case with the machine's own wake-up latency measured in the
 // same run: a SCHED_FIFO thread of this process sleeping to absolute 1 ms deadlines
-// (cyclictest's method; compare with `cyclictest -m -p 80 -i 1000`, rt-tests).
+// (cyclictest's method; compare with `cyclictest -m -p 80 -i 1000`, rt-tests). That probe is not
+// pinned, so it mostly runs on whichever CPU is idle and cannot see a stall of the other one;
+// beside it one more probe per CPU, pinned there (`cyclictest -a -t`; `--per-cpu off` leaves them
+// out), printed as "per CPU" with the aims judged against them too.
 //
 // Cases, each without and with --rt-priority 50: every process on Fast DDS, on Cyclone, and mixed
 // (Fast DDS, the vehicle on Cyclone), one-way and two-way (front passenger + row 3), and every
@@ -12,12 +15,18 @@
 // floor sample per 1 ms into --sensor floor:row3=udp and a listener on --output-to
 // body:row3=udp, sample k sent → answer k received. Figures, never pass/fail; the aims of issue
 // 25 are printed beside them (bursts <= probe wake-ups later than 1 ms; worst lateness <= 2 x the
-// probe's maximum; input age p99 <= 3 ms; closed loop p99 <= 5 ms).
-// `--only TEXT` runs the cases whose label contains TEXT.
+// probe's maximum; input age p99 <= 3 ms; closed loop p99 <= 5 ms). "warm-up" is the
+// grant-to-completion maximum of the untimed warm-up grants (step 0's first-touch work).
+// `--only TEXT` runs the cases whose label contains TEXT. A row ends with how many other
+// processes ran on SCHED_FIFO/RR during it (someone else's real-time run on a shared machine
+// competes at the same priority; those figures are not the machine's own).
+#include <dirent.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +34,10 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iterator>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -40,6 +52,113 @@ using busride::test::closed_loop_rig;
 using busride::test::figures;
 using busride::test::wakeup_probe;
 const std::string& exe = busride::bench::busride_exe;
+bool per_cpu = true;
+
+// The machine's wake-up latency during a case: the unpinned probe and, with per_cpu, one pinned
+// to each CPU.
+struct machine_probes {
+  figures any;
+  std::vector<figures> cpu;
+  std::size_t foreign_rt = 0;  // other real-time processes seen during the case
+  std::size_t cpu_over_1ms() const {
+    std::size_t n = 0;
+    for (const auto& f : cpu) n += f.over_1ms;
+    return n;
+  }
+  double cpu_max_us() const {
+    double m = 0;
+    for (const auto& f : cpu) m = std::max(m, f.max_us);
+    return m;
+  }
+};
+// Processes on SCHED_FIFO or SCHED_RR that are not this benchmark's (nor kernel threads): on a
+// shared machine someone else's real-time run competes with the case at the same priority, which
+// neither the probes (above it) nor --rt-priority (against SCHED_OTHER) take into account. Looked
+// for every 200 ms; the case's row names how many were seen.
+class foreign_rt_watch {
+ public:
+  foreign_rt_watch()
+      : thread_([this] {
+          while (!stop_.load()) {
+            scan();
+            for (int i = 0; i < 20 && !stop_.load(); ++i)
+              std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          }
+        }) {}
+  std::size_t stop() {
+    stop_ = true;
+    thread_.join();
+    return seen_.size();
+  }
+  ~foreign_rt_watch() {
+    if (thread_.joinable()) stop();
+  }
+
+ private:
+  struct proc {
+    pid_t ppid = 0;
+    int policy = 0;
+  };
+  static bool read(pid_t pid, proc& p) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto close = text.rfind(')');
+    if (close == std::string::npos) return false;
+    std::istringstream rest(text.substr(close + 2));
+    std::string field;
+    for (int i = 3; rest >> field; ++i) {  // fields from 3 (state); ppid is 4, policy 41
+      if (i == 4) p.ppid = static_cast<pid_t>(std::atoi(field.c_str()));
+      if (i == 41) {
+        p.policy = std::atoi(field.c_str());
+        return true;
+      }
+    }
+    return false;
+  }
+  void scan() {
+    const pid_t me = ::getpid();
+    std::unique_ptr<DIR, int (*)(DIR*)> dir(::opendir("/proc"), &::closedir);
+    if (!dir) return;
+    while (const dirent* e = ::readdir(dir.get())) {
+      const pid_t pid = static_cast<pid_t>(std::atoi(e->d_name));
+      proc p;
+      if (pid <= 2 || !read(pid, p) || (p.policy != SCHED_FIFO && p.policy != SCHED_RR)) continue;
+      if (p.ppid == 2) continue;  // a kernel thread (threaded interrupts)
+      bool ours = false;
+      for (pid_t up = pid; up > 1 && !ours;) {
+        proc a;
+        if (up == me) ours = true;
+        if (!read(up, a)) break;
+        up = a.ppid;
+      }
+      if (!ours) seen_.insert(pid);
+    }
+  }
+  std::set<pid_t> seen_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+class probes {
+ public:
+  probes() {
+    if (per_cpu)
+      for (const int c : busride::test::allowed_cpus())
+        cpu_.push_back(std::make_unique<wakeup_probe>(80, c));
+  }
+  machine_probes stop() {
+    machine_probes m;
+    m.any = any_.stop();
+    for (auto& p : cpu_) m.cpu.push_back(p->stop());
+    m.foreign_rt = foreign_.stop();
+    return m;
+  }
+
+ private:
+  wakeup_probe any_;
+  std::vector<std::unique_ptr<wakeup_probe>> cpu_;
+  foreign_rt_watch foreign_;
+};
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -83,16 +202,24 @@ double num(const nlohmann::json& j, const char* key) {
 }
 
 void print_header() {
-  std::printf("%-30s | %-27s | %-44s | %-16s | %-20s\n", "case",
-              "probe wake-up us p50/p99/max >1ms",
-              "run grant->done us p50/p99/max overruns bursts worst", "aims: bursts lat",
+  std::printf("%-30s | %-27s | %-21s | %-44s | %-9s | %-9s | %-8s | %-20s\n", "case",
+              "probe wake-up us p50/p99/max >1ms", "per CPU >1ms/max us",
+              "run grant->done us p50/p99/max overruns bursts worst", "aims", "per CPU", "warm-up",
               "input age / loop us p50/p99/max");
 }
 
-void print_row(const std::string& label, const figures& probe, const std::string& dir, int rc,
+void print_row(const std::string& label, const machine_probes& m, const std::string& dir, int rc,
                const figures* loop = nullptr) {
+  const auto& probe = m.any;
   std::printf("%-30s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
               probe.max_us, probe.over_1ms);
+  std::string cpus;
+  for (const auto& f : m.cpu) {
+    char one[32];
+    std::snprintf(one, sizeof one, "%s%zu/%.0f", cpus.empty() ? "" : " ", f.over_1ms, f.max_us);
+    cpus += one;
+  }
+  std::printf("%-21s | ", cpus.empty() ? "-" : cpus.c_str());
   const auto text = slurp(dir + "/summary.json");
   if (rc != 0 || text.find("\"status\": \"complete\"") == std::string::npos) {
     std::printf("failed (exit %d): see %s.log\n", rc, dir.c_str());
@@ -103,10 +230,16 @@ void print_row(const std::string& label, const figures& probe, const std::string
   const auto& lat = s.at("step_latency");
   const auto bursts = s.at("overrun_bursts").size();
   const double worst = num(s, "max_lateness_ms");
-  std::printf("%6.0f %6.0f %7.0f %6.0f %5zu %7.2fms | %-4s %-4s | ", num(lat, "p50_us"),
+  auto aims = [&](std::size_t over_1ms, double max_us) {
+    return std::string(bursts <= over_1ms ? "ok" : "MISS") + " " +
+           (worst * 1e3 <= 2 * max_us ? "ok" : "MISS");
+  };
+  const double warm_up =
+      s.contains("warm_up_step_latency") ? num(s.at("warm_up_step_latency"), "max_us") : 0;
+  std::printf("%6.0f %6.0f %7.0f %6.0f %5zu %7.2fms | %-9s | %-9s | %6.0fus | ", num(lat, "p50_us"),
               num(lat, "p99_us"), num(lat, "max_us"), num(s, "overruns"), bursts, worst,
-              bursts <= probe.over_1ms ? "ok" : "MISS",
-              worst * 1e3 <= 2 * probe.max_us ? "ok" : "MISS");
+              aims(probe.over_1ms, probe.max_us).c_str(),
+              m.cpu.empty() ? "-" : aims(m.cpu_over_1ms(), m.cpu_max_us()).c_str(), warm_up);
   if (s.contains("sensors") && !s.at("sensors").empty()) {
     const auto& age = s.at("sensors").at(0).at("input_age");
     std::printf("age %.0f/%.0f/%.0f drift %.1fppm warm-up %.0f ", num(age, "p50_us"),
@@ -114,8 +247,11 @@ void print_row(const std::string& label, const figures& probe, const std::string
                 num(s, "warm_up_steps"));
   }
   if (loop)
-    std::printf("loop %.0f/%.0f/%.0f (%zu answers)", loop->p50_us, loop->p99_us, loop->max_us,
+    std::printf("loop %.0f/%.0f/%.0f (%zu answers) ", loop->p50_us, loop->p99_us, loop->max_us,
                 loop->count);
+  if (m.foreign_rt)
+    std::printf("(%zu other real-time processes ran beside it: figures not the machine's)",
+                m.foreign_rt);
   std::printf("\n");
   std::fflush(stdout);
 }
@@ -126,13 +262,22 @@ int main(int argc, char** argv) {
   busride::bench::use_loopback_profiles();
   const char* env = std::getenv("BUSRIDE_BENCH_REALTIME_S");
   std::string seconds = env ? env : "60", only;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  const char* usage = "usage: bench_realtime [--seconds S] [--only TEXT] [--per-cpu on|off]\n";
+  for (int i = 1; i < argc; i += 2) {
+    const bool help = std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0;
+    if (help || i + 1 >= argc) {  // --help, or an option without its value: not a 60 s run
+      std::fputs(usage, help ? stdout : stderr);
+      return help ? 0 : 2;
+    }
     if (std::strcmp(argv[i], "--seconds") == 0)
       seconds = argv[i + 1];
     else if (std::strcmp(argv[i], "--only") == 0)
       only = argv[i + 1];
+    else if (std::strcmp(argv[i], "--per-cpu") == 0 &&
+             (std::strcmp(argv[i + 1], "on") == 0 || std::strcmp(argv[i + 1], "off") == 0))
+      per_cpu = std::strcmp(argv[i + 1], "on") == 0;
     else {
-      std::fprintf(stderr, "usage: bench_realtime [--seconds S] [--only TEXT]\n");
+      std::fputs(usage, stderr);
       return 2;
     }
   }
@@ -176,7 +321,7 @@ int main(int argc, char** argv) {
         const std::string label = std::string(v[2]) + " " + coupling + tag;
         if (!wanted(label)) continue;
         const auto out = dir + "/case";
-        wakeup_probe probe;
+        probes probe;
         const int rc =
             run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling", coupling,
                                       "--dds", v[0], "--dds-vehicle", v[1], "--out", out}),
@@ -189,7 +334,7 @@ int main(int argc, char** argv) {
         const std::string label = std::string(vendor) + " " + coupling + " colocated" + tag;
         if (!wanted(label)) continue;
         const auto out = dir + "/case";
-        wakeup_probe probe;
+        probes probe;
         const int rc = run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling",
                                                  coupling, "--dds", vendor, "--colocate",
                                                  "road,vehicle,occupant,evaluator", "--out", out}),
@@ -199,7 +344,7 @@ int main(int argc, char** argv) {
     const auto sensor_case = with(with(road, rt), {"--seats", "row3", "--dds", "cyclone"});
     if (wanted("udp floor sensor" + tag)) {
       const auto out = dir + "/udp";
-      wakeup_probe probe;
+      probes probe;
       const int rc =
           run_with_device(with(sensor_case, {"--sensor", "floor:row3=udp:" + udp, "--out", out}),
                           out + ".log", [&] {
@@ -225,7 +370,7 @@ int main(int argc, char** argv) {
       }
       for (int i = 0; i < 200 && ::access(b.c_str(), F_OK) != 0; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      wakeup_probe probe;
+      probes probe;
       const int rc = run_with_device(
           with(sensor_case, {"--sensor", "floor:row3=serial:" + b + "@921600", "--out", out}),
           out + ".log", [&] {
@@ -240,7 +385,7 @@ int main(int argc, char** argv) {
     if (wanted("closed loop" + tag)) {
       const auto out = dir + "/loop";
       closed_loop_rig rig(port, port + 1, steps);
-      wakeup_probe probe;
+      probes probe;
       const int rc = run_with_device(
           with(sensor_case, {"--sensor", "floor:row3=udp:" + udp, "--output-to",
                              "body:row3=udp:127.0.0.1:" + std::to_string(port + 1), "--out", out}),

@@ -69,11 +69,30 @@ inline figures summarize(std::vector<std::int64_t> v) {
   return f;
 }
 
+// The CPUs this process may run on, in order.
+inline std::vector<int> allowed_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (::sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  return cpus;
+}
+
+// cpu >= 0: the probe stays on that CPU. An unpinned probe runs wherever the scheduler puts it
+// (mostly an idle CPU), so it cannot see a stall of the other CPU; one probe per CPU does.
 class wakeup_probe {
  public:
-  explicit wakeup_probe(int priority = 80) {
+  explicit wakeup_probe(int priority = 80, int cpu = -1) {
     late_.reserve(4'000'000);
-    thread_ = std::thread([this, priority] {
+    thread_ = std::thread([this, priority, cpu] {
+      if (cpu >= 0) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(cpu, &set);
+        pinned_ = ::pthread_setaffinity_np(::pthread_self(), sizeof set, &set) == 0;
+      }
       fifo_ = try_fifo(priority);
       auto next = monotonic_ns() + 1'000'000;
       while (!stop_.load(std::memory_order_relaxed)) {
@@ -90,6 +109,7 @@ class wakeup_probe {
     return summarize(late_);
   }
   bool fifo() const { return fifo_; }
+  bool pinned() const { return pinned_; }
   ~wakeup_probe() {
     if (thread_.joinable()) stop();
   }
@@ -98,6 +118,7 @@ class wakeup_probe {
   std::vector<std::int64_t> late_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> fifo_{false};
+  std::atomic<bool> pinned_{false};
   std::thread thread_;
 };
 

@@ -210,18 +210,15 @@ void start_summary(config::RunSummary& summary, const run_result& result,
 
 // The summary's progress so far: grants, latencies, rows written and each component's report.
 void record_progress(config::RunSummary& summary, const runtime::coordinator& co,
-                     const distributed_setup& d, const std::vector<common::component_spec>& comps,
+                     const std::vector<common::component_spec>& comps,
                      common::step_index next_row) {
   summary.set_steps_granted(co.granted() + 1);
-  auto& l = *summary.mutable_step_latency();
-  l.set_p50_us(co.latency().quantile_us(0.50));
-  l.set_p99_us(co.latency().quantile_us(0.99));
-  l.set_max_us(co.latency().max_us());
-  l.set_count(co.latency().count());
+  runtime::fill_latency(*summary.mutable_step_latency(), co.latency());
   summary.set_overruns(co.overruns());
-  if (d.realtime.factor > 0 && co.latency().count() > 0)
+  if (const auto* rt = co.realtime_figures(); rt && rt->steps() > 0)
     summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
   if (const auto* rt = co.realtime_figures()) {
+    runtime::fill_latency(*summary.mutable_warm_up_step_latency(), co.warm_up_latency());
     summary.clear_lateness_histogram();
     for (std::size_t i = 0; i < rt->histogram().size(); ++i) {
       auto& b = *summary.add_lateness_histogram();
@@ -387,7 +384,7 @@ run_result run_on(const run_options& o, const distributed_setup& d, const chain_
   config::RunSummary scratch_summary;
   config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
   start_summary(summary, result, d, steps);
-  auto fill_progress = [&] { record_progress(summary, co, d, comps, next_row); };
+  auto fill_progress = [&] { record_progress(summary, co, comps, next_row); };
   auto metric_reader = p.create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
   std::optional<runtime::subscription<dds::floor_motion, component::seat_floor>> floors;

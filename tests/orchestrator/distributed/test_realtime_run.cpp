@@ -42,8 +42,18 @@ TEST(RealtimeRun, SummaryHistogramAndBurstsAddUpToTheStepsAndTheOverruns) {
     total += b.at("count").get<std::int64_t>();
     if (upper > 0) above += b.at("count").get<std::int64_t>();
   }
-  EXPECT_EQ(total, steps);
+  // Every step but step 0 and the warm-up (step 1, the first do_step) is timed.
+  const auto warm_up = s.at("warm_up_steps").get<std::int64_t>();
+  EXPECT_EQ(warm_up, 1);
+  EXPECT_EQ(total, steps - warm_up);
   EXPECT_EQ(above, overruns);
+  // Grant to completion of the warm-up's grants (steps 0 and 1) is apart from the timed ones'
+  // (strict lockstep: a grant per step).
+  const auto count = [&](const char* key) {
+    return std::stoll(s.at(key).at("count").get<std::string>());
+  };
+  EXPECT_EQ(count("warm_up_step_latency"), 2);
+  EXPECT_EQ(count("step_latency"), steps - warm_up);
   std::int64_t in_bursts = 0, last_end = -1;
   double worst = 0;
   for (const auto& b : s.at("overrun_bursts")) {

@@ -24,6 +24,7 @@ struct listener_stepper::shared {
   std::atomic<bool> owner_tick{false};
   std::atomic<bool> closed{false};   // detached: no pass may start any more
   std::atomic<bool> stopped{false};  // done or failed: passes are over
+  std::atomic<bool> parked{false};   // the owner waits for a pass to move next_ns (run())
   std::atomic<std::uint64_t> arrivals{0};
   std::mutex m;
   std::condition_variable cv;
@@ -51,7 +52,13 @@ struct listener_stepper::shared {
     } catch (...) {
       err = std::current_exception();
     }
-    if (!fin && !err) return;
+    if (!fin && !err) {
+      if (parked.load()) {
+        std::lock_guard lock(m);  // so that the owner cannot miss it between its check and wait
+        cv.notify_all();
+      }
+      return;
+    }
     stopped.store(true);
     {
       std::lock_guard lock(m);
@@ -111,13 +118,27 @@ void listener_stepper::run(std::chrono::nanoseconds tick, std::chrono::nanosecon
     {
       // steady_clock is CLOCK_MONOTONIC: a wait until an absolute time on it sleeps like
       // clock_nanosleep(TIMER_ABSTIME), and still ends at once when the run does.
-      auto until = clock::now() + tick;
+      const auto now = clock::now();
+      auto until = now + tick;
       const std::int64_t due = next_ns ? next_ns() : -1;
+      // Its time already past although a pass just ran: the next grant is held back by the chain
+      // (a step not yet reported), and the pass of the report that frees it grants it. A wait
+      // until that time would return at once, over and over: this thread would spin on
+      // SCHED_FIFO while the run is late, taking a CPU from the threads that complete the step
+      // (docs/realtime-stalls.md, section 7). So it waits for a pass to move the time on.
+      const bool held = due >= 0 && clock::time_point(std::chrono::nanoseconds(due)) <= now;
       const auto wake = clock::time_point(std::chrono::nanoseconds(due - spin_ns));
-      const bool to_due = due >= 0 && wake <= until;  // this tick is the next grant's
+      const bool to_due = !held && due >= 0 && wake <= until;  // this tick is the next grant's
       if (to_due) until = wake;
       std::unique_lock lock(s_->m);
-      s_->cv.wait_until(lock, until, [&] { return s_->finished || s_->error; });
+      if (held) {
+        s_->parked.store(true);
+        s_->cv.wait_until(lock, until,
+                          [&] { return s_->finished || s_->error || next_ns() != due; });
+        s_->parked.store(false);
+      } else {
+        s_->cv.wait_until(lock, until, [&] { return s_->finished || s_->error; });
+      }
       if (s_->error) std::rethrow_exception(s_->error);
       if (s_->finished) return;
       lock.unlock();

@@ -9,8 +9,10 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
+#include "busride/common/error.hpp"
 #include "busride/runtime/alloc_counter.hpp"
 
 #include "busride/runtime/listener_stepper.hpp"
@@ -543,6 +545,14 @@ void coordinator::set_realtime(const realtime_pacing& pacing) {
     throw std::invalid_argument("realtime pacing by live sources runs at factor 1");
   realtime_ = pacing;
   stats_.emplace(pacing.step_ns, pacing.tolerance_ns);
+  if (const char* path = std::getenv("BUSRIDE_TRACE_MARKER"); path && *path) {
+    trace_marker_.reset(std::fopen(path, "w"));
+    if (!trace_marker_)
+      throw common::input_error(
+          "BUSRIDE_TRACE_MARKER",
+          std::string("cannot open '") + path + "' for writing: " + std::strerror(errno));
+    std::setvbuf(trace_marker_.get(), nullptr, _IONBF, 0);
+  }
   for (const auto& id : pacing.clocked_by) members_.at(id).clocked = true;
 }
 
@@ -603,17 +613,29 @@ void coordinator::grant_if_due() {
   std::size_t retired = 0;
   while (retired < in_flight_.size() && in_flight_[retired].first <= completed) {
     const auto step = in_flight_[retired].first;
-    latency_.add(
+    const auto took =
         std::chrono::duration_cast<std::chrono::nanoseconds>(now - in_flight_[retired].second)
-            .count());
+            .count();
     ++retired;
+    // In real time the grants before the clock runs on time (step 0's first-touch work, and with
+    // live sources the catch-up) are warm-up: their latency is apart from the timed steps'.
+    const bool warm_up =
+        realtime_ && (timed_ < 0 || (clocked() && (first_timed_ < 0 || step < first_timed_)));
+    (warm_up ? warm_up_latency_ : latency_).add(took);
     if (!realtime_) continue;
     if (timed_ < 0) {
       // Step 0 (the initial state, with every component's first-touch costs: discretisations,
-      // first writes on each path) is done: the clock starts now, with step 1 due at once (live
-      // sources: the clock is theirs).
-      if (!clocked())
-        t0_ = now_ns - static_cast<common::time_ns>(realtime_->step_ns / realtime_->factor);
+      // first writes on each path) and, without live sources, step 1 (every stage's first
+      // do_step, granted at once) are done: the clock starts now, with the next step due at once
+      // (live sources: the clock is theirs).
+      const auto start = clocked() ? 0 : std::min<common::step_index>(1, policy_.last_step());
+      if (step < start) continue;  // step 1 is granted below
+      if (!clocked()) {
+        warm_up_ += step;
+        t0_ = now_ns -
+              static_cast<common::time_ns>(
+                  static_cast<long double>((step + 1) * realtime_->step_ns) / realtime_->factor);
+      }
       timed_ = step;
       continue;
     }
@@ -625,7 +647,20 @@ void coordinator::grant_if_due() {
       }
       const auto late = now_ns - due(k + 1);
       max_lateness_ns_ = std::max(max_lateness_ns_, late);
-      if (stats_->add(k, now_ns, late) && realtime_->hard)
+      const bool overrun = stats_->add(k, now_ns, late);
+      if (overrun && trace_marker_) {
+        // Times on CLOCK_MONOTONIC (ns), as a trace with trace_clock "mono" stamps its events.
+        char line[160];
+        const int n = std::snprintf(
+            line, sizeof line, "busride overrun step %lld granted %lld due %lld done %lld\n",
+            static_cast<long long>(k),
+            static_cast<long long>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       in_flight_[retired - 1].second.time_since_epoch())
+                                       .count()),
+            static_cast<long long>(due(k + 1)), static_cast<long long>(now_ns));
+        if (n > 0) std::fwrite(line, 1, static_cast<std::size_t>(n), trace_marker_.get());
+      }
+      if (overrun && realtime_->hard)
         throw run_failure("step " + std::to_string(k) + " completed " + milliseconds_text(late) +
                           " after its deadline (--deadline hard, " + "tolerance " +
                           milliseconds_text(realtime_->tolerance_ns) + ")");
@@ -636,7 +671,11 @@ void coordinator::grant_if_due() {
   std::optional<common::step_index> next;
   if (realtime_) {
     if (timed_ < 0 || !clock_known()) {
-      if (granted_ < 0) next = 0;
+      if (granted_ < 0)
+        next = 0;
+      else if (!clocked() && timed_ < 0 && granted_ == 0 && completed >= 0 &&
+               policy_.last_step() > 0)
+        next = 1;  // the first do_step's warm-up, once step 0 is done
     } else {
       // The newest step whose time has come, within the window.
       const auto by_clock = due_by(now_ns);
@@ -686,8 +725,11 @@ bool coordinator::idle_wait(std::chrono::nanoseconds timeout) {
         }
       return true;  // a clock tick is progress
     }
-    timeout = std::min<std::chrono::nanoseconds>(
-        timeout, std::chrono::nanoseconds(std::max<common::time_ns>(0, next - now)));
+    // Until the next step's time. One already past (grant_if_due just ran) is held back by the
+    // chain, and the report that frees it is data: a wait bounded by it would spin while the run
+    // is late (docs/realtime-stalls.md, section 7).
+    if (next > now)
+      timeout = std::min<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds(next - now));
   }
   return static_cast<bool>(p_.wait_for_data(timeout));
 }

@@ -56,13 +56,6 @@ std::string seconds_text(common::time_ns t) {
   return fmt::format("{:g} s", common::to_seconds(t));
 }
 
-void fill(config::LatencySummary& out, const runtime::step_latency& l) {
-  out.set_p50_us(l.quantile_us(0.50));
-  out.set_p99_us(l.quantile_us(0.99));
-  out.set_max_us(l.max_us());
-  out.set_count(l.count());
-}
-
 // The live sensor: what it publishes is all that differs between kinds.
 class live_sensor {
  public:
@@ -423,8 +416,8 @@ class live_sensor {
     s.set_source(spec_.source);
     for (const auto& n : pick_.names) s.add_channels(n);
     s.set_device_time(header_.has_time && road_.distance < 0);
-    fill(*s.mutable_step_latency(), step_latency_);
-    fill(*s.mutable_input_age(), input_age_);
+    runtime::fill_latency(*s.mutable_step_latency(), step_latency_);
+    runtime::fill_latency(*s.mutable_input_age(), input_age_);
     s.set_lines_received(status.counters.received);
     s.set_lines_garbled(status.counters.garbled);
     s.set_lines_dropped(status.counters.dropped);

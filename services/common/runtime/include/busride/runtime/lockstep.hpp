@@ -18,6 +18,7 @@
 // status and failure messages) and never holds the grant back, because the component it feeds
 // cannot be ahead of it. Probes, shutdown and abort travel on a run-control topic everyone reads.
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
@@ -84,9 +85,11 @@ inline constexpr common::step_index lead_grant_stride = 16;
 // Wall-clock pacing of the grants (issue 10, DCP's soft / hard real-time classes): step k is
 // granted no earlier than t0 + k·h / factor on CLOCK_MONOTONIC; its deadline is the grant time of
 // step k + 1. Step 0, the initial state, is granted at once and carries the components' first-
-// touch costs (discretisations, the first sample on every path): t0 is set so that step 1 is due
-// when step 0 has completed. A step completed later than its deadline plus the
-// tolerance is an overrun: counted (soft) or the end of the run (hard).
+// touch costs (discretisations, the first sample on every path); step 1, every stage's first
+// do_step, which has first-touch costs of its own (measured 1.3 ms on a co-located host, against
+// ~20 µs for a later step), is granted as soon as step 0 is done. Both are warm-up, not timed: t0
+// is set so that step 2 is due when step 1 has completed. A step completed later than its
+// deadline plus the tolerance is an overrun: counted (soft) or the end of the run (hard).
 //
 // With live sources (issue 25) the clock is theirs instead: each one reports when its sample at
 // device time t arrives (step_status::clock, component_runtime::report_clock), and step k is
@@ -339,7 +342,8 @@ class coordinator {
   // Steps completed later than deadline + tolerance, and the worst lateness (ns; negative: every
   // step completed before its deadline). Only with set_realtime().
   std::int64_t overruns() const { return stats_ ? stats_->overruns() : 0; }
-  // Steps after step 0 granted before the run caught up with its live sources (not timed).
+  // Steps after step 0 not timed: step 1 (the first do_step) without live sources, those
+  // granted before the run caught up with them with.
   common::step_index warm_up_steps() const { return warm_up_; }
   // Lateness histogram, overrun bursts and 1 s window factors; only with set_realtime().
   const realtime_stats* realtime_figures() const { return stats_ ? &*stats_ : nullptr; }
@@ -367,8 +371,11 @@ class coordinator {
   std::string where(const std::string& component) const;
   const std::vector<std::string>& components() const { return components_; }
   common::step_index granted() const { return granted_; }
-  // Grant-to-completion latency of every grant of the run (see step_latency.hpp).
+  // Grant-to-completion latency of every grant of the run (see step_latency.hpp); in real time
+  // of the timed grants only, the warm-up's (step 0's grant and, with live sources, those
+  // before the run caught up with them) apart in warm_up_latency().
   const step_latency& latency() const { return latency_; }
+  const step_latency& warm_up_latency() const { return warm_up_latency_; }
   // When the components that bound the grant completed the last step (before the sinks' own
   // end of run: the evaluator's rating and its metrics); empty before.
   std::optional<std::chrono::steady_clock::time_point> last_step_completed() const {
@@ -426,7 +433,7 @@ class coordinator {
   common::step_index lead_granted_ = -1;  // the last grant on the lead-grant topic
   // Grants written and not yet completed by the components that bound the grant: (step, when).
   std::vector<std::pair<common::step_index, std::chrono::steady_clock::time_point>> in_flight_;
-  step_latency latency_;
+  step_latency latency_, warm_up_latency_;
   std::optional<std::chrono::steady_clock::time_point> last_step_completed_;
   bool running_ = false;
   std::optional<realtime_pacing> realtime_;
@@ -436,6 +443,9 @@ class coordinator {
   common::step_index first_timed_ = -1;  // clocked: the first step granted on the sources' time
   common::step_index warm_up_ = 0;
   common::time_ns max_lateness_ns_ = std::numeric_limits<common::time_ns>::min();
+  // BUSRIDE_TRACE_MARKER=PATH (e.g. /sys/kernel/tracing/trace_marker): one line per overrun, to
+  // find it in a kernel trace (docs/realtime-stalls.md); unbuffered, so a line is one write.
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace_marker_{nullptr, &std::fclose};
 };
 
 }  // namespace busride::runtime

@@ -36,4 +36,14 @@ class step_latency {
   long double sum_ns_ = 0;
 };
 
+// Its p50, p99, max (µs) and count into a summary message with those fields (config::
+// LatencySummary; a template so that the runtime does not depend on the schema).
+template <class summary>
+void fill_latency(summary& out, const step_latency& l) {
+  out.set_p50_us(l.quantile_us(0.50));
+  out.set_p99_us(l.quantile_us(0.99));
+  out.set_max_us(l.max_us());
+  out.set_count(l.count());
+}
+
 }  // namespace busride::runtime
