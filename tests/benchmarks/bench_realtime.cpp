@@ -143,7 +143,7 @@ class probes {
  public:
   probes() {
     if (per_cpu)
-      for (const int c : busride::test::allowed_cpus())
+      for (const int c : busride::common::allowed_cpus())
         cpu_.push_back(std::make_unique<wakeup_probe>(80, c));
   }
   machine_probes stop() {
@@ -222,7 +222,20 @@ void print_row(const std::string& label, const machine_probes& m, const std::str
   std::printf("%-21s | ", cpus.empty() ? "-" : cpus.c_str());
   const auto text = slurp(dir + "/summary.json");
   if (rc != 0 || text.find("\"status\": \"complete\"") == std::string::npos) {
-    std::printf("failed (exit %d): see %s.log\n", rc, dir.c_str());
+    // The case's folder goes at the end: say why here (the run's error, else its last line).
+    std::string why;
+    if (text.find("\"error\"") != std::string::npos)
+      why = nlohmann::json::parse(text).value("error", "");
+    if (why.empty()) {
+      const auto log = slurp(dir + ".log");
+      const auto end = log.find_last_not_of('\n');
+      if (end != std::string::npos) {
+        const auto begin = log.rfind('\n', end);
+        const auto from = begin == std::string::npos ? 0 : begin + 1;
+        why = log.substr(from, end + 1 - from);
+      }
+    }
+    std::printf("failed (exit %d): %s\n", rc, why.c_str());
     std::fflush(stdout);
     return;
   }

@@ -27,6 +27,8 @@
 #include <thread>
 #include <vector>
 
+#include "busride/common/cpu_affinity.hpp"
+
 namespace busride::test {
 
 inline std::int64_t monotonic_ns() {
@@ -69,17 +71,6 @@ inline figures summarize(std::vector<std::int64_t> v) {
   return f;
 }
 
-// The CPUs this process may run on, in order.
-inline std::vector<int> allowed_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  std::vector<int> cpus;
-  if (::sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
-  for (int c = 0; c < CPU_SETSIZE; ++c)
-    if (CPU_ISSET(c, &set)) cpus.push_back(c);
-  return cpus;
-}
-
 // cpu >= 0: the probe stays on that CPU. An unpinned probe runs wherever the scheduler puts it
 // (mostly an idle CPU), so it cannot see a stall of the other CPU; one probe per CPU does.
 class wakeup_probe {
@@ -87,12 +78,12 @@ class wakeup_probe {
   explicit wakeup_probe(int priority = 80, int cpu = -1) {
     late_.reserve(4'000'000);
     thread_ = std::thread([this, priority, cpu] {
-      if (cpu >= 0) {
-        cpu_set_t set;
-        CPU_ZERO(&set);
-        CPU_SET(cpu, &set);
-        pinned_ = ::pthread_setaffinity_np(::pthread_self(), sizeof set, &set) == 0;
-      }
+      if (cpu >= 0) try {
+          common::pin_to_cpu(cpu, "wakeup_probe");  // this thread only
+          pinned_ = true;
+        } catch (const std::exception&) {
+          pinned_ = false;
+        }
       fifo_ = try_fifo(priority);
       auto next = monotonic_ns() + 1'000'000;
       while (!stop_.load(std::memory_order_relaxed)) {

@@ -23,7 +23,7 @@ add_dependencies(test_run_lossy busride)
 busride_test(test_run_colocate DDS SOURCES test_run_colocate.cpp)
 add_dependencies(test_run_colocate busride)
 # A real-time loop a rig can close (issue 25): summary figures, input age, the closed loop.
-busride_test(test_realtime_run DDS REAL_TIME SOURCES test_realtime_run.cpp LIBS nlohmann_json::nlohmann_json)
+busride_test(test_realtime_run DDS REAL_TIME SOURCES test_realtime_run.cpp LIBS nlohmann_json::nlohmann_json busride_common)
 add_dependencies(test_realtime_run busride)
 # Warm component pools (issue 32): A, B, A on one pool, the default study through the pool,
 # a pooled component killed mid-sweep.
