@@ -6,7 +6,8 @@ usage: overrun-windows.py TRACE.txt [--detail] [--before-us N] [--max N]
 For each "busride overrun" marker (the orchestrator's grant time, deadline and completion, ns
 on CLOCK_MONOTONIC, the trace's clock), from N µs before the grant (default 1000) to the
 completion: per CPU the time each task ran (comm/pid, kernel priority: 0-98 are SCHED_FIFO
-99-N, 120 is SCHED_OTHER), the time in interrupts and softirqs, and the longest stretch without
+99-N, 120 is SCHED_OTHER), the time in interrupts and softirqs, the longest time a woken
+real-time thread waited to run (and what ran before it), and the longest stretch without
 any trace event while a task ran (on a paravirtualised guest: a candidate for the host taking
 the vCPU away, which the guest cannot see otherwise). With --detail, every event of the window.
 Bursts (consecutive steps) are shown once, at their first step.
@@ -92,6 +93,8 @@ def summarize(events, before, lo, hi, detail):
     gap = {c: (0, lo) for c in range(ncpu)}
     open_irq = {}
     lines = []
+    waking = {}  # a real-time thread woken and not yet running: pid -> wake-up time
+    worst_wait = (0, None)  # (wake-up to running, description)
     for ts, cpu, ev, rest, comm, pid in events:
         quiet = ts - last_event[cpu]
         if quiet > gap[cpu][0] and current.get(cpu, ("?", 0, 0))[1] != 0:
@@ -102,14 +105,20 @@ def summarize(events, before, lo, hi, detail):
             s = SWITCH.search(rest)
             running = current.get(cpu, (s["pc"], int(s["pp"]), int(s["ppr"])))
             ran[cpu][running] += ts - since[cpu]
+            woke = waking.pop(int(s["np"]), None)
+            if woke is not None and ts - woke > worst_wait[0]:
+                worst_wait = (ts - woke, f"{who(s['nc'], s['np'])} on cpu{cpu} after "
+                              f"{who(s['pc'], s['pp'])}({s['ppr']})")
             since[cpu] = ts
             current[cpu] = (s["nc"], int(s["np"]), int(s["npr"]))
             if detail:
                 lines.append(f"  {rel:9.1f} cpu{cpu} switch {who(s['pc'], s['pp'])}({s['ppr']},"
                              f"{s['ps']}) -> {who(s['nc'], s['np'])}({s['npr']})")
         elif ev in ("sched_wakeup", "sched_migrate_task"):
+            w = WAKE.search(rest)
+            if ev == "sched_wakeup" and w and int(w["pr"]) < 100:
+                waking[int(w["p"])] = ts
             if detail:
-                w = WAKE.search(rest)
                 lines.append(f"  {rel:9.1f} cpu{cpu} {ev[6:]} {rest}" if not w else
                              f"  {rel:9.1f} cpu{cpu} {ev[6:]} {who(w['c'], w['p'])}({w['pr']})"
                              f" on cpu{w['t']} by {who(comm, pid)}")
@@ -133,7 +142,7 @@ def summarize(events, before, lo, hi, detail):
             quiet = hi - last_event[cpu]
             if quiet > gap[cpu][0] and current[cpu][1] != 0:
                 gap[cpu] = (quiet, last_event[cpu])
-    return ran, irq, gap, lines
+    return ran, irq, gap, lines, worst_wait
 
 
 def main():
@@ -153,7 +162,7 @@ def main():
         print(f"\nstep {k} ({steps} steps): granted {(g - (d - 1_000_000)) / 1e3:+.1f} us after its "
               f"time, done {(n - g) / 1e3:.1f} us after the grant, {(n - d) / 1e3:.1f} us late; "
               f"window from {before_us} us before the grant (times below from there)")
-        ran, irq, gap, lines = summarize(win, before, lo, hi, detail)
+        ran, irq, gap, lines, worst_wait = summarize(win, before, lo, hi, detail)
         for cpu in range(len(ran)):
             tasks = sorted(ran[cpu].items(), key=lambda x: -x[1])
             text = ", ".join(f"{who(c, p)}({pr}) {t / 1e3:.0f}" for (c, p, pr), t in tasks
@@ -166,6 +175,9 @@ def main():
                 print(f"  cpu{cpu} irq: {irqs}")
             print(f"  cpu{cpu} longest quiet while busy: {gap[cpu][0] / 1e3:.0f} us from "
                   f"{(gap[cpu][1] - lo) / 1e3:.0f}")
+        if worst_wait[1]:
+            print(f"  longest wake-up to running of a real-time thread: {worst_wait[0] / 1e3:.0f} us,"
+                  f" {worst_wait[1]}")
         for line in lines:
             print(line)
     return 0
