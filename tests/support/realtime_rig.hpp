@@ -27,6 +27,8 @@
 #include <thread>
 #include <vector>
 
+#include "busride/common/cpu_affinity.hpp"
+
 namespace busride::test {
 
 inline std::int64_t monotonic_ns() {
@@ -69,11 +71,19 @@ inline figures summarize(std::vector<std::int64_t> v) {
   return f;
 }
 
+// cpu >= 0: the probe stays on that CPU. An unpinned probe runs wherever the scheduler puts it
+// (mostly an idle CPU), so it cannot see a stall of the other CPU; one probe per CPU does.
 class wakeup_probe {
  public:
-  explicit wakeup_probe(int priority = 80) {
+  explicit wakeup_probe(int priority = 80, int cpu = -1) {
     late_.reserve(4'000'000);
-    thread_ = std::thread([this, priority] {
+    thread_ = std::thread([this, priority, cpu] {
+      if (cpu >= 0) try {
+          common::pin_to_cpu(cpu, "wakeup_probe");  // this thread only
+          pinned_ = true;
+        } catch (const std::exception&) {
+          pinned_ = false;
+        }
       fifo_ = try_fifo(priority);
       auto next = monotonic_ns() + 1'000'000;
       while (!stop_.load(std::memory_order_relaxed)) {
@@ -90,6 +100,7 @@ class wakeup_probe {
     return summarize(late_);
   }
   bool fifo() const { return fifo_; }
+  bool pinned() const { return pinned_; }
   ~wakeup_probe() {
     if (thread_.joinable()) stop();
   }
@@ -98,6 +109,7 @@ class wakeup_probe {
   std::vector<std::int64_t> late_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> fifo_{false};
+  std::atomic<bool> pinned_{false};
   std::thread thread_;
 };
 
