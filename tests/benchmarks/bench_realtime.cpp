@@ -23,7 +23,6 @@
 // `--only TEXT` runs the cases whose label contains TEXT. A row ends with how many other
 // processes ran on SCHED_FIFO/RR during it (someone else's real-time run on a shared machine
 // competes at the same priority; those figures are not the machine's own).
-#include <dirent.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -35,9 +34,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
-#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -48,6 +47,7 @@
 
 #include "bench_util.hpp"
 #include "ping_rtt.hpp"
+#include "process_tree.hpp"
 #include "realtime_rig.hpp"
 
 namespace {
@@ -84,7 +84,11 @@ class foreign_rt_watch {
   foreign_rt_watch()
       : thread_([this] {
           while (!stop_.load()) {
-            scan();
+            try {
+              scan();
+            } catch (const std::filesystem::filesystem_error&) {
+              // /proc could not be listed this time: the next scan looks again
+            }
             for (int i = 0; i < 20 && !stop_.load(); ++i)
               std::this_thread::sleep_for(std::chrono::milliseconds(10));
           }
@@ -99,21 +103,17 @@ class foreign_rt_watch {
   }
 
  private:
-  struct proc {
-    pid_t ppid = 0;
-    int policy = 0;
-  };
-  static bool read(pid_t pid, proc& p) {
-    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const auto close = text.rfind(')');
+  // Its parent and scheduling policy (fields 4 and 41 of /proc/PID/stat); false if gone.
+  static bool read(const std::string& pid, pid_t& ppid, int& policy) {
+    const std::string text = busride::test::read_proc_file("/proc/" + pid + "/stat");
+    const auto close = text.rfind(')');  // the command name may hold spaces and parentheses
     if (close == std::string::npos) return false;
     std::istringstream rest(text.substr(close + 2));
     std::string field;
-    for (int i = 3; rest >> field; ++i) {  // fields from 3 (state); ppid is 4, policy 41
-      if (i == 4) p.ppid = static_cast<pid_t>(std::atoi(field.c_str()));
+    for (int i = 3; rest >> field; ++i) {  // fields from 3 (state)
+      if (i == 4) ppid = static_cast<pid_t>(std::atoi(field.c_str()));
       if (i == 41) {
-        p.policy = std::atoi(field.c_str());
+        policy = std::atoi(field.c_str());
         return true;
       }
     }
@@ -121,21 +121,18 @@ class foreign_rt_watch {
   }
   void scan() {
     const pid_t me = ::getpid();
-    std::unique_ptr<DIR, int (*)(DIR*)> dir(::opendir("/proc"), &::closedir);
-    if (!dir) return;
-    while (const dirent* e = ::readdir(dir.get())) {
-      const pid_t pid = static_cast<pid_t>(std::atoi(e->d_name));
-      proc p;
-      if (pid <= 2 || !read(pid, p) || (p.policy != SCHED_FIFO && p.policy != SCHED_RR)) continue;
-      if (p.ppid == 2) continue;  // a kernel thread (threaded interrupts)
-      bool ours = false;
-      for (pid_t up = pid; up > 1 && !ours;) {
-        proc a;
-        if (up == me) ours = true;
-        if (!read(up, a)) break;
-        up = a.ppid;
-      }
-      if (!ours) seen_.insert(pid);
+    const auto descendants = busride::test::live_descendants(me);
+    const std::set<pid_t> ours(descendants.begin(), descendants.end());
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      const auto name = e.path().filename().string();
+      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+      const pid_t pid = static_cast<pid_t>(std::atoi(name.c_str()));
+      pid_t ppid = 0;
+      int policy = 0;
+      if (pid <= 2 || !read(name, ppid, policy) || (policy != SCHED_FIFO && policy != SCHED_RR))
+        continue;
+      if (ppid == 2) continue;  // a kernel thread (threaded interrupts)
+      if (pid != me && !ours.count(pid)) seen_.insert(pid);
     }
   }
   std::set<pid_t> seen_;

@@ -215,9 +215,9 @@ void record_progress(config::RunSummary& summary, const runtime::coordinator& co
   summary.set_steps_granted(co.granted() + 1);
   runtime::fill_latency(*summary.mutable_step_latency(), co.latency());
   summary.set_overruns(co.overruns());
-  if (const auto* rt = co.realtime_figures(); rt && rt->steps() > 0)
-    summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
   if (const auto* rt = co.realtime_figures()) {
+    if (rt->steps() > 0)
+      summary.set_max_lateness_ms(static_cast<double>(co.max_lateness_ns()) / 1e6);
     runtime::fill_latency(*summary.mutable_warm_up_step_latency(), co.warm_up_latency());
     summary.clear_lateness_histogram();
     for (std::size_t i = 0; i < rt->histogram().size(); ++i) {

@@ -136,7 +136,7 @@ void component_runtime::start(const std::function<bool()>& matched,
                               std::function<void()> probe, const grant_policy& policy) {
   policy_ = policy;
   probe_ = std::move(probe);
-  warm_ = last_run_ && marks_of(p_) == *last_run_;
+  warm_ = unchanged_since(p_, last_run_);
   const auto deadline = clock::now() + timeouts_.start;
   auto all_matched = [&] {
     return matched() && control_.matched() >= 1 && (!grants_ || grants_->matched() >= 1) &&
@@ -781,7 +781,7 @@ bool coordinator::warm_start() const {
 void coordinator::wait_ready(const std::function<bool()>& own_matched) {
   // Its own endpoints as the last run left them: its probes go out as ever (a component that is
   // not warm waits for them), and its writers are in sync from then (none matched since).
-  warm_ = last_run_ && marks_of(p_) == *last_run_;
+  warm_ = unchanged_since(p_, last_run_);
   const auto n = static_cast<int>(members_.size());
   const auto leading = leading_sources();
   const auto sources =

@@ -65,6 +65,11 @@ struct endpoint_marks {
 inline endpoint_marks marks_of(const dds::participant& p) {
   return {p.endpoints_created(), p.match_changes()};
 }
+// Whether `p` is as its last run left it (`last_run`: its marks then; none: no run before).
+inline bool unchanged_since(const dds::participant& p,
+                            const std::optional<endpoint_marks>& last_run) {
+  return last_run && marks_of(p) == *last_run;
+}
 
 // A run cannot go on: a component failed or vanished, the orchestrator aborted, a wait timed out.
 class run_failure : public std::runtime_error {
@@ -373,8 +378,8 @@ class coordinator {
   // Steps completed later than deadline + tolerance, and the worst lateness (ns; negative: every
   // step completed before its deadline). Only with set_realtime().
   std::int64_t overruns() const { return stats_ ? stats_->overruns() : 0; }
-  // Steps after step 0 not timed: step 1 (the first do_step) without live sources, those
-  // granted before the run caught up with them with.
+  // Steps after step 0 not timed: without live sources step 1 (the first do_step), with them
+  // those granted before the run caught up with them.
   common::step_index warm_up_steps() const { return warm_up_; }
   // Lateness histogram, overrun bursts and 1 s window factors; only with set_realtime().
   const realtime_stats* realtime_figures() const { return stats_ ? &*stats_ : nullptr; }
@@ -405,8 +410,8 @@ class coordinator {
   const std::vector<std::string>& components() const { return components_; }
   common::step_index granted() const { return granted_; }
   // Grant-to-completion latency of every grant of the run (see step_latency.hpp); in real time
-  // of the timed grants only, the warm-up's (step 0's grant and, with live sources, those
-  // before the run caught up with them) apart in warm_up_latency().
+  // of the timed grants only, the warm-up's (step 0's grant, and step 1's without live sources
+  // or with them those before the run caught up with them) apart in warm_up_latency().
   const step_latency& latency() const { return latency_; }
   const step_latency& warm_up_latency() const { return warm_up_latency_; }
   // When the components that bound the grant completed the last step (before the sinks' own
