@@ -14,6 +14,8 @@ set -euo pipefail
 }
 out=$1
 shift
+# Every DDS participant of the command on loopback (docs/dds.md#the-network-rule).
+source "$(dirname "${BASH_SOURCE[0]}")/dds-env.sh"
 tracefs=/sys/kernel/tracing
 [ -d "$tracefs/instances" ] || {
   echo "$0: no tracefs at $tracefs (mount -t tracefs nodev $tracefs)" >&2
