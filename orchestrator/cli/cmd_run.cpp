@@ -44,6 +44,7 @@ struct run_cli {
   std::int64_t max_garbled = -1;
   double input_margin_ms = 2.0;
   int rt_priority = 0;
+  int cpu_latency_us = 0;  // with --realtime
   double spin_us = 0;
   bool side_by_side = false;
   std::vector<std::string> body_channels, body_tilts;
@@ -163,6 +164,12 @@ runner setup(CLI::App& app) {
   app.add_option("--rt-priority", c->rt_priority,
                  "run every process's stepping and DDS threads under SCHED_FIFO at this priority "
                  "(1-99) with its memory locked (needs CAP_SYS_NICE and CAP_IPC_LOCK or root)");
+  app.add_option("--cpu-latency-us", c->cpu_latency_us,
+                 "with --realtime: every process of the run asks the kernel for CPU wake-ups "
+                 "within this many microseconds while it runs (/dev/cpu_dma_latency, as "
+                 "cyclictest does; 0: idle CPUs poll instead of halting; needs root); -1: leave "
+                 "the machine's idle states alone")
+      ->capture_default_str();
   app.add_option("--spin-us", c->spin_us,
                  "with --realtime: busy-wait the last S microseconds before each grant instead "
                  "of sleeping (takes a core)");
@@ -262,6 +269,11 @@ runner setup(CLI::App& app) {
       throw common::input_error(
           "--rt-priority", "must be 1 to 99 (SCHED_FIFO), got " + std::to_string(c->rt_priority));
     rt.rt_priority = c->rt_priority;
+    if (c->cpu_latency_us < -1 || c->cpu_latency_us > 10'000'000)
+      throw common::input_error("--cpu-latency-us",
+                                "must be -1 (none) or 0 to 10000000 microseconds, got " +
+                                    std::to_string(c->cpu_latency_us));
+    rt.cpu_latency_us = rt.factor > 0 ? c->cpu_latency_us : -1;
     if (!(c->spin_us >= 0) || !std::isfinite(c->spin_us) || c->spin_us > 1e6)
       throw common::input_error("--spin-us", "must be 0 to 1000000 microseconds");
     rt.spin_ns = static_cast<common::time_ns>(c->spin_us * 1e3 + 0.5);

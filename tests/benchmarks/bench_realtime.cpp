@@ -20,6 +20,10 @@
 // a `busride dds-ping` of the case's vendors before and after its run, under `chrt -f 50` in the
 // --rt-priority cases). "warm-up" is the grant-to-completion maximum of the untimed warm-up
 // grants (step 0's first-touch work).
+// Every run holds a CPU wake-up latency request of `--cpu-latency-us N` µs (busride run's option,
+// default 0: idle CPUs poll), and so does this benchmark for as long as it runs, so the probes and
+// the round trips are measured in the machine's state the runs are in, as cyclictest holds its
+// own; -1 asks nothing of either (the baseline of docs/realtime-stalls.md §8).
 // `--only TEXT` runs the cases whose label contains TEXT. A row ends with how many other
 // processes ran on SCHED_FIFO/RR during it (someone else's real-time run on a shared machine
 // competes at the same priority; those figures are not the machine's own).
@@ -46,6 +50,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "busride/runtime/realtime.hpp"
 #include "ping_rtt.hpp"
 #include "process_tree.hpp"
 #include "realtime_rig.hpp"
@@ -290,7 +295,10 @@ int main(int argc, char** argv) {
   busride::bench::use_loopback_profiles();
   const char* env = std::getenv("BUSRIDE_BENCH_REALTIME_S");
   std::string seconds = env ? env : "60", only;
-  const char* usage = "usage: bench_realtime [--seconds S] [--only TEXT] [--per-cpu on|off]\n";
+  std::string cpu_latency = "0";
+  const char* usage =
+      "usage: bench_realtime [--seconds S] [--only TEXT] [--per-cpu on|off] [--cpu-latency-us "
+      "N|-1]\n";
   for (int i = 1; i < argc; i += 2) {
     const bool help = std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0;
     if (help || i + 1 >= argc) {  // --help, or an option without its value: not a 60 s run
@@ -304,32 +312,37 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--per-cpu") == 0 &&
              (std::strcmp(argv[i + 1], "on") == 0 || std::strcmp(argv[i + 1], "off") == 0))
       per_cpu = std::strcmp(argv[i + 1], "on") == 0;
+    else if (std::strcmp(argv[i], "--cpu-latency-us") == 0)
+      cpu_latency = argv[i + 1];
     else {
       std::fputs(usage, stderr);
       return 2;
     }
   }
   const auto steps = static_cast<std::int64_t>(std::llround(std::atof(seconds.c_str()) * 1000));
+  const busride::runtime::cpu_latency_request latency(std::atoi(cpu_latency.c_str()));
   const std::string dir = "/tmp/busride-bench-realtime-" + std::to_string(::getpid());
   std::system(("mkdir -p " + dir).c_str());
   std::printf(
       "%s s per case at 1 kHz, --deadline soft --deadline-tolerance-ms 0; probe: SCHED_FIFO "
-      "80 thread, absolute 1 ms deadlines\n",
-      seconds.c_str());
+      "80 thread, absolute 1 ms deadlines; CPU wake-up latency request %s us (%s)\n",
+      seconds.c_str(), cpu_latency.c_str(),
+      latency.held() ? "held by the runs and this benchmark"
+                     : (latency.refusal().empty() ? "none" : latency.refusal().c_str()));
   print_header();
   const std::vector<std::string> road{"run",       "--preset",    "county29",
                                       "--road",    "iso8608",     "--iso-class",
                                       "C",         "--speed-kmh", "60",
                                       "--rate-hz", "1000",        "--duration-s",
                                       seconds,     "--realtime",  "--deadline-tolerance-ms",
-                                      "0"};
+                                      "0",         "--cpu-latency-us", cpu_latency};
   auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;
   };
   // The recording the emulated devices play: the model's own floor at row 3.
   auto record = road;
-  record.erase(record.end() - 3, record.end());  // not in real time
+  record.erase(record.end() - 5, record.end());  // not in real time
   run(with(record, {"--seats", "row3", "--timeseries", "--out", dir + "/model"}),
       dir + "/model.log");
   const int port = 43000 + static_cast<int>(::getpid() % 500) * 2;

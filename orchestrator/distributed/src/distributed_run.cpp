@@ -206,6 +206,7 @@ void start_summary(config::RunSummary& summary, const run_result& result,
   summary.set_deadline(d.realtime.hard ? "hard" : "soft");
   summary.set_deadline_tolerance_ms(static_cast<double>(d.realtime.tolerance_ns) / 1e6);
   summary.set_late_input(common::to_string(d.realtime.late));
+  summary.set_cpu_latency_us(d.realtime.cpu_latency_us);
 }
 
 // The summary's progress so far: grants, latencies, rows written and each component's report.
@@ -348,6 +349,7 @@ struct run_context {
   std::string group;
   bool pooled = false;  // the processes serve the next run: not waited for after the shutdown
   std::optional<runtime::endpoint_marks> last_run;  // a pool's participant after its last run
+  bool cpu_latency_held = false;  // the orchestrator holds d.realtime.cpu_latency_us
 };
 
 // One run on an orchestrator participant that exists: assign, wait for the components, grant,
@@ -387,6 +389,7 @@ run_result run_on(const run_options& o, const distributed_setup& d, const chain_
   config::RunSummary scratch_summary;
   config::RunSummary& summary = o.summary ? *o.summary : scratch_summary;
   start_summary(summary, result, d, steps);
+  summary.set_cpu_latency_held(ctx.cpu_latency_held);
   auto fill_progress = [&] { record_progress(summary, co, comps, next_row); };
   auto metric_reader = p.create_reader<dds::metric>(dds::topic::metric, dds::qos_kind::control);
   std::vector<dds::metric> metrics;
@@ -587,13 +590,19 @@ run_result run_distributed(const run_options& o) {
   if (o.secure) make_credentials(o, comps, ids, vendor_of, result, credentials, own);
   std::optional<common::cpu_placement> cpus;
   if (o.pin_cpus) cpus = place_cpus(result.run_id);
+  // For the whole run, as each component holds its own (component_host.cpp).
+  runtime::cpu_latency_request latency(d.realtime.cpu_latency_us);
+  if (!latency.refusal().empty())
+    spdlog::warn("--cpu-latency-us {}: {}: idle CPUs may sleep deeply and wake late (run as root "
+                 "to hold it, or pass --cpu-latency-us -1 not to ask)",
+                 d.realtime.cpu_latency_us, latency.refusal());
   // Before the participant: its threads start on SCHED_FIFO too.
   runtime::enter_realtime(d.realtime.rt_priority, "orchestrator");
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
   child_processes children;
-  run_context ctx{*p, children, {}, {}, false, std::nullopt};
+  run_context ctx{*p, children, {}, {}, false, std::nullopt, latency.held()};
   if (!o.connect)
     ctx.spawn = [&] {
       for (const auto& c : comps)

@@ -1,5 +1,7 @@
 // A real-time loop a rig can close (issue 25): what summary.json reports about the timing of a
 // real-time run. Behaviour only (never how fast): the figures must agree with each other.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -180,6 +182,7 @@ TEST(RealtimeRun, BadRealTimeOptionsAreNamed) {
       {{"--rt-priority", "100"}, "--rt-priority"},
       {{"--input-margin-ms", "-1"}, "--input-margin-ms"},
       {{"--spin-us", "-5"}, "--spin-us"},
+      {{"--cpu-latency-us", "-2"}, "--cpu-latency-us"},
       {{"--realtime", "2", "--sensor", "floor:row3=udp:127.0.0.1:9"}, "FACTOR must be 1"},
   };
   for (const auto& [extra, message] : cases) {
@@ -189,6 +192,34 @@ TEST(RealtimeRun, BadRealTimeOptionsAreNamed) {
     std::string log;
     EXPECT_EQ(run(args, dir, log), 2) << log;
     EXPECT_NE(log.find(message), std::string::npos) << log;
+  }
+}
+
+// A real-time run asks the kernel for CPU wake-ups within --cpu-latency-us (0 by default) while it
+// runs, and summary.json says what it asked and whether the kernel took it (root can write the
+// device); -1 asks nothing, and a run that is not in real time asks nothing either.
+TEST(RealtimeRun, ARealTimeRunHoldsTheCpuLatencyRequestUnlessToldNot) {
+  const auto dir = fresh_dir("rt-cpu-latency");
+  const bool writable = ::access("/dev/cpu_dma_latency", W_OK) == 0;
+  const std::vector<std::pair<std::vector<std::string>, std::int64_t>> cases{
+      {{"--realtime"}, 0},
+      {{"--realtime", "--cpu-latency-us", "-1"}, -1},
+      {{"--realtime", "--cpu-latency-us", "50"}, 50},
+      {{"--cpu-latency-us", "0"}, -1},  // not in real time
+  };
+  for (const auto& [extra, expected] : cases) {
+    std::vector<std::string> args{"run", "--seats", "row3", "--duration-s", "0.1", "--out",
+                                  (dir / "out").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::string log;
+    ASSERT_EQ(run(args, dir, log), 0) << log;
+    const auto s = read_json(dir / "out" / "summary.json");
+    EXPECT_EQ(s.at("cpu_latency_us").get<std::int64_t>(), expected) << extra.back();
+    EXPECT_EQ(s.at("cpu_latency_held").get<bool>(), expected >= 0 && writable) << extra.back();
+    // Asked and refused: the run says so, and goes on.
+    if (expected >= 0 && !writable) {
+      EXPECT_NE(log.find("--cpu-latency-us"), std::string::npos) << log;
+    }
   }
 }
 

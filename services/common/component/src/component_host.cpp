@@ -11,6 +11,7 @@
 
 #include "busride/common/cpu_affinity.hpp"
 #include "busride/common/error.hpp"
+#include "busride/runtime/realtime.hpp"
 
 namespace busride::component {
 
@@ -150,6 +151,11 @@ void host_component(const component_options& o, const component_body& body) {
         common::decode_run_setup(a.config_text, "scenario assignment of run '" + o.run + "'");
     spdlog::debug("{}: run {} on domain {} ({}), {} steps", id, o.run, o.domain,
                   dds::to_string(o.vendor), d.s.steps());
+    // Held while the component runs, on whichever host it runs (the orchestrator names a refusal).
+    const runtime::cpu_latency_request latency(d.realtime.cpu_latency_us);
+    if (!latency.refusal().empty())
+      spdlog::debug("{}: --cpu-latency-us {}: {}", id, d.realtime.cpu_latency_us,
+                    latency.refusal());
     runtime::enter_realtime(d.realtime.rt_priority, id);  // issue 25: its threads on SCHED_FIFO
     body(*p, rt, d);
   } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 #include "busride/runtime/realtime.hpp"
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <unistd.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -8,7 +10,9 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <cstdint>
 #include <stdexcept>
+#include <utility>
 
 namespace busride::runtime {
 namespace {
@@ -48,6 +52,39 @@ void prefault_stack(std::size_t bytes) {
   for (std::size_t i = 0; i < chunk; i += 4096) buf[i] = 1;
   if (bytes > chunk) prefault_stack(bytes - chunk);
   asm volatile("" : : "r"(buf) : "memory");
+}
+
+cpu_latency_request::cpu_latency_request(int us) {
+  if (us < 0) return;
+  const int fd = ::open(cpu_latency_device, O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    refusal_ = std::string(cpu_latency_device) + ": " + std::strerror(errno);
+    return;
+  }
+  // The kernel takes a binary 32-bit value; the request lasts until the file is closed.
+  const std::int32_t value = us;
+  if (::write(fd, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    refusal_ = std::string("writing ") + cpu_latency_device + ": " + std::strerror(errno);
+    ::close(fd);
+    return;
+  }
+  fd_ = fd;
+}
+
+cpu_latency_request::~cpu_latency_request() {
+  if (fd_ >= 0) ::close(fd_);  // ends the request; nothing was written that a close could lose
+}
+
+cpu_latency_request::cpu_latency_request(cpu_latency_request&& o) noexcept
+    : fd_(std::exchange(o.fd_, -1)), refusal_(std::move(o.refusal_)) {}
+
+cpu_latency_request& cpu_latency_request::operator=(cpu_latency_request&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(o.fd_, -1);
+    refusal_ = std::move(o.refusal_);
+  }
+  return *this;
 }
 
 void enter_realtime(int priority, const std::string& who) {

@@ -76,6 +76,7 @@ std::string encode_run_setup(const distributed_setup& d) {
   rt.set_input_margin_ns(r.input_margin_ns);
   rt.set_rt_priority(r.rt_priority);
   rt.set_spin_ns(r.spin_ns);
+  rt.set_cpu_latency_us(r.cpu_latency_us);
   for (const auto& c : d.contacts) {
     auto& out = *m.add_contacts();
     out.set_name(c.name);
@@ -162,6 +163,7 @@ distributed_setup decode_run_setup(const std::string& text, const std::string& w
   r.input_margin_ns = rt.input_margin_ns();
   r.rt_priority = rt.rt_priority();
   r.spin_ns = rt.spin_ns();
+  r.cpu_latency_us = rt.cpu_latency_us();
   for (const auto& c : m.contacts()) d.contacts.push_back({c.name(), c.x_m(), c.y_m()});
   d.body_points.assign(m.body_points().begin(), m.body_points().end());
   d.coupled_mass_kg = m.coupled_mass_kg();

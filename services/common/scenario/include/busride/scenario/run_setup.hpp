@@ -56,6 +56,9 @@ struct realtime_setup {
   time_ns input_margin_ns = 2'000'000;
   int rt_priority = 0;  // > 0: SCHED_FIFO at this priority, memory locked (runtime/realtime.hpp)
   time_ns spin_ns = 0;  // > 0: the orchestrator busy-waits the last spin_ns before each grant
+  // >= 0: every process of the run holds a CPU wake-up latency request of this many µs while it
+  // runs (runtime::cpu_latency_request); < 0: none.
+  int cpu_latency_us = -1;
 };
 
 // A tyre contact of the vehicle, relative to its CG (as vehicle::tyre_contact places it).
