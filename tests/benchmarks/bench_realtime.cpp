@@ -330,12 +330,24 @@ int main(int argc, char** argv) {
       latency.held() ? "held by the runs and this benchmark"
                      : (latency.refusal().empty() ? "none" : latency.refusal().c_str()));
   print_header();
-  const std::vector<std::string> road{"run",       "--preset",    "county29",
-                                      "--road",    "iso8608",     "--iso-class",
-                                      "C",         "--speed-kmh", "60",
-                                      "--rate-hz", "1000",        "--duration-s",
-                                      seconds,     "--realtime",  "--deadline-tolerance-ms",
-                                      "0",         "--cpu-latency-us", cpu_latency};
+  const std::vector<std::string> road{"run",
+                                      "--preset",
+                                      "county29",
+                                      "--road",
+                                      "iso8608",
+                                      "--iso-class",
+                                      "C",
+                                      "--speed-kmh",
+                                      "60",
+                                      "--rate-hz",
+                                      "1000",
+                                      "--duration-s",
+                                      seconds,
+                                      "--realtime",
+                                      "--deadline-tolerance-ms",
+                                      "0",
+                                      "--cpu-latency-us",
+                                      cpu_latency};
   auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;

@@ -593,9 +593,10 @@ run_result run_distributed(const run_options& o) {
   // For the whole run, as each component holds its own (component_host.cpp).
   runtime::cpu_latency_request latency(d.realtime.cpu_latency_us);
   if (!latency.refusal().empty())
-    spdlog::warn("--cpu-latency-us {}: {}: idle CPUs may sleep deeply and wake late (run as root "
-                 "to hold it, or pass --cpu-latency-us -1 not to ask)",
-                 d.realtime.cpu_latency_us, latency.refusal());
+    spdlog::warn(
+        "--cpu-latency-us {}: {}: idle CPUs may sleep deeply and wake late (run as root "
+        "to hold it, or pass --cpu-latency-us -1 not to ask)",
+        d.realtime.cpu_latency_us, latency.refusal());
   // Before the participant: its threads start on SCHED_FIFO too.
   runtime::enter_realtime(d.realtime.rt_priority, "orchestrator");
   auto p = dds::make_participant(vendor_of("orchestrator"), result.domain,

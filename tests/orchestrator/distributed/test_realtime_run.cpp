@@ -208,8 +208,8 @@ TEST(RealtimeRun, ARealTimeRunHoldsTheCpuLatencyRequestUnlessToldNot) {
       {{"--cpu-latency-us", "0"}, -1},  // not in real time
   };
   for (const auto& [extra, expected] : cases) {
-    std::vector<std::string> args{"run", "--seats", "row3", "--duration-s", "0.1", "--out",
-                                  (dir / "out").string()};
+    std::vector<std::string> args{
+        "run", "--seats", "row3", "--duration-s", "0.1", "--out", (dir / "out").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     std::string log;
     ASSERT_EQ(run(args, dir, log), 0) << log;
