@@ -6,13 +6,8 @@
 #include "busride/component/component_host.hpp"
 #include "busride/dds/network.hpp"
 #include "busride/dds/security.hpp"
-#include "busride/evaluator/evaluator_component.hpp"
-#include "busride/occupant/occupant_component.hpp"
-#include "busride/road/road_component.hpp"
-#include "busride/sensors/output_component.hpp"
-#include "busride/sensors/sensor_component.hpp"
-#include "busride/vehicle/vehicle_component.hpp"
 #include "cli/command.hpp"
+#include "cli/component_bodies.hpp"
 
 namespace busride::cli {
 namespace {
@@ -23,46 +18,6 @@ struct component_cli {
   std::string network = "loopback";
   std::string secure_dir;
 };
-
-using declaration = component::stage_process (*)(const common::distributed_setup&);
-
-// A stage's kind runs in the generic stage host: its declaration is all it adds.
-declaration declaration_of(const std::string& kind) {
-  if (kind == "road") return road::road_process;
-  if (kind == "vehicle") return vehicle::vehicle_process;
-  if (kind == "occupant") return occupant::occupant_process;
-  if (kind == "evaluator") return evaluator::evaluator_process;
-  return nullptr;
-}
-
-// `o.kind`: a stage kind, co-located stages joined by '+' in chain order, a sensor or a sink.
-component::component_body body_of(const component::component_options& o) {
-  if (o.kind == "sensor") return sensors::sensor_component(o);
-  if (o.kind == "sink") return sensors::run_output_component;
-  std::vector<declaration> stages;
-  for (const auto& kind : common::kinds_of(o.kind)) {
-    stages.push_back(declaration_of(kind));
-    if (!stages.back())
-      throw common::input_error("component kind",
-                                "unknown '" + o.kind +
-                                    "' (road | vehicle | occupant | evaluator | sensor | sink, "
-                                    "or stages joined by '+')");
-  }
-  return [process = o.kind, stages](dds::participant& p, runtime::component_runtime& rt,
-                                    const common::distributed_setup& d) {
-    // Co-located stages (`busride run --colocate`) run in one host, the stages in chain order.
-    if (common::process_of(d, common::kinds_of(process).front()) != process) {
-      std::string groups;
-      for (const auto& g : d.colocate) groups += (groups.empty() ? "" : ", ") + g;
-      throw common::input_error("component " + process,
-                                "the run does not co-locate these stages (its --colocate: " +
-                                    (groups.empty() ? "none" : groups) + ")");
-    }
-    std::vector<component::stage_process> declared;
-    for (const auto declare : stages) declared.push_back(declare(d));
-    component::run_stages(p, rt, d, std::move(declared));
-  };
-}
 
 runner setup(CLI::App& app) {
   auto c = std::make_shared<component_cli>();
@@ -100,7 +55,7 @@ runner setup(CLI::App& app) {
       k = common::colocation_group(k, "component kind");  // in chain order, as the run names it
     c->o.vendor = dds::parse_vendor(c->vendor);
     dds::validate_domain_id(c->o.domain, "--domain");
-    const auto body = body_of(c->o);  // names a bad kind before anything starts
+    const auto body = component_body_of(c->o);  // names a bad kind before anything starts
     dds::use_network(dds::load_network(c->network), c->o.domain);
     if (!c->secure_dir.empty())
       dds::use_security(dds::credentials_of(c->secure_dir, component::component_id(c->o)));

@@ -14,6 +14,7 @@
 #include "busride/farm/sweep.hpp"
 #include "busride/sensors/sensor_source.hpp"
 #include "cli/command.hpp"
+#include "cli/component_bodies.hpp"
 #include "cli/scenario_options.hpp"
 
 namespace busride::cli {
@@ -30,6 +31,7 @@ struct run_cli {
   bool secure = false;
   bool pin_cpus = false;
   std::vector<std::string> colocate;
+  std::string colocate_in = "process";
   std::string network = "loopback";
   bool timeseries = false;
   std::string out;
@@ -100,6 +102,13 @@ runner setup(CLI::App& app) {
                  "run these stages as one process (KIND,KIND,…; repeatable; kinds: road, vehicle, "
                  "occupant, evaluator): they hand each other their values directly and still "
                  "publish their topics for sinks, sensors and the time series");
+  app.add_option("--colocate-in", c->colocate_in,
+                 "where the --colocate stages run: process (a host process of their own) or "
+                 "orchestrator (a thread of this process: grants and reports by the DDS vendor's "
+                 "intra-process delivery, no socket between them; a crashing stage ends the "
+                 "run's process too)")
+      ->check(CLI::IsMember({"process", "orchestrator"}))
+      ->capture_default_str();
   app.add_flag("--secure", c->secure,
                "DDS Security: authentication (PKI-DH), access control (signed governance and "
                "permissions) and encryption (AES-GCM) with a CA and certificates made for this "
@@ -187,6 +196,8 @@ runner setup(CLI::App& app) {
     o.setup.timeseries = c->timeseries;
     for (const auto& g : c->colocate)
       o.setup.colocate.push_back(common::colocation_group(g, "--colocate " + g));
+    o.colocate_in_orchestrator = c->colocate_in == "orchestrator";
+    o.component_body = component_body_of;
     if (c->floor_csv.empty() != c->floor_seat.empty())
       throw common::input_error("--floor-from-csv/--floor-seat", "give both or neither");
     if (!c->floor_csv.empty()) {

@@ -8,8 +8,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "busride/chain/chain.hpp"
 #include "busride/common/cpu_affinity.hpp"
@@ -37,6 +41,69 @@ std::atomic<int> interrupted{0};
 void busride_run_on_interrupt(int sig) {
   interrupted.store(sig);
 }
+
+// A component run as a thread of the orchestrator's process
+// (run_options::colocate_in_orchestrator), on a participant of its own: the component host as a
+// spawned process runs it, with its steps on its own thread. It reports a failure to the
+// coordinator as a process does; check() names one whose report did not get through.
+class in_process_component {
+ public:
+  in_process_component(component::component_options options, component::component_body body)
+      : id_(component::component_id(options)), s_(std::make_shared<state>()) {
+    thread_ = std::thread([s = s_, options = std::move(options), body = std::move(body)] {
+      std::string error;
+      try {
+        component::host_component(options, body);
+      } catch (const std::exception& e) {
+        error = e.what();
+      } catch (...) {
+        error = "an unknown exception";
+      }
+      {
+        std::lock_guard lock(s->m);
+        s->error = std::move(error);
+        s->done = true;
+      }
+      s->cv.notify_all();
+    });
+  }
+  in_process_component(const in_process_component&) = delete;
+  in_process_component& operator=(const in_process_component&) = delete;
+  // The run has ended (shut down or aborted) before this: the host ends on its own then. One that
+  // does not within `linger` is left to the process's exit, named.
+  ~in_process_component() {
+    constexpr auto linger = std::chrono::seconds(10);
+    std::unique_lock lock(s_->m);
+    if (s_->cv.wait_for(lock, linger, [&] { return s_->done; })) {
+      lock.unlock();
+      thread_.join();
+    } else {
+      spdlog::error(
+          "component '{}' (in the orchestrator's process) did not end within {} s "
+          "after the run; left to the exit",
+          id_, linger.count());
+      thread_.detach();  // it owns what it uses (s_, its options and body)
+    }
+  }
+  // Throws runtime::run_failure when the component ended with an error.
+  void check() const {
+    std::lock_guard lock(s_->m);
+    if (s_->done && !s_->error.empty())
+      throw runtime::run_failure("component '" + id_ +
+                                 "' (in the orchestrator's process) failed: " + s_->error);
+  }
+
+ private:
+  struct state {
+    std::mutex m;
+    std::condition_variable cv;
+    bool done = false;
+    std::string error;
+  };
+  std::string id_;
+  std::shared_ptr<state> s_;
+  std::thread thread_;
+};
 
 // SIGINT/SIGTERM while a run is on: stop it cleanly (children are killed and reaped).
 class interrupt_guard {
@@ -350,6 +417,7 @@ struct run_context {
   bool pooled = false;  // the processes serve the next run: not waited for after the shutdown
   std::optional<runtime::endpoint_marks> last_run;  // a pool's participant after its last run
   bool cpu_latency_held = false;  // the orchestrator holds d.realtime.cpu_latency_us
+  std::function<void()> watch;    // checks the components in this process (throws run_failure)
 };
 
 // One run on an orchestrator participant that exists: assign, wait for the components, grant,
@@ -460,6 +528,7 @@ run_result run_on(const run_options& o, const distributed_setup& d, const chain_
       throw runtime::run_failure(std::string("interrupted by signal ") + ::strsignal(sig));
     for (const auto& e : ctx.children.poll())
       throw runtime::run_failure("component " + co.where(e.name) + " " + e.describe());
+    if (ctx.watch) ctx.watch();
   });
   try {
     if (ctx.spawn) ctx.spawn();
@@ -544,6 +613,21 @@ void write_metrics_csv(const std::vector<dds::metric>& metrics, const std::files
 run_result run_distributed(const run_options& o) {
   distributed_setup d = o.setup;
   validate(d);
+  if (o.colocate_in_orchestrator) {
+    const char* option = "--colocate-in orchestrator";
+    if (d.colocate.empty())
+      throw common::input_error(option, "has nothing to host: give --colocate KIND,KIND,...");
+    if (o.connect)
+      throw common::input_error(option,
+                                "cannot be combined with --connect (the orchestrator "
+                                "starts the co-located stages itself)");
+    if (o.secure)
+      throw common::input_error(option,
+                                "cannot be combined with --secure (each participant of a "
+                                "secure run presents credentials of its own process)");
+    if (!o.component_body)
+      throw std::invalid_argument("run_distributed: colocate_in_orchestrator without a body");
+  }
   // The monitor plots and rates the floor and body rows: the orchestrator reads them as it does
   // for the time series (and the writers wait for it as a reader of theirs).
   if (o.monitor) d.timeseries = true;
@@ -603,13 +687,31 @@ run_result run_distributed(const run_options& o) {
                                  runtime::participant_name(runtime::orchestrator_id, result.run_id),
                                  own);
   child_processes children;
-  run_context ctx{*p, children, {}, {}, false, std::nullopt, latency.held()};
+  // After the participant: stopped (each waits for its thread) before it.
+  std::vector<std::unique_ptr<in_process_component>> in_process;
+  run_context ctx{*p, children, {}, {}, false, std::nullopt, latency.held(), {}};
   if (!o.connect)
     ctx.spawn = [&] {
-      for (const auto& c : comps)
+      for (const auto& c : comps) {
+        if (o.colocate_in_orchestrator && common::kinds_of(c.kind).size() > 1) {
+          component::component_options co;
+          co.kind = c.kind;
+          co.id = c.id;
+          co.run = result.run_id;
+          co.domain = result.domain;
+          co.vendor = vendor_of(c.kind);
+          co.in_orchestrator = true;
+          spdlog::info("component {} runs in this process (--colocate-in orchestrator)", c.id);
+          in_process.push_back(std::make_unique<in_process_component>(co, o.component_body(co)));
+          continue;
+        }
         children.spawn(c.id,
                        component_argv(executable, c, result, vendor_of, net, credentials, cpus, d));
+      }
     };
+  ctx.watch = [&] {
+    for (const auto& m : in_process) m->check();
+  };
   interrupt_guard guard;
   return run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
 }
@@ -716,7 +818,7 @@ run_result component_pool::run(const distributed_setup& setup, timeseries_sink* 
   o.series = series;
   o.summary = summary;
   result.run_id = component::pool_run_id(group_, ++runs_);
-  run_context ctx{*p_, children_, {}, group_, true, last_run_};
+  run_context ctx{*p_, children_, {}, group_, true, last_run_, false, {}};
   try {
     auto r = run_on(o, d, models, comps, result, ctx);  // a copy: the spawn above reads `result`
     last_run_ = runtime::marks_of(*p_);

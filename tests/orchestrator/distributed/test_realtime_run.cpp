@@ -113,6 +113,11 @@ TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
       {"two-way", {"--coupling", "two-way"}},
       {"co-located two-way",
        {"--coupling", "two-way", "--colocate", "road,vehicle,occupant,evaluator"}},
+      // On its own thread in the orchestrator's process, the orchestrator's pass for the report
+      // runs inside the report's write: counted with the host's step.
+      {"co-located in the orchestrator",
+       {"--coupling", "two-way", "--colocate", "road,vehicle,occupant,evaluator", "--colocate-in",
+        "orchestrator"}},
   };
   for (const std::string vendor : {"cyclone", "fast"})
     for (const auto& [label, extra] : cases) {

@@ -55,6 +55,17 @@ TEST(Colocate, EveryStageInOneProcessIsBitIdenticalToSeparateProcesses) {
           run_into(colocated, with(common, {"--colocate", "road,vehicle,occupant,evaluator"}));
       EXPECT_NE(log.find("1 components ready"), std::string::npos) << log;
       expect_same_outputs(separate, colocated);
+      // The same stages as a thread of the orchestrator's process (ROS 2's component container):
+      // grants and reports by the vendor's intra-process delivery.
+      const auto inside = fresh_dir("in-orchestrator-" + name);
+      const auto in_log =
+          run_into(inside, with(common, {"--colocate", "road,vehicle,occupant,evaluator",
+                                         "--colocate-in", "orchestrator"}));
+      EXPECT_NE(in_log.find("road+vehicle+occupant+evaluator runs in this process"),
+                std::string::npos)
+          << in_log;
+      EXPECT_NE(in_log.find("1 components ready"), std::string::npos) << in_log;
+      expect_same_outputs(separate, inside);
     }
 }
 
@@ -84,6 +95,13 @@ TEST(Colocate, GroupsBesideAFloorSensorAndABodySinkEqualSeparateProcesses) {
       expect_same_outputs(separate, colocated);
       EXPECT_TRUE(slurp(separate / "body.csv") == slurp(colocated / "body.csv")) << group;
     }
+    // In the orchestrator's process, the sensor and the sink still separate processes.
+    const auto inside = fresh_dir("sensor-" + vendor + "-in-orchestrator");
+    run_into(inside, with(common, {"--colocate", "road,vehicle,occupant,evaluator", "--colocate-in",
+                                   "orchestrator", "--output-to",
+                                   "body:row3=file:" + (inside / "body.csv").string()}));
+    expect_same_outputs(separate, inside);
+    EXPECT_TRUE(slurp(separate / "body.csv") == slurp(inside / "body.csv"));
   }
 }
 
@@ -98,6 +116,12 @@ TEST(Colocate, AGroupTheRuntimeCannotRunIsRefusedBeforeAnythingStarts) {
        "share one participant"},
       {{"--colocate", "road,vehicle", "--sensor", "road:both=file:" + (dir / "x.csv").string()},
        "this run has no road process"},
+      {{"--colocate-in", "orchestrator"}, "has nothing to host"},
+      {{"--colocate", "road,vehicle", "--colocate-in", "orchestrator", "--connect"},
+       "cannot be combined with --connect"},
+      {{"--colocate", "road,vehicle", "--colocate-in", "orchestrator", "--secure"},
+       "cannot be combined with --secure"},
+      {{"--colocate", "road,vehicle", "--colocate-in", "elsewhere"}, "--colocate-in"},
   };
   for (const auto& [args, message] : cases) {
     std::string log;

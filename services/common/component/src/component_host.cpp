@@ -145,6 +145,10 @@ void host_component(const component_options& o, const component_body& body) {
   if (o.cpu >= 0) common::pin_to_cpu(o.cpu, "--cpu");  // before the participant's threads exist
   auto p = dds::make_participant(o.vendor, o.domain, runtime::participant_name(id, o.run));
   runtime::component_runtime rt(*p, id, o.kind, o.run, o.timeouts, pacing_of(o.kind));
+  // The orchestrator's grants reach a component in its process inside the orchestrator's write
+  // (the vendor's intra-process delivery): stepping in there would nest the orchestrator's
+  // receipt of the report inside its own grant.
+  if (o.in_orchestrator) rt.set_steps_on_own_thread();
   try {
     const auto a = rt.wait_assignment();
     const auto d =

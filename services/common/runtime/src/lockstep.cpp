@@ -288,7 +288,7 @@ void component_runtime::run_steps(common::step_index first, common::step_index l
                                   const std::function<void()>& before_wait,
                                   const std::function<std::string(common::step_index)>& what) {
   auto next = first;
-  if (!steps_on_receive_thread()) {
+  if (!on_receive_thread_) {
     for (; next <= last; ++next) {
       const auto in = [&] { return ready(next); };
       if (!poll(in)) {

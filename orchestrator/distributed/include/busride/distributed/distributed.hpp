@@ -4,12 +4,14 @@
 // grants steps and collects the metrics and time series.
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "busride/chain/timeseries.hpp"
+#include "busride/component/component_host.hpp"
 #include "busride/dds/topics.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/lockstep.hpp"
@@ -52,6 +54,15 @@ struct run_options {
   run_monitor_feed* monitor = nullptr;
   // Filled as the run goes, also when it fails (status, error, what was done): summary.json.
   config::RunSummary* summary = nullptr;
+  // Where co-located stages (setup.colocate) run: false, a host process of their own, spawned as
+  // any component is; true, a thread of this process on a participant of its own, so that grants
+  // and reports pass between it and the orchestrator by the vendor's intra-process delivery with
+  // no socket in between (ROS 2's component container). A stage that crashes then takes the
+  // orchestrator with it. Not with `connect` or `secure`. Needs component_body.
+  bool colocate_in_orchestrator = false;
+  // What a component of given options runs (cli/component_bodies.hpp): the body of a component
+  // started in this process.
+  std::function<component::component_body(const component::component_options&)> component_body;
 };
 
 struct run_result {

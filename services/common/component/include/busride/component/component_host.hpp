@@ -29,6 +29,9 @@ struct component_options {
   std::string column;  // sensor: CSV column (empty: "<seat>.floor.acc_z" or the only z channel)
   runtime::timeouts timeouts{};
   int cpu = -1;  // >= 0: runs on this CPU only (common/cpu_affinity.hpp)
+  // A thread of the run's orchestrator (`busride run --colocate-in orchestrator`), not a process
+  // of its own: its steps run on its own thread (component_runtime::set_steps_on_own_thread).
+  bool in_orchestrator = false;
 };
 
 // What a component does once its run is assigned, on an already started participant.

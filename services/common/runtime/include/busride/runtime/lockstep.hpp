@@ -33,6 +33,7 @@
 #include "busride/common/time.hpp"
 #include "busride/dds/transport.hpp"
 #include "busride/runtime/grant_policy.hpp"
+#include "busride/runtime/listener_stepper.hpp"
 #include "busride/runtime/realtime.hpp"
 #include "busride/runtime/realtime_stats.hpp"
 #include "busride/runtime/step_inbox.hpp"
@@ -229,6 +230,10 @@ class component_runtime {
   void set_last_run(endpoint_marks marks) { last_run_ = marks; }
   // Whether start() found the endpoints of the last run unchanged (and so did not wait for probes).
   bool warm() const { return warm_; }
+  // Steps on this component's own thread, whatever BUSRIDE_STEP_THREAD says: a component in the
+  // orchestrator's process (`run --colocate-in orchestrator`), whose inputs the vendor delivers
+  // inside the orchestrator's writes, must not step in there (steps_on_receive_thread).
+  void set_steps_on_own_thread() { on_receive_thread_ = false; }
 
   // The scenario assignment of this run (TRANSIENT_LOCAL: it may have been published earlier).
   dds::scenario_assignment wait_assignment();
@@ -345,6 +350,7 @@ class component_runtime {
   bool orchestrator_seen_ = false;
   std::optional<endpoint_marks> last_run_;
   bool warm_ = false;
+  bool on_receive_thread_ = steps_on_receive_thread();
 };
 
 // The message of a warm component's probe report (a cold one's is "probe").
