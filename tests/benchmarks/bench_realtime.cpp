@@ -9,7 +9,8 @@
 //
 // Cases, each without and with --rt-priority 50: every process on Fast DDS, on Cyclone, and mixed
 // (Fast DDS, the vehicle on Cyclone), one-way and two-way (front passenger + row 3), and every
-// stage co-located in one process (--colocate) on either vendor; the floor
+// stage co-located in one process (--colocate) on either vendor, as a host process of its own and
+// as a thread of the orchestrator's (--colocate-in orchestrator); the floor
 // sensor at row 3 fed by `busride emulate-device` over UDP (one line per datagram) and over a
 // pty pair at 921600 baud, with its input age; and the closed loop of a rig: a device sending a
 // floor sample per 1 ms into --sensor floor:row3=udp and a listener on --output-to
@@ -208,7 +209,7 @@ double num(const nlohmann::json& j, const char* key) {
 }
 
 void print_header() {
-  std::printf("%-30s | %-27s | %-21s | %-44s | %-9s | %-9s | %-8s | %-20s\n", "case",
+  std::printf("%-40s | %-27s | %-21s | %-44s | %-9s | %-9s | %-8s | %-20s\n", "case",
               "probe wake-up us p50/p99/max >1ms", "per CPU >1ms/max us",
               "run grant->done us p50/p99/max overruns bursts worst", "aims", "per CPU", "warm-up",
               "input age / loop us p50/p99/max; grant->done aim");
@@ -223,7 +224,7 @@ struct latency_aim {
 void print_row(const std::string& label, const machine_probes& m, const std::string& dir, int rc,
                const figures* loop = nullptr, const latency_aim& aim = {}) {
   const auto& probe = m.any;
-  std::printf("%-30s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
+  std::printf("%-40s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
               probe.max_us, probe.over_1ms);
   std::string cpus;
   for (const auto& f : m.cpu) {
@@ -391,21 +392,27 @@ int main(int argc, char** argv) {
                                                      : std::max(rtt_before, rtt_after);
         print_row(label, woke, out, rc, nullptr, aim);
       }
-    // Every stage in one process (--colocate): the grant goes orchestrator → host → orchestrator.
-    for (const char* vendor : {"fast", "cyclone"})
-      for (const char* coupling : {"one-way", "two-way"}) {
-        const std::string label = std::string(vendor) + " " + coupling + " colocated" + tag;
-        if (!wanted(label)) continue;
-        const auto out = dir + "/case";
-        probes probe;
-        const int rc = run(with(with(road, rt), {"--seats", "front_passenger,row3", "--coupling",
-                                                 coupling, "--dds", vendor, "--colocate",
-                                                 "road,vehicle,occupant,evaluator", "--out", out}),
-                           out + ".log");
-        latency_aim aim;
-        aim.max_p99_us = 150;
-        print_row(label, probe.stop(), out, rc, nullptr, aim);
-      }
+    // Every stage in one process (--colocate): the grant goes orchestrator → host → orchestrator,
+    // over loopback sockets to a host process of its own, or by the vendor's intra-process
+    // delivery to a host thread in the orchestrator's process (--colocate-in orchestrator).
+    for (const char* where : {"process", "orchestrator"})
+      for (const char* vendor : {"fast", "cyclone"})
+        for (const char* coupling : {"one-way", "two-way"}) {
+          const std::string label = std::string(vendor) + " " + coupling + " colocated" +
+                                    (std::string(where) == "process" ? "" : " in orchestrator") +
+                                    tag;
+          if (!wanted(label)) continue;
+          const auto out = dir + "/case";
+          probes probe;
+          const int rc = run(with(with(road, rt),
+                                  {"--seats", "front_passenger,row3", "--coupling", coupling,
+                                   "--dds", vendor, "--colocate", "road,vehicle,occupant,evaluator",
+                                   "--colocate-in", where, "--out", out}),
+                             out + ".log");
+          latency_aim aim;
+          aim.max_p99_us = 150;
+          print_row(label, probe.stop(), out, rc, nullptr, aim);
+        }
     const auto sensor_case = with(with(road, rt), {"--seats", "row3", "--dds", "cyclone"});
     if (wanted("udp floor sensor" + tag)) {
       const auto out = dir + "/udp";

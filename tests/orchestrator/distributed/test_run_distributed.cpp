@@ -360,6 +360,26 @@ TEST(RunDistributed, AFailingFmuStepFailsTheRunWithTheFmusMessage) {
   EXPECT_NE(log.find("the test FMU fails on purpose at t = 0.050 s"), std::string::npos) << log;
 }
 
+// The same failure in a stage that runs as a thread of the orchestrator's process (--colocate-in
+// orchestrator): the run ends with the FMU's message, says where, and keeps its summary.
+TEST(RunDistributed, AFailingStageInTheOrchestratorsProcessFailsTheRunWithItsMessage) {
+  for (const std::string vendor : {"cyclone", "fast"}) {
+    const auto dir = fresh_dir("fmu-fails-inside-" + vendor);
+    std::string log;
+    EXPECT_EQ(run(with(with({"run"}, scenario_args),
+                       {"--occupant", BUSRIDE_TEST_FMU_DIR "/source4dof_fails.fmu", "--colocate",
+                        "road,vehicle,occupant,evaluator", "--colocate-in", "orchestrator", "--dds",
+                        vendor, "--out", dir.string()}),
+                  dir, log),
+              1)
+        << log;
+    EXPECT_NE(log.find("road+vehicle+occupant+evaluator"), std::string::npos) << log;
+    EXPECT_NE(log.find("the test FMU fails on purpose at t = 0.050 s"), std::string::npos) << log;
+    const auto summary = slurp(dir / "summary.json");
+    EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  }
+}
+
 TEST(RunDistributed, BadSensorCsvLineIsReportedWithFileLineColumn) {
   const auto dir = fresh_dir("badcsv");
   const auto csv = dir / "floor.csv";
