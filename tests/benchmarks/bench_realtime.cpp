@@ -209,7 +209,7 @@ double num(const nlohmann::json& j, const char* key) {
 }
 
 void print_header() {
-  std::printf("%-40s | %-27s | %-21s | %-44s | %-9s | %-9s | %-8s | %-20s\n", "case",
+  std::printf("%-46s | %-27s | %-21s | %-44s | %-9s | %-9s | %-8s | %-20s\n", "case",
               "probe wake-up us p50/p99/max >1ms", "per CPU >1ms/max us",
               "run grant->done us p50/p99/max overruns bursts worst", "aims", "per CPU", "warm-up",
               "input age / loop us p50/p99/max; grant->done aim");
@@ -224,7 +224,7 @@ struct latency_aim {
 void print_row(const std::string& label, const machine_probes& m, const std::string& dir, int rc,
                const figures* loop = nullptr, const latency_aim& aim = {}) {
   const auto& probe = m.any;
-  std::printf("%-40s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
+  std::printf("%-46s | %6.0f %6.0f %7.0f %5zu | ", label.c_str(), probe.p50_us, probe.p99_us,
               probe.max_us, probe.over_1ms);
   std::string cpus;
   for (const auto& f : m.cpu) {
