@@ -43,9 +43,10 @@ void busride_run_on_interrupt(int sig) {
 }
 
 // A component run as a thread of the orchestrator's process
-// (run_options::colocate_in_orchestrator), on a participant of its own: the component host as a
-// spawned process runs it, with its steps on its own thread. It reports a failure to the
-// coordinator as a process does; check() names one whose report did not get through.
+// (run_options::colocate_in_orchestrator), on a participant of its own: what `busride component`
+// runs in a process (component::host_component), with its steps on its own thread. It reports a
+// failure to the coordinator as a process does; check() names one whose report did not get
+// through.
 class in_process_component {
  public:
   in_process_component(component::component_options options, component::component_body body)
