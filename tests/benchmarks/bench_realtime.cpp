@@ -129,6 +129,7 @@ class foreign_rt_watch {
     const pid_t me = ::getpid();
     const auto descendants = busride::test::live_descendants(me);
     const std::set<pid_t> ours(descendants.begin(), descendants.end());
+    std::vector<pid_t> candidates;
     for (const auto& e : std::filesystem::directory_iterator("/proc")) {
       const auto name = e.path().filename().string();
       if (name.find_first_not_of("0123456789") != std::string::npos) continue;
@@ -138,8 +139,14 @@ class foreign_rt_watch {
       if (pid <= 2 || !read(name, ppid, policy) || (policy != SCHED_FIFO && policy != SCHED_RR))
         continue;
       if (ppid == 2) continue;  // a kernel thread (threaded interrupts)
-      if (pid != me && !ours.count(pid)) seen_.insert(pid);
+      if (pid != me && !ours.count(pid)) candidates.push_back(pid);
     }
+    // One started by this benchmark after the first listing (a case's device emulator under
+    // chrt) is a descendant by now: listed again, it is ours.
+    if (candidates.empty()) return;
+    const auto later = busride::test::live_descendants(me);
+    for (const pid_t pid : candidates)
+      if (std::find(later.begin(), later.end(), pid) == later.end()) seen_.insert(pid);
   }
   std::set<pid_t> seen_;
   std::atomic<bool> stop_{false};
