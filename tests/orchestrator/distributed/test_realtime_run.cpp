@@ -152,31 +152,46 @@ TEST(RealtimeRun, NoProcessKindAllocatesOnItsStepsAfterWarmUp) {
 
 // The closed loop of a rig (issue 25): a device sends a floor sample per 1 ms into the run's
 // sensor, a listener reads the occupant's answer for the same seat back; every step is answered,
-// exactly once (how fast is the benchmark's business).
+// exactly once (how fast is the benchmark's business). Also with every stage co-located in the
+// orchestrator's process, the sensor and the sink processes of their own.
 TEST(RealtimeRun, TheClosedLoopAnswersEveryStep) {
-  const auto dir = fresh_dir("rt-loop");
-  const int base = 44000 + static_cast<int>(::getpid() % 1000) * 2;
-  const std::int64_t steps = 1500;
-  closed_loop_rig rig(base, base + 1, steps);
-  const auto ch = start(
-      {"run", "--seats", "row3", "--duration-s", "1.5", "--realtime", "--sensor",
-       "floor:row3=udp:127.0.0.1:" + std::to_string(base), "--output-to",
-       "body:row3=udp:127.0.0.1:" + std::to_string(base + 1), "--out", (dir / "out").string()},
-      dir / "log.txt");
-  for (int i = 0; i < 2000 && slurp(ch.log).find("waiting for the header") == std::string::npos;
-       ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  rig.start_device();
-  rig.wait_device();
-  const int rc = wait_for(ch, std::chrono::seconds(60));
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last datagrams
-  rig.stop_listening();
-  ASSERT_EQ(rc, 0) << slurp(ch.log);
-  std::int64_t missing = 0, doubled = 0;
-  for (const int n : rig.answers()) missing += n == 0, doubled += n > 1;
-  EXPECT_EQ(missing, 0);
-  EXPECT_EQ(doubled, 0);
-  EXPECT_EQ(rig.latencies().size(), static_cast<std::size_t>(steps + 1));
+  const std::vector<std::pair<std::string, std::vector<std::string>>> layouts{
+      {"separate", {}},
+      {"in-orchestrator",
+       {"--colocate", "road,vehicle,occupant,evaluator", "--colocate-in", "orchestrator"}},
+  };
+  int port = 44000 + static_cast<int>(::getpid() % 1000) * 4;
+  for (const auto& [name, layout] : layouts) {
+    SCOPED_TRACE(name);
+    const auto dir = fresh_dir("rt-loop-" + name);
+    const int base = port;
+    port += 2;
+    const std::int64_t steps = 1500;
+    closed_loop_rig rig(base, base + 1, steps);
+    std::vector<std::string> args{
+        "run",         "--seats",
+        "row3",        "--duration-s",
+        "1.5",         "--realtime",
+        "--sensor",    "floor:row3=udp:127.0.0.1:" + std::to_string(base),
+        "--output-to", "body:row3=udp:127.0.0.1:" + std::to_string(base + 1),
+        "--out",       (dir / "out").string()};
+    args.insert(args.end(), layout.begin(), layout.end());
+    const auto ch = start(args, dir / "log.txt");
+    for (int i = 0; i < 2000 && slurp(ch.log).find("waiting for the header") == std::string::npos;
+         ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    rig.start_device();
+    rig.wait_device();
+    const int rc = wait_for(ch, std::chrono::seconds(60));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last datagrams
+    rig.stop_listening();
+    ASSERT_EQ(rc, 0) << slurp(ch.log);
+    std::int64_t missing = 0, doubled = 0;
+    for (const int n : rig.answers()) missing += n == 0, doubled += n > 1;
+    EXPECT_EQ(missing, 0);
+    EXPECT_EQ(doubled, 0);
+    EXPECT_EQ(rig.latencies().size(), static_cast<std::size_t>(steps + 1));
+  }
 }
 
 // Bad values of the real-time options are usage errors naming the option; live sensors go at
