@@ -338,32 +338,17 @@ int main(int argc, char** argv) {
       latency.held() ? "held by the runs and this benchmark"
                      : (latency.refusal().empty() ? "none" : latency.refusal().c_str()));
   print_header();
-  const std::vector<std::string> road{"run",
-                                      "--preset",
-                                      "county29",
-                                      "--road",
-                                      "iso8608",
-                                      "--iso-class",
-                                      "C",
-                                      "--speed-kmh",
-                                      "60",
-                                      "--rate-hz",
-                                      "1000",
-                                      "--duration-s",
-                                      seconds,
-                                      "--realtime",
-                                      "--deadline-tolerance-ms",
-                                      "0",
-                                      "--cpu-latency-us",
-                                      cpu_latency};
   auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;
   };
-  // The recording the emulated devices play: the model's own floor at row 3.
-  auto record = road;
-  record.erase(record.end() - 5, record.end());  // not in real time
-  run(with(record, {"--seats", "row3", "--timeseries", "--out", dir + "/model"}),
+  const std::vector<std::string> scenario{
+      "run",         "--preset", "county29",  "--road", "iso8608",      "--iso-class", "C",
+      "--speed-kmh", "60",       "--rate-hz", "1000",   "--duration-s", seconds};
+  const auto road = with(
+      scenario, {"--realtime", "--deadline-tolerance-ms", "0", "--cpu-latency-us", cpu_latency});
+  // The recording the emulated devices play: the model's own floor at row 3, not in real time.
+  run(with(scenario, {"--seats", "row3", "--timeseries", "--out", dir + "/model"}),
       dir + "/model.log");
   const int port = 43000 + static_cast<int>(::getpid() % 500) * 2;
   int domain_seed = ::getpid();
